@@ -11,7 +11,7 @@ from typing import Callable
 
 import gymnasium as gym
 
-from .demonstrators import EpsilonMixture, cartpole_expert, pendulum_expert
+from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
 
 REFERENCE_EPISODES = 100  # episodes averaged for ref_min_score / ref_max_score
 
@@ -73,13 +73,13 @@ PENDULUM_MEDIUM = DatasetRecipe(
     dataset_id="dtp/pendulum/medium-v0",
     env_id="Pendulum-v1",
     expert=pendulum_expert,
-    make_behaviour=lambda space: EpsilonMixture(pendulum_expert, space, eps_range=(0.3, 0.8)),
+    make_behaviour=lambda space: GaussianNoise(pendulum_expert, space, sigma_range=(0.5, 4.0)),
     n_episodes=500,
     quick_episodes=60,
     seed=2000,
     description=(
-        "Pendulum-v1, medium: an energy-pumping swing-up with PD balancing (about -140) that "
-        "takes a uniformly random torque with probability eps per step, eps ~ U(0.3, 0.8) "
+        "Pendulum-v1, medium: an energy-pumping swing-up with PD balancing (about -145) whose "
+        "torque gets Gaussian noise of std sigma (clipped to [-2, 2]), sigma ~ U(0.5, 4.0) N m "
         "drawn per episode."
     ),
     observation_names=("cos(theta)", "sin(theta)", "angular velocity"),

@@ -7,10 +7,11 @@ every dataset can be regenerated bit for bit from its seed.
 """
 
 from .classic_control import (
+    GaussianNoise,
     EpsilonMixture,
     RandomPolicy,
     cartpole_expert,
     pendulum_expert,
 )
 
-__all__ = ["EpsilonMixture", "RandomPolicy", "cartpole_expert", "pendulum_expert"]
+__all__ = ["GaussianNoise", "EpsilonMixture", "RandomPolicy", "cartpole_expert", "pendulum_expert"]

@@ -1,11 +1,12 @@
 """Scripted CartPole and Pendulum experts, and the noise that makes them "medium".
 
 The medium datasets mirror d3rlpy's classic-control data in spirit: a
-demonstrator of middling skill. Here that is an expert controller that, in
-each episode, hands a random fraction ``eps`` of its steps to a uniformly
-random action, with ``eps`` drawn per episode from ``eps_range``. Episodes
-therefore range from near-expert to near-random, which is exactly the mix
-return weighting is meant to sort out.
+demonstrator of middling skill. Here that is an expert controller with a
+noise level drawn per episode: CartPole hands a fraction ``eps`` of its steps
+to a random push (:class:`EpsilonMixture`), Pendulum adds Gaussian torque
+noise of std ``sigma`` (:class:`GaussianNoise`). Episodes therefore range
+from near-expert to near-random, which is the mix return weighting is meant
+to sort out.
 """
 
 import numpy as np
@@ -101,3 +102,25 @@ class EpsilonMixture:
         if self.rng.random() < self.eps:
             return random_action(self.action_space, self.rng)
         return self.expert(observation)
+
+
+class GaussianNoise:
+    """A continuous-action expert plus Gaussian noise of std ``sigma`` (clipped to the space).
+
+    ``sigma`` is drawn once per episode, uniformly from ``sigma_range``.
+    """
+
+    def __init__(self, expert, action_space, sigma_range):
+        self.expert = expert
+        self.action_space = action_space
+        self.sigma_range = sigma_range
+        self.rng = np.random.default_rng(0)
+        self.sigma = sigma_range[0]
+
+    def reset(self, rng):
+        self.rng = rng
+        self.sigma = rng.uniform(*self.sigma_range)
+
+    def __call__(self, observation):
+        action = self.expert(observation) + self.sigma * self.rng.standard_normal(self.action_space.shape)
+        return np.clip(action, self.action_space.low, self.action_space.high).astype(self.action_space.dtype)

@@ -1,0 +1,134 @@
+"""Run a policy for several episodes side by side and score it.
+
+Episodes run in a gymnasium ``SyncVectorEnv``, one env per episode, with one
+batched ``policy.act`` per step; each env's first episode is the one counted.
+A policy here is anything with ``reset(target_return)``, ``act(observations)``
+on a batch and ``observe(rewards)``: RWDTP, RCDTP, and the baselines.
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from tqdm.auto import tqdm
+
+from .data import OfflineDataset, _flatten_batch
+from .errors import InvalidInputError
+
+__all__ = ["evaluate", "EvaluationResult", "normalized_score"]
+
+
+def normalized_score(returns, ref_min_score, ref_max_score):
+    """D4RL normalized score, ``100 * (R - R_random) / (R_expert - R_random)``; NaN without references."""
+    returns = np.asarray(returns, dtype=np.float64)
+    if ref_min_score is None or ref_max_score is None:
+        return np.full_like(returns, np.nan)
+    return 100.0 * (returns - ref_min_score) / (ref_max_score - ref_min_score)
+
+
+@dataclass(frozen=True, repr=False)
+class EvaluationResult:
+    """Per-episode results of :func:`evaluate`.
+
+    Attributes
+    ----------
+    env_id : str
+    returns : ndarray of shape (episodes,), undiscounted episode returns
+    normalized_scores : ndarray of shape (episodes,), D4RL scale (0 random, 100 expert)
+    lengths : ndarray of shape (episodes,), steps per episode
+    """
+
+    env_id: str
+    returns: np.ndarray
+    normalized_scores: np.ndarray
+    lengths: np.ndarray
+
+    @property
+    def mean_return(self):
+        return float(self.returns.mean())
+
+    @property
+    def mean_score(self):
+        return float(self.normalized_scores.mean())
+
+    def to_dict(self):
+        """Summary with namespaced metric names, for tables and logs."""
+        return {
+            "eval/return_mean": self.mean_return,
+            "eval/return_std": float(self.returns.std()),
+            "eval/normalized_score": self.mean_score,
+            "eval/normalized_score_std": float(self.normalized_scores.std()),
+            "eval/episode_length_mean": float(self.lengths.mean()),
+            "eval/episodes": len(self.returns),
+        }
+
+    def __repr__(self):
+        return (
+            f"EvaluationResult({self.env_id}, {len(self.returns)} episodes, "
+            f"return {self.mean_return:.1f} ± {self.returns.std():.1f}, "
+            f"score {self.mean_score:.1f} ± {self.normalized_scores.std():.1f})"
+        )
+
+
+def _make_vector_env(env, n):
+    if isinstance(env, str):
+        return gym.make_vec(env, num_envs=n, vectorization_mode="sync")
+    if callable(env):
+        return gym.vector.SyncVectorEnv([env] * n)
+    raise InvalidInputError(
+        f"evaluate needs an env id, a function that makes an env, or an OfflineDataset (got {type(env).__name__})"
+    )
+
+
+def evaluate(policy, env_or_dataset, episodes=10, seed=0, target_return=None, progress=True):
+    """Run ``episodes`` seeded episodes of ``policy`` and score them.
+
+    Parameters
+    ----------
+    policy : RWDTP, RCDTP or any object with ``reset``, ``act`` and ``observe``
+    env_or_dataset : OfflineDataset, str or callable
+        A dataset (its env id and reference scores are used), a gymnasium id,
+        or a function returning a new env.
+    episodes : int
+        Episodes, run side by side; episode ``i`` is reset with ``seed + i``.
+    target_return : float, optional
+        Starting target for return-conditioned policies (default: theirs).
+
+    Returns
+    -------
+    EvaluationResult
+    """
+    if not (isinstance(episodes, (int, np.integer)) and episodes >= 1):
+        raise InvalidInputError(f"episodes must be a positive integer (got {episodes!r})")
+    refs = (getattr(policy, "ref_min_score_", None), getattr(policy, "ref_max_score_", None))
+    if isinstance(env_or_dataset, OfflineDataset):
+        refs = (env_or_dataset.ref_min_score, env_or_dataset.ref_max_score)
+        env_or_dataset = env_or_dataset.env_id
+    envs = _make_vector_env(env_or_dataset, episodes)
+    env_id = envs.spec.id if envs.spec is not None else str(env_or_dataset)
+    if hasattr(policy, "check_env"):
+        policy.check_env(env_id)
+    single_obs_space = envs.single_observation_space
+
+    observations, _ = envs.reset(seed=seed)
+    if target_return is None:  # a return-conditioned policy's own default target, if it has one
+        target_return = getattr(policy, "max_return_", None)
+    policy.reset(None if target_return is None else np.full(episodes, target_return, dtype=np.float64))
+    returns = np.zeros(episodes)
+    lengths = np.zeros(episodes, dtype=np.int64)
+    running = np.ones(episodes, dtype=bool)
+    with tqdm(desc=f"evaluating on {env_id}", unit="step", leave=False, disable=not progress) as bar:
+        while running.any():
+            if not isinstance(single_obs_space, spaces.Box):
+                observations = _flatten_batch(single_obs_space, observations)
+            actions = policy.act(observations)
+            observations, rewards, terminations, truncations, _ = envs.step(actions)
+            policy.observe(rewards)
+            returns += np.where(running, rewards, 0.0)
+            lengths += running
+            running &= ~(terminations | truncations)
+            bar.update(1)
+    envs.close()
+    return EvaluationResult(env_id, returns, normalized_score(returns, *refs), lengths)
