@@ -1,1 +1,19 @@
-"""dtp-course."""
+"""dtp-course: decision tree policies (RWDTP, RCDTP) for offline reinforcement learning.
+
+A thin helper package for the course notebooks: Minari dataset loading and
+making, return computation, the two policies, evaluation and plots.
+"""
+
+from .data import OfflineDataset, list_datasets, load_dataset, make_dataset
+from .errors import DTPError
+from .evaluate import EvaluationResult, evaluate
+from .policies import RCDTP, RWDTP, load_policy
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "OfflineDataset", "list_datasets", "load_dataset", "make_dataset",
+    "RWDTP", "RCDTP", "load_policy",
+    "evaluate", "EvaluationResult",
+    "DTPError",
+]

@@ -95,6 +95,38 @@ class OfflineDataset:
         if not self.episode_starts[0]:
             raise InvalidInputError("episode_starts[0] must be True")
 
+    @classmethod
+    def from_arrays(cls, observations, actions, rewards, episode_starts, action_space, *,
+                    terminations=None, env_id=None, dataset_id="custom/arrays-v0",
+                    observation_names=None, ref_min_score=None, ref_max_score=None):
+        """Build a dataset from flat arrays (no Minari file), e.g. for your own data.
+
+        ``next_observations`` repeats the last observation of each episode,
+        ``truncations`` marks the last step of each non-terminated episode.
+        """
+        observations = np.asarray(observations, dtype=np.float32)
+        starts = np.asarray(episode_starts, dtype=bool)
+        n = len(starts)
+        if n == 0:
+            raise InvalidInputError(f"dataset {dataset_id!r} is empty: it has no steps")
+        last = np.append(starts[1:], True)
+        terminations = np.zeros(n, bool) if terminations is None else np.asarray(terminations, bool)
+        next_index = np.where(last, np.arange(n), np.arange(n) + 1)
+        dtype = np.int64 if isinstance(action_space, spaces.Discrete) else np.float32
+        actions = np.asarray(actions, dtype=dtype)
+        if dtype is np.float32:
+            actions = actions.reshape(n, -1)
+        return cls(
+            dataset_id=dataset_id, env_id=env_id, observations=observations, actions=actions,
+            rewards=np.asarray(rewards, dtype=np.float64), next_observations=observations[next_index],
+            terminations=terminations, truncations=last & ~terminations, episode_starts=starts,
+            timesteps=R.episode_timesteps(starts),
+            observation_space=spaces.Box(-np.inf, np.inf, observations.shape[1:], np.float32),
+            action_space=action_space,
+            observation_names=tuple(observation_names or _flat_names(spaces.Box(-1, 1, observations.shape[1:]))),
+            ref_min_score=ref_min_score, ref_max_score=ref_max_score,
+        )
+
     def __len__(self):
         return len(self.rewards)
 
@@ -334,7 +366,7 @@ def load_dataset(dataset_id, download=False, progress=True):
     try:
         with minari_path(root):
             minari_dataset = minari.load_dataset(dataset_id)
-            return from_minari(minari_dataset, progress=progress)
+            return from_minari(minari_dataset)
     except (InvalidInputError, UnknownDatasetError):
         raise
     except Exception as error:

@@ -87,7 +87,8 @@ def space_to_json(space):
 def space_from_json(data):
     if data["type"] == "Discrete":
         return spaces.Discrete(data["n"], start=data["start"])
-    return spaces.Box(np.array(data["low"]), np.array(data["high"]), dtype=data["dtype"])
+    dtype = np.dtype(data["dtype"])
+    return spaces.Box(np.array(data["low"], dtype=dtype), np.array(data["high"], dtype=dtype), dtype=dtype)
 
 
 def model_to_text(model):

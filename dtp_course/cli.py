@@ -1,0 +1,108 @@
+"""The ``dtp-course`` command line.
+
+    dtp-course datasets list
+    dtp-course datasets make ID [--overwrite]
+    dtp-course train rwdtp|rcdtp ID --out FILE [--n-estimators K] [--max-depth D] [--gamma G] [--p P] [--seed S]
+    dtp-course evaluate FILE [--dataset ID] [--episodes N] [--seed S] [--target-return R]
+"""
+
+import argparse
+import json
+import sys
+
+from .config import datasets_root
+from .errors import DTPError
+
+
+def _datasets_list(args):
+    from .catalog import RECIPES
+    from .data import list_datasets
+
+    root = datasets_root()
+    print(f"datasets in {root}")
+    for dataset_id in list_datasets():
+        on_disk = (root / dataset_id / "data" / "metadata.json").exists()
+        status = "on disk" if on_disk else "made on first use"
+        source = "dtp-course" if dataset_id in RECIPES else "minari"
+        print(f"  {dataset_id:40s} {status:18s} {source}")
+
+
+def _datasets_make(args):
+    from .data import load_dataset, make_dataset
+
+    path = make_dataset(args.dataset_id, overwrite=args.overwrite)
+    print(load_dataset(args.dataset_id))
+    print(f"written to {path}")
+
+
+def _train(args):
+    from .data import load_dataset
+    from .policies import RCDTP, RWDTP
+
+    dataset = load_dataset(args.dataset_id)
+    if args.algorithm == "rwdtp":
+        policy = RWDTP(gamma=args.gamma, p=args.p, n_estimators=args.n_estimators or 100,
+                       max_depth=args.max_depth or 11, seed=args.seed)
+    else:
+        policy = RCDTP(n_estimators=args.n_estimators or 1000, max_depth=args.max_depth or 6, seed=args.seed)
+    policy.fit(dataset)
+    policy.save(args.out)
+    print(json.dumps({"train/fit_seconds": round(policy.fit_time_, 3), "policy": args.out}))
+
+
+def _evaluate(args):
+    from .data import load_dataset
+    from .evaluate import evaluate
+    from .policies import load_policy
+
+    policy = load_policy(args.policy_file)
+    target = load_dataset(args.dataset or policy.dataset_id_)
+    result = evaluate(policy, target, episodes=args.episodes, seed=args.seed, target_return=args.target_return)
+    print(json.dumps(result.to_dict()))
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="dtp-course", description="Decision tree policies for offline RL.")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    datasets = commands.add_parser("datasets", help="list or make offline datasets")
+    datasets_commands = datasets.add_subparsers(dest="datasets_command", required=True)
+    datasets_commands.add_parser("list", help="ids that can be loaded or made").set_defaults(run=_datasets_list)
+    make = datasets_commands.add_parser("make", help="generate one of this project's datasets")
+    make.add_argument("dataset_id")
+    make.add_argument("--overwrite", action="store_true", help="regenerate even if it exists")
+    make.set_defaults(run=_datasets_make)
+
+    train = commands.add_parser("train", help="fit a tree policy and save it to one file")
+    train.add_argument("algorithm", choices=["rwdtp", "rcdtp"])
+    train.add_argument("dataset_id")
+    train.add_argument("--out", required=True, help="policy file to write (JSON)")
+    train.add_argument("--n-estimators", type=int, help="trees K (default 100 RWDTP, 1000 RCDTP)")
+    train.add_argument("--max-depth", type=int, help="depth D (default 11 RWDTP, 6 RCDTP)")
+    train.add_argument("--gamma", type=float, default=1.0, help="RWDTP discount (default 1)")
+    train.add_argument("--p", type=float, default=1.0, help="RWDTP return power (default 1; 0 = BC)")
+    train.add_argument("--seed", type=int, default=0)
+    train.set_defaults(run=_train)
+
+    evaluate = commands.add_parser("evaluate", help="score a saved policy in its environment")
+    evaluate.add_argument("policy_file")
+    evaluate.add_argument("--dataset", help="dataset whose env and reference scores to use (default: the training one)")
+    evaluate.add_argument("--episodes", type=int, default=10)
+    evaluate.add_argument("--seed", type=int, default=0)
+    evaluate.add_argument("--target-return", type=float, help="RCDTP starting target (default: best return in data)")
+    evaluate.set_defaults(run=_evaluate)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        args.run(args)
+    except DTPError as error:
+        print(f"dtp-course: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

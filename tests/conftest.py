@@ -1,0 +1,46 @@
+"""Test configuration: quick mode everywhere, Hugging Face hub offline.
+
+``DTP_QUICK=1`` is set before anything runs, so the notebooks nbval executes
+(their kernels inherit this environment) use small datasets too.
+"""
+
+import os
+
+os.environ["DTP_QUICK"] = "1"
+os.environ.setdefault("HF_HUB_OFFLINE", "1")  # no retries against a network we do not have
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from gymnasium import spaces  # noqa: E402
+
+from dtp_course import OfflineDataset  # noqa: E402
+
+
+@pytest.fixture
+def store(tmp_path, monkeypatch):
+    """An empty, private dataset store for one test."""
+    root = tmp_path / "minari"
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(root))
+    return root.with_name("minari-quick")  # quick mode appends -quick
+
+
+@pytest.fixture
+def line_dataset():
+    """A 1-D continuous toy: state x in [-1, 1], good episodes act a = -x, bad ones a = +x.
+
+    Episode return is higher when the action is -x, so return weighting
+    should pull the fitted policy towards a = -x.
+    """
+    rng = np.random.default_rng(0)
+    n_episodes, length = 40, 25
+    obs = rng.uniform(-1, 1, (n_episodes * length, 1)).astype(np.float32)
+    good = np.repeat(np.arange(n_episodes) % 2 == 0, length)
+    actions = np.where(good[:, None], -obs, obs)
+    rewards = np.where(good, 1.0, 0.0)
+    starts = np.zeros(n_episodes * length, bool)
+    starts[::length] = True
+    return OfflineDataset.from_arrays(
+        obs, actions, rewards, starts, spaces.Box(-1.0, 1.0, (1,), np.float32),
+        env_id="Toy-v0", dataset_id="test/line-v0", observation_names=["x"],
+    )
