@@ -8,7 +8,6 @@ import os
 
 os.environ["DTP_QUICK"] = "1"
 os.environ.setdefault("HF_HUB_OFFLINE", "1")  # no retries against a network we do not have
-os.environ.setdefault("MPLBACKEND", "Agg")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
