@@ -9,8 +9,6 @@ scores (random policy, expert demonstrator) are measured, not typed in.
 from dataclasses import dataclass, field
 from typing import Callable
 
-import gymnasium as gym
-
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
 
 REFERENCE_EPISODES = 100  # episodes averaged for ref_min_score / ref_max_score
@@ -49,9 +47,6 @@ class DatasetRecipe:
     seed: int
     description: str
     observation_names: tuple = field(default=())
-
-    def action_space(self):
-        return gym.make(self.env_id).action_space
 
 
 CARTPOLE_MEDIUM = DatasetRecipe(

@@ -33,7 +33,15 @@ from .errors import (
 )
 from .generate import mean_return, minari_path, rollout_episodes, write_minari_dataset
 
-__all__ = ["OfflineDataset", "load_dataset", "make_dataset", "list_datasets", "from_minari"]
+__all__ = ["OfflineDataset", "normalized_score", "load_dataset", "make_dataset", "list_datasets", "from_minari"]
+
+
+def normalized_score(returns, ref_min_score, ref_max_score):
+    """D4RL normalized score, ``100 * (R - R_random) / (R_expert - R_random)``; NaN without references."""
+    returns = np.asarray(returns, dtype=np.float64)
+    if ref_min_score is None or ref_max_score is None:
+        return np.full_like(returns, np.nan)
+    return 100.0 * (returns - ref_min_score) / (ref_max_score - ref_min_score)
 
 
 @dataclass(frozen=True, repr=False)
@@ -155,11 +163,8 @@ class OfflineDataset:
         return R.episode_returns(self.rewards, self.episode_starts)
 
     def normalized_score(self, returns):
-        """D4RL score ``100 * (R - R_random) / (R_expert - R_random)``, or NaN without references."""
-        returns = np.asarray(returns, dtype=np.float64)
-        if self.ref_min_score is None or self.ref_max_score is None:
-            return np.full_like(returns, np.nan)
-        return 100.0 * (returns - self.ref_min_score) / (self.ref_max_score - self.ref_min_score)
+        """D4RL score of ``returns`` against this dataset's references (NaN without them)."""
+        return normalized_score(returns, self.ref_min_score, self.ref_max_score)
 
     def with_rewards(self, rewards):
         """A copy with other rewards (same shape), e.g. ``returns.delay_rewards(...)``."""
@@ -313,7 +318,8 @@ def make_dataset(dataset_id, overwrite=False, progress=True):
         shutil.rmtree(root / dataset_id)
     action_space = gym.make(recipe.env_id).action_space
     n_episodes = pick(recipe.n_episodes, recipe.quick_episodes)
-    episodes = rollout_episodes(recipe.env_id, recipe.make_behaviour(action_space), n_episodes,
+    behaviour = recipe.make_behaviour(action_space)
+    episodes = rollout_episodes(recipe.env_id, behaviour, n_episodes,
                                 seed=recipe.seed, progress=progress, desc=f"making {dataset_id}")
     # References use seeds the data episodes never saw.
     ref_seed = recipe.seed + 1_000_000
@@ -322,7 +328,7 @@ def make_dataset(dataset_id, overwrite=False, progress=True):
     return write_minari_dataset(
         root, dataset_id, episodes, recipe.env_id, ref_min, ref_max,
         description=recipe.description,
-        algorithm_name=f"{recipe.make_behaviour(action_space).__class__.__name__} "
+        algorithm_name=f"{type(behaviour).__name__} "
                        f"({getattr(recipe.expert, '__name__', 'expert')})",
         extra_metadata={
             "dtp_observation_names": list(recipe.observation_names),

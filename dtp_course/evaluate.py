@@ -14,18 +14,10 @@ import numpy as np
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from .data import OfflineDataset, _flatten_batch
+from .data import OfflineDataset, _flatten_batch, normalized_score
 from .errors import InvalidInputError
 
 __all__ = ["evaluate", "EvaluationResult", "normalized_score"]
-
-
-def normalized_score(returns, ref_min_score, ref_max_score):
-    """D4RL normalized score, ``100 * (R - R_random) / (R_expert - R_random)``; NaN without references."""
-    returns = np.asarray(returns, dtype=np.float64)
-    if ref_min_score is None or ref_max_score is None:
-        return np.full_like(returns, np.nan)
-    return 100.0 * (returns - ref_min_score) / (ref_max_score - ref_min_score)
 
 
 @dataclass(frozen=True, repr=False)

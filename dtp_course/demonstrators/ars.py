@@ -10,7 +10,7 @@ directions ``delta`` (both signs), keeps the ``top_directions`` best, and
 steps ``M += step_size / (top * sigma_R) * sum (R+ - R-) delta``.
 """
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import gymnasium as gym
@@ -83,7 +83,7 @@ class _RunningStats:
         return np.sqrt(np.maximum(self.m2 / (self.n - 1), 1e-8))
 
 
-def _rollout(env, policy, seed, config, record=None):
+def _rollout(env, policy, seed, config):
     observation, _ = env.reset(seed=seed)
     states, total, shaped = [observation], 0.0, 0.0
     for _ in range(config.episode_steps):
@@ -147,7 +147,3 @@ def train_ars(env_id, config=ARSConfig(), seed=0, progress=True, on_iteration=No
     bar.close()
     env.close()
     return policy, history
-
-
-def config_dict(config):
-    return asdict(config)
