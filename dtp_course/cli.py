@@ -16,13 +16,12 @@ from .errors import DTPError
 
 def _datasets_list(args):
     from .catalog import RECIPES
-    from .data import list_datasets
+    from .data import is_on_disk, list_datasets
 
     root = datasets_root()
     print(f"datasets in {root}")
     for dataset_id in list_datasets():
-        on_disk = (root / dataset_id / "data" / "metadata.json").exists()
-        status = "on disk" if on_disk else "made on first use"
+        status = "on disk" if is_on_disk(dataset_id) else "made on first use"
         source = "dtp-course" if dataset_id in RECIPES else "minari"
         print(f"  {dataset_id:40s} {status:18s} {source}")
 

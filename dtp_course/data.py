@@ -275,7 +275,8 @@ def _check_id(dataset_id):
         raise InvalidInputError(f"{error} Known ids: {', '.join(list_datasets())}") from None
 
 
-def _on_disk(dataset_id):
+def is_on_disk(dataset_id):
+    """True if the local store holds a complete Minari dataset ``dataset_id``."""
     return (datasets_root() / dataset_id / "data" / "metadata.json").exists()
 
 
@@ -348,7 +349,7 @@ def load_dataset(dataset_id, download=False, progress=True):
     download : bool
         For ids this project cannot make, let Minari download them.
     progress : bool
-        Show progress bars while generating or reading.
+        Show a progress bar while generating.
 
     Returns
     -------
@@ -358,7 +359,7 @@ def load_dataset(dataset_id, download=False, progress=True):
 
     _check_id(dataset_id)
     root = datasets_root()
-    if not _on_disk(dataset_id):
+    if not is_on_disk(dataset_id):
         if dataset_id in RECIPES:
             make_dataset(dataset_id, progress=progress)
         elif download:

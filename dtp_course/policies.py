@@ -383,7 +383,8 @@ class RCDTP(_TreePolicy):
                 f"got {len(batch)} observations but reset() set {len(self.target_return)} targets; "
                 "call reset(target_return) with one target per environment"
             )
-        actions = self.predict(batch, self.target_return, self.timestep)
+        features = rcdtp_features(batch, self.target_return, self.timestep)
+        actions = predict_actions(self.model_, features, self.action_space_)
         return actions[0] if single else actions
 
     def observe(self, reward):
