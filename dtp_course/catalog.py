@@ -7,9 +7,11 @@ scores (random policy, expert demonstrator) are measured, not typed in.
 """
 
 from dataclasses import dataclass, field
-from typing import Callable
+from functools import partial
+from typing import Callable, Optional
 
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
+from .demonstrators import locomotion
 
 REFERENCE_EPISODES = 100  # episodes averaged for ref_min_score / ref_max_score
 
@@ -36,17 +38,28 @@ class DatasetRecipe:
         One paragraph for the dataset card and Minari metadata.
     observation_names : tuple of str
         Names of the observation entries, in order (the env's documentation).
+    build : callable, optional
+        ``build(seed, progress) -> list of EpisodeBuffer`` for data that is not
+        "n episodes of one behaviour" (the locomotion sets); replaces
+        ``make_behaviour`` and the episode counts.
+    reference_episodes : (int, int)
+        Episodes behind each reference score, full and quick mode.
+    reference_seed : int, optional
+        Seed of the reference episodes (default ``seed + 1_000_000``).
     """
 
     dataset_id: str
     env_id: str
     expert: Callable
-    make_behaviour: Callable
-    n_episodes: int
-    quick_episodes: int
     seed: int
     description: str
+    make_behaviour: Optional[Callable] = None
+    n_episodes: int = 0
+    quick_episodes: int = 0
     observation_names: tuple = field(default=())
+    build: Optional[Callable] = None
+    reference_episodes: tuple = (REFERENCE_EPISODES, REFERENCE_EPISODES)
+    reference_seed: Optional[int] = None
 
 
 CARTPOLE_MEDIUM = DatasetRecipe(
@@ -80,4 +93,47 @@ PENDULUM_MEDIUM = DatasetRecipe(
     observation_names=("cos(theta)", "sin(theta)", "angular velocity"),
 )
 
-RECIPES = {recipe.dataset_id: recipe for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM)}
+# Observation layouts from the gymnasium MuJoCo docs (v5, x position excluded).
+_HOPPER_NAMES = ("torso z", "torso angle", "thigh angle", "leg angle", "foot angle", "torso x velocity",
+                 "torso z velocity", "torso angular velocity", "thigh angular velocity", "leg angular velocity",
+                 "foot angular velocity")
+_WALKER_NAMES = ("torso z", "torso angle", "right thigh angle", "right leg angle", "right foot angle",
+                 "left thigh angle", "left leg angle", "left foot angle", "torso x velocity", "torso z velocity",
+                 "torso angular velocity", "right thigh angular velocity", "right leg angular velocity",
+                 "right foot angular velocity", "left thigh angular velocity", "left leg angular velocity",
+                 "left foot angular velocity")
+_CHEETAH_NAMES = ("tip z", "tip angle", "back thigh angle", "back shin angle", "back foot angle",
+                  "front thigh angle", "front shin angle", "front foot angle", "tip x velocity", "tip z velocity",
+                  "tip angular velocity", "back thigh angular velocity", "back shin angular velocity",
+                  "back foot angular velocity", "front thigh angular velocity", "front shin angular velocity",
+                  "front foot angular velocity")
+_LOCOMOTION_KINDS = {
+    "medium": "1M steps of the medium ARS policy (first checkpoint at >= 45% of the expert's return), "
+              "Gaussian action noise std 0.1.",
+    "medium-replay": "every training rollout of the ARS run before the medium checkpoint, replayed exactly.",
+    "medium-expert": "the medium dataset's episodes followed by the expert dataset's.",
+    "expert": "1M steps of the expert ARS policy (best evaluated checkpoint), Gaussian action noise std 0.1.",
+}
+
+
+def _locomotion_recipes():
+    names = {"hopper": _HOPPER_NAMES, "halfcheetah": _CHEETAH_NAMES, "walker2d": _WALKER_NAMES}
+    for robot_index, (robot, spec) in enumerate(locomotion.ROBOTS.items()):
+        for kind, what in _LOCOMOTION_KINDS.items():
+            seed = 10_000 * (robot_index + 3)
+            yield DatasetRecipe(
+                dataset_id=f"dtp/{robot}/{kind}-v0",
+                env_id=spec.env_id,
+                expert=locomotion.Demonstrator(robot, "expert"),
+                seed=seed,
+                description=f"{spec.env_id}, {kind}: {what} Linear policies trained here by ARS "
+                            f"(data/demonstrators/{robot}-ars.json).",
+                observation_names=names[robot],
+                build=partial(locomotion.make_episodes, robot, kind),
+                reference_episodes=(REFERENCE_EPISODES, 5),
+                reference_seed=seed + 1_000_000,
+            )
+
+
+RECIPES = {recipe.dataset_id: recipe
+           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes())}

@@ -4,6 +4,9 @@
     dtp-course datasets make ID [--overwrite]
     dtp-course train rwdtp|rcdtp ID --out FILE [--n-estimators K] [--max-depth D] [--gamma G] [--p P] [--seed S]
     dtp-course evaluate FILE [--dataset ID] [--episodes N] [--seed S] [--target-return R]
+    dtp-course demonstrators train hopper|halfcheetah|walker2d [--steps N] [--seed S]
+    dtp-course demonstrators show ROBOT
+    dtp-course reproduce table1|delayed|p-sweep|trees [--seeds 0 1 2 3 4] [--out CSV]
 """
 
 import argparse
@@ -60,6 +63,33 @@ def _evaluate(args):
     print(json.dumps(result.to_dict()))
 
 
+def _demonstrators_train(args):
+    from .demonstrators import locomotion
+
+    summary = locomotion.train(args.robot, total_steps=args.steps, seed=args.seed)
+    print(json.dumps(summary, indent=2))
+    print(f"written to {locomotion.run_path(args.robot)}")
+
+
+def _demonstrators_show(args):
+    from .demonstrators import locomotion
+
+    path = locomotion.run_path(args.robot).with_suffix(".json")
+    if not path.exists():
+        raise DTPError(f"{path} is missing: run `dtp-course demonstrators train {args.robot}`")
+    print(path.read_text())
+
+
+def _reproduce(args):
+    from . import reproduce
+
+    make_cells, filename = reproduce.GRIDS[args.grid]
+    out = args.out or reproduce.results_dir() / filename
+    frame = reproduce.run_grid(make_cells(args.seeds), out)
+    print(reproduce.summarize(frame).to_string(index=False))
+    print(f"rows in {out}")
+
+
 def build_parser():
     parser = argparse.ArgumentParser(prog="dtp-course", description="Decision tree policies for offline RL.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -90,6 +120,27 @@ def build_parser():
     evaluate.add_argument("--seed", type=int, default=0)
     evaluate.add_argument("--target-return", type=float, help="RCDTP starting target (default: best return in data)")
     evaluate.set_defaults(run=_evaluate)
+
+    from .demonstrators.locomotion import ROBOTS
+
+    demonstrators = commands.add_parser("demonstrators", help="train or show the MuJoCo demonstrators (ARS)")
+    demonstrators_commands = demonstrators.add_subparsers(dest="demonstrators_command", required=True)
+    train_demo = demonstrators_commands.add_parser("train", help="train one robot's ARS run (one core, minutes)")
+    train_demo.add_argument("robot", choices=sorted(ROBOTS))
+    train_demo.add_argument("--steps", type=int, help="env-step budget (default: the robot's own)")
+    train_demo.add_argument("--seed", type=int, help="seed (default: the robot's own)")
+    train_demo.set_defaults(run=_demonstrators_train)
+    show = demonstrators_commands.add_parser("show", help="print a robot's training summary")
+    show.add_argument("robot", choices=sorted(ROBOTS))
+    show.set_defaults(run=_demonstrators_show)
+
+    from .reproduce import GRIDS
+
+    reproduce = commands.add_parser("reproduce", help="run a paper experiment grid into a CSV (resumable)")
+    reproduce.add_argument("grid", choices=sorted(GRIDS))
+    reproduce.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    reproduce.add_argument("--out", help="CSV to append to (default results/<grid>.csv)")
+    reproduce.set_defaults(run=_reproduce)
     return parser
 
 

@@ -318,25 +318,40 @@ def make_dataset(dataset_id, overwrite=False, progress=True):
             return root / dataset_id
         shutil.rmtree(root / dataset_id)
     action_space = gym.make(recipe.env_id).action_space
-    n_episodes = pick(recipe.n_episodes, recipe.quick_episodes)
-    behaviour = recipe.make_behaviour(action_space)
-    episodes = rollout_episodes(recipe.env_id, behaviour, n_episodes,
-                                seed=recipe.seed, progress=progress, desc=f"making {dataset_id}")
+    if recipe.build is not None:
+        episodes = recipe.build(recipe.seed, progress=progress)
+        behaviour_name = dataset_id.split("/")[-1].rsplit("-v", 1)[0]
+    else:
+        behaviour = recipe.make_behaviour(action_space)
+        behaviour_name = type(behaviour).__name__
+        episodes = rollout_episodes(recipe.env_id, behaviour, pick(recipe.n_episodes, recipe.quick_episodes),
+                                    seed=recipe.seed, progress=progress, desc=f"making {dataset_id}")
     # References use seeds the data episodes never saw.
-    ref_seed = recipe.seed + 1_000_000
-    ref_min = mean_return(recipe.env_id, RandomPolicy(action_space), REFERENCE_EPISODES, ref_seed)
-    ref_max = mean_return(recipe.env_id, recipe.expert, REFERENCE_EPISODES, ref_seed)
+    ref_seed = recipe.seed + 1_000_000 if recipe.reference_seed is None else recipe.reference_seed
+    n_ref = pick(*recipe.reference_episodes)
+    ref_min = _reference(recipe.env_id, RandomPolicy(action_space), "random", n_ref, ref_seed)
+    ref_max = _reference(recipe.env_id, recipe.expert, repr(recipe.expert), n_ref, ref_seed)
     return write_minari_dataset(
         root, dataset_id, episodes, recipe.env_id, ref_min, ref_max,
         description=recipe.description,
-        algorithm_name=f"{type(behaviour).__name__} "
-                       f"({getattr(recipe.expert, '__name__', 'expert')})",
+        algorithm_name=f"{behaviour_name} ({getattr(recipe.expert, '__name__', 'expert')})",
         extra_metadata={
             "dtp_observation_names": list(recipe.observation_names),
             "dtp_seed": recipe.seed,
             "dtp_quick_mode": quick_mode(),
         },
     )
+
+
+_REFERENCES = {}
+
+
+def _reference(env_id, policy, name, n_episodes, seed):
+    """Mean return of a reference policy, computed once per process (datasets of one robot share it)."""
+    key = (env_id, name, n_episodes, seed)
+    if key not in _REFERENCES:
+        _REFERENCES[key] = mean_return(env_id, policy, n_episodes, seed)
+    return _REFERENCES[key]
 
 
 def load_dataset(dataset_id, download=False, progress=True):

@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 from tqdm.auto import tqdm
 
-__all__ = ["rollout_episodes", "mean_return", "write_minari_dataset", "minari_path"]
+__all__ = ["rollout_episodes", "rollout_steps", "episode_buffer", "mean_return", "write_minari_dataset", "minari_path"]
 
 
 @contextlib.contextmanager
@@ -53,40 +53,79 @@ def rollout_episodes(env_id, policy, n_episodes, seed, progress=True, desc=None)
     list of minari.data_collector.EpisodeBuffer, observations of shape
     (T + 1, obs_dim), actions of shape (T, ...).
     """
-    from minari.data_collector import EpisodeBuffer
-
     env = gym.make(env_id)
     rng = np.random.default_rng(seed)
     episodes = []
     for index in tqdm(range(n_episodes), desc=desc or f"rollouts {env_id}", disable=not progress):
-        if hasattr(policy, "reset"):
-            policy.reset(rng)
-        observation, _ = env.reset(seed=seed + index)
-        observations, actions, rewards, terminations, truncations = [observation], [], [], [], []
-        done = False
-        while not done:
-            action = policy(observation)
-            observation, reward, terminated, truncated, _ = env.step(action)
-            observations.append(observation)
-            actions.append(action)
-            rewards.append(reward)
-            terminations.append(terminated)
-            truncations.append(truncated)
-            done = terminated or truncated
-        episodes.append(
-            EpisodeBuffer(
-                id=index,
-                seed=seed + index,
-                observations=np.asarray(observations),
-                actions=np.asarray(actions),
-                rewards=np.asarray(rewards, dtype=np.float64),
-                terminations=np.asarray(terminations, dtype=bool),
-                truncations=np.asarray(truncations, dtype=bool),
-                infos={},
-            )
-        )
+        episodes.append(_record_episode(env, policy, rng, seed + index, index))
     env.close()
     return episodes
+
+
+def rollout_steps(env_id, policy, n_steps, seed, progress=True, desc=None):
+    """Like :func:`rollout_episodes`, but episodes until ``n_steps`` steps in all.
+
+    The last episode is cut at ``n_steps`` and marked truncated, as D4RL's
+    1M-step locomotion datasets are.
+    """
+    env = gym.make(env_id)
+    rng = np.random.default_rng(seed)
+    episodes, total = [], 0
+    with tqdm(total=n_steps, desc=desc or f"rollouts {env_id}", unit="step", disable=not progress) as bar:
+        while total < n_steps:
+            episode = _record_episode(env, policy, rng, seed + len(episodes), len(episodes),
+                                      max_steps=n_steps - total)
+            episodes.append(episode)
+            total += len(episode.rewards)
+            bar.update(len(episode.rewards))
+    env.close()
+    return episodes
+
+
+def _record_episode(env, policy, rng, env_seed, index, max_steps=None):
+    from minari.data_collector import EpisodeBuffer
+
+    if hasattr(policy, "reset"):
+        policy.reset(rng)
+    observation, _ = env.reset(seed=env_seed)
+    observations, actions, rewards, terminations, truncations = [observation], [], [], [], []
+    done = False
+    while not done:
+        action = policy(observation)
+        observation, reward, terminated, truncated, _ = env.step(action)
+        truncated = truncated or (max_steps is not None and len(rewards) + 1 >= max_steps and not terminated)
+        observations.append(observation)
+        actions.append(action)
+        rewards.append(reward)
+        terminations.append(terminated)
+        truncations.append(truncated)
+        done = terminated or truncated
+    return EpisodeBuffer(
+        id=index,
+        seed=env_seed,
+        observations=np.asarray(observations),
+        actions=np.asarray(actions),
+        rewards=np.asarray(rewards, dtype=np.float64),
+        terminations=np.asarray(terminations, dtype=bool),
+        truncations=np.asarray(truncations, dtype=bool),
+        infos={},
+    )
+
+
+def episode_buffer(index, observations, actions, rewards, terminated, seed=None):
+    """One ``EpisodeBuffer`` from arrays: (T + 1, obs_dim), (T, act_dim), (T,).
+
+    ``terminated`` says whether the last step ended the episode (else it was truncated).
+    """
+    from minari.data_collector import EpisodeBuffer
+
+    n = len(rewards)
+    terminations = np.zeros(n, dtype=bool)
+    truncations = np.zeros(n, dtype=bool)
+    (terminations if terminated else truncations)[-1] = True
+    return EpisodeBuffer(id=index, seed=seed, observations=np.asarray(observations), actions=np.asarray(actions),
+                         rewards=np.asarray(rewards, dtype=np.float64), terminations=terminations,
+                         truncations=truncations, infos={})
 
 
 def mean_return(env_id, policy, n_episodes, seed, progress=False):

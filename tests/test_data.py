@@ -70,7 +70,7 @@ def test_normalized_score_matches_minari(store):
 
 
 def test_load_dataset_unknown_id_lists_known_ids(store):
-    with pytest.raises(UnknownDatasetError, match="Known ids: dtp/cartpole/medium-v0, dtp/pendulum/medium-v0"):
+    with pytest.raises(UnknownDatasetError, match="Known ids: dtp/cartpole/medium-v0, .*dtp/hopper/expert-v0.*dtp/pendulum/medium-v0"):
         load_dataset("someone/else-v0")
 
 

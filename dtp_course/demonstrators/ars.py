@@ -8,10 +8,17 @@ The policy is ``a = clip(M @ (s - mean) / std)`` with running observation
 statistics. Each iteration perturbs ``M`` along ``n_directions`` random
 directions ``delta`` (both signs), keeps the ``top_directions`` best, and
 steps ``M += step_size / (top * sigma_R) * sum (R+ - R-) delta``.
+
+Every iteration draws its noise from ``default_rng([seed, iteration])`` and
+the run keeps the policy each iteration started from (:class:`ARSRun`), so
+any iteration's rollouts can be replayed exactly afterwards
+(:func:`replay_rollouts`): that is how the *medium-replay* datasets are made
+without storing millions of transitions in the repo.
 """
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import gymnasium as gym
 import numpy as np
@@ -24,9 +31,11 @@ class ARSConfig:
     top_directions: int = 4      # best directions used in the step (b)
     step_size: float = 0.02      # alpha
     noise: float = 0.03          # nu, std of the parameter perturbation
-    total_steps: int = 1_000_000  # env steps budget, all rollouts counted
+    total_steps: int = 1_000_000  # env steps budget, all training rollouts counted
     alive_bonus: float = 0.0     # subtracted from each reward while training (ARS does this for Hopper/Walker)
     episode_steps: int = 1000    # horizon of a training rollout
+    eval_every: int = 10         # evaluate the unperturbed policy every this many iterations
+    eval_episodes: int = 5
 
 
 class LinearPolicy:
@@ -83,17 +92,104 @@ class _RunningStats:
         return np.sqrt(np.maximum(self.m2 / (self.n - 1), 1e-8))
 
 
-def _rollout(env, policy, seed, config):
+class Rollout(NamedTuple):
+    """One episode: observations (T + 1, obs_dim), actions (T, act_dim), rewards (T,)."""
+
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminated: bool
+    seed: int
+
+
+def rollout(env, policy, seed, horizon):
+    """Run ``policy`` for at most ``horizon`` steps from ``env.reset(seed=seed)``."""
     observation, _ = env.reset(seed=seed)
-    states, total, shaped = [observation], 0.0, 0.0
-    for _ in range(config.episode_steps):
-        observation, reward, terminated, truncated, _ = env.step(policy(observation))
-        total += reward
-        shaped += reward - config.alive_bonus
-        states.append(observation)
-        if terminated or truncated:
+    observations, actions, rewards, terminated = [observation], [], [], False
+    for _ in range(horizon):
+        action = policy(observation)
+        observation, reward, terminated, _, _ = env.step(action)
+        observations.append(observation)
+        actions.append(action)
+        rewards.append(reward)
+        if terminated:
             break
-    return shaped, total, np.asarray(states)
+    return Rollout(np.asarray(observations), np.asarray(actions), np.asarray(rewards, dtype=np.float64),
+                   bool(terminated), seed)
+
+
+def iteration_noise(seed, iteration, config, shape):
+    """The directions ``(N, act_dim, obs_dim)`` and env seeds ``(N, 2)`` of one iteration."""
+    rng = np.random.default_rng([seed, iteration])
+    deltas = rng.standard_normal((config.n_directions, *shape))
+    env_seeds = rng.integers(2**31, size=(config.n_directions, 2))
+    return deltas, env_seeds
+
+
+@dataclass
+class ARSRun:
+    """Everything a training run produced, small enough to commit.
+
+    Attributes
+    ----------
+    env_id : str
+    seed : int
+    config : ARSConfig
+    weights : ndarray (iterations, act_dim, obs_dim)
+        ``M`` at the *start* of each iteration (what its rollouts perturbed).
+    obs_mean, obs_std : ndarray (iterations, obs_dim)
+        Normalisation each iteration's rollouts used.
+    steps : ndarray (iterations,)
+        Training env steps counted at the end of each iteration.
+    train_return : ndarray (iterations,)
+        Mean true return of the iteration's 2N perturbed rollouts.
+    eval_iteration, eval_return : ndarray
+        Iterations whose starting policy was evaluated, and its mean return.
+    final : LinearPolicy
+        The policy after the last update.
+    wall_seconds : float
+    """
+
+    env_id: str
+    seed: int
+    config: ARSConfig
+    weights: np.ndarray
+    obs_mean: np.ndarray
+    obs_std: np.ndarray
+    steps: np.ndarray
+    train_return: np.ndarray
+    eval_iteration: np.ndarray
+    eval_return: np.ndarray
+    final: LinearPolicy = field(repr=False)
+    wall_seconds: float = 0.0
+
+    def policy(self, iteration):
+        """The policy iteration ``iteration`` (0-based) started from."""
+        return LinearPolicy(self.weights[iteration], self.obs_mean[iteration], self.obs_std[iteration],
+                            self.final.low, self.final.high)
+
+    def save(self, path):
+        np.savez_compressed(
+            path, env_id=self.env_id, seed=self.seed, config=np.array(list(asdict(self.config).items()), dtype=object),
+            weights=self.weights, obs_mean=self.obs_mean, obs_std=self.obs_std, steps=self.steps,
+            train_return=self.train_return, eval_iteration=self.eval_iteration, eval_return=self.eval_return,
+            final_weights=self.final.weights, final_mean=self.final.obs_mean, final_std=self.final.obs_std,
+            low=self.final.low, high=self.final.high, wall_seconds=self.wall_seconds)
+        return Path(path)
+
+    @classmethod
+    def load(cls, path):
+        data = np.load(path, allow_pickle=True)
+        final = LinearPolicy(data["final_weights"], data["final_mean"], data["final_std"], data["low"], data["high"])
+        config = ARSConfig(**{key: value for key, value in data["config"]})
+        return cls(str(data["env_id"]), int(data["seed"]), config, data["weights"], data["obs_mean"],
+                   data["obs_std"], data["steps"], data["train_return"], data["eval_iteration"],
+                   data["eval_return"], final, float(data["wall_seconds"]))
+
+
+def _make_env(env_id):
+    # The raw MuJoCo env: the rollout loop applies the horizon itself (no wrapper overhead per step).
+    return gym.make(env_id, disable_env_checker=True).unwrapped
 
 
 def train_ars(env_id, config=ARSConfig(), seed=0, progress=True, on_iteration=None):
@@ -105,45 +201,79 @@ def train_ars(env_id, config=ARSConfig(), seed=0, progress=True, on_iteration=No
     config : ARSConfig
     seed : int
     on_iteration : callable, optional
-        ``on_iteration(iteration, steps, policy, mean_return)`` after each
-        update, for checkpoints.
+        ``on_iteration(iteration, steps, policy, mean_return)`` after each update.
 
     Returns
     -------
-    (LinearPolicy, list of dict) the final policy and per-iteration history
-    (``steps``, ``train/return_mean`` of the unperturbed-sign rollouts).
+    ARSRun
     """
-    env = gym.make(env_id, max_episode_steps=config.episode_steps)
+    import time
+
+    start = time.perf_counter()
+    env = _make_env(env_id)
     obs_dim, act_dim = env.observation_space.shape[0], env.action_space.shape[0]
-    rng = np.random.default_rng(seed)
-    weights = np.zeros((act_dim, obs_dim))
-    stats = _RunningStats(obs_dim)
     low, high = env.action_space.low, env.action_space.high
-    steps, history, iteration = 0, [], 0
+    weights, stats = np.zeros((act_dim, obs_dim)), _RunningStats(obs_dim)
+    log = {name: [] for name in ("weights", "obs_mean", "obs_std", "steps", "train_return")}
+    eval_iteration, eval_return = [], []
+    steps, iteration = 0, 0
     bar = tqdm(total=config.total_steps, desc=f"ARS {env_id}", unit="step", disable=not progress)
     while steps < config.total_steps:
-        deltas = rng.standard_normal((config.n_directions, act_dim, obs_dim))
         mean, std = stats.mean.copy(), stats.std
+        log["weights"].append(weights.copy())
+        log["obs_mean"].append(mean)
+        log["obs_std"].append(std)
+        if iteration % config.eval_every == 0:
+            center = LinearPolicy(weights, mean, std, low, high)
+            eval_iteration.append(iteration)
+            eval_return.append(np.mean([rollout(env, center, 10**9 + k, config.episode_steps).rewards.sum()
+                                        for k in range(config.eval_episodes)]))
+        deltas, env_seeds = iteration_noise(seed, iteration, config, (act_dim, obs_dim))
         shaped = np.zeros((config.n_directions, 2))
         returns = []
         for k, delta in enumerate(deltas):
-            for sign_index, sign in enumerate((1.0, -1.0)):
+            for side, sign in enumerate((1.0, -1.0)):
                 policy = LinearPolicy(weights + sign * config.noise * delta, mean, std, low, high)
-                shaped[k, sign_index], total, states = _rollout(env, policy, int(rng.integers(2**31)), config)
-                returns.append(total)
-                stats.push_batch(states)
-                steps += len(states) - 1
-                bar.update(len(states) - 1)
+                episode = rollout(env, policy, int(env_seeds[k, side]), config.episode_steps)
+                shaped[k, side] = episode.rewards.sum() - config.alive_bonus * len(episode.rewards)
+                returns.append(episode.rewards.sum())
+                stats.push_batch(episode.observations[1:])
+                steps += len(episode.rewards)
+                bar.update(len(episode.rewards))
         best = np.argsort(shaped.max(axis=1))[::-1][: config.top_directions]
         sigma = shaped[best].std() + 1e-8
         weights = weights + config.step_size / (config.top_directions * sigma) * np.einsum(
             "k,kij->ij", shaped[best, 0] - shaped[best, 1], deltas[best])
+        log["steps"].append(steps)
+        log["train_return"].append(float(np.mean(returns)))
         iteration += 1
-        policy = LinearPolicy(weights.copy(), stats.mean.copy(), stats.std.copy(), low, high)
-        history.append({"iteration": iteration, "steps": steps, "train/return_mean": float(np.mean(returns))})
-        bar.set_postfix(ret=f"{np.mean(returns):.0f}")
+        bar.set_postfix(ret=f"{np.mean(returns):.0f}", eval=f"{eval_return[-1]:.0f}")
         if on_iteration is not None:
-            on_iteration(iteration, steps, policy, float(np.mean(returns)))
+            on_iteration(iteration, steps, LinearPolicy(weights, stats.mean, stats.std, low, high),
+                         float(np.mean(returns)))
     bar.close()
     env.close()
-    return policy, history
+    final = LinearPolicy(weights, stats.mean.copy(), stats.std.copy(), low, high)
+    arrays = {name: np.asarray(values) for name, values in log.items()}
+    return ARSRun(env_id, seed, config, eval_iteration=np.asarray(eval_iteration),
+                  eval_return=np.asarray(eval_return), final=final,
+                  wall_seconds=time.perf_counter() - start, **arrays)
+
+
+def replay_rollouts(run, iterations, progress=True):
+    """Re-run the training rollouts of ``iterations`` exactly as training made them.
+
+    Yields
+    ------
+    (iteration, Rollout) for the 2N rollouts of each iteration, in training order.
+    """
+    env = _make_env(run.env_id)
+    for iteration in tqdm(list(iterations), desc=f"replay {run.env_id}", unit="iter", disable=not progress):
+        center = run.policy(iteration)
+        deltas, env_seeds = iteration_noise(run.seed, iteration, run.config, center.weights.shape)
+        for k, delta in enumerate(deltas):
+            for side, sign in enumerate((1.0, -1.0)):
+                policy = LinearPolicy(center.weights + sign * run.config.noise * delta, center.obs_mean,
+                                      center.obs_std, center.low, center.high)
+                yield iteration, rollout(env, policy, int(env_seeds[k, side]), run.config.episode_steps)
+    env.close()

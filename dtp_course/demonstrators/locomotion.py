@@ -1,0 +1,179 @@
+"""Linear ARS demonstrators for Hopper, HalfCheetah and Walker2d (MuJoCo, v5).
+
+``train(robot)`` runs ARS (:mod:`.ars`) with the robot's settings and writes
+the whole run, every iteration's starting policy included, to
+``data/demonstrators/<robot>-ars.npz`` (tens of kB, committed) plus a JSON
+summary. From that file:
+
+* the **expert** is the evaluated checkpoint with the best return;
+* the **medium** policy is the first evaluated checkpoint whose return
+  reaches ``MEDIUM_FRACTION`` of the expert's, as D4RL's medium policies are
+  early stops of the expert's training run;
+* the **medium-replay** data are the training rollouts of every iteration
+  before the medium checkpoint, replayed exactly (:func:`.ars.replay_rollouts`).
+
+Command: ``dtp-course demonstrators train hopper`` (seeded, one core).
+"""
+
+import json
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+
+from ..config import REPO_ROOT
+from ..errors import UnknownDatasetError
+from .ars import ARSConfig, ARSRun, rollout, train_ars, _make_env
+
+MEDIUM_FRACTION = 0.45  # medium return / expert return (D4RL: roughly one third to one half)
+CARD_EPISODES = 20      # episodes behind the returns on the card
+
+
+@dataclass(frozen=True)
+class Robot:
+    env_id: str
+    config: ARSConfig
+    seed: int
+    expert_target: float  # the issue's bar for the expert's mean return
+
+
+# Step sizes and noise follow Mania et al. (2018), Table 9 (V2-t); budgets fit one core here.
+ROBOTS = {
+    "hopper": Robot("Hopper-v5", ARSConfig(n_directions=8, top_directions=4, step_size=0.01, noise=0.025,
+                                           alive_bonus=1.0, total_steps=5_000_000, eval_every=5), 0, 3000),
+    "halfcheetah": Robot("HalfCheetah-v5", ARSConfig(n_directions=32, top_directions=4, step_size=0.02, noise=0.03,
+                                                     total_steps=6_000_000, eval_every=2), 0, 6000),
+    "walker2d": Robot("Walker2d-v5", ARSConfig(n_directions=40, top_directions=30, step_size=0.03, noise=0.025,
+                                               alive_bonus=1.0, total_steps=8_000_000, eval_every=2), 0, 4000),
+}
+
+
+def _robot(name):
+    if name not in ROBOTS:
+        raise UnknownDatasetError(f"unknown robot {name!r}; choose from {sorted(ROBOTS)}")
+    return ROBOTS[name]
+
+
+def run_path(name):
+    return REPO_ROOT / "data" / "demonstrators" / f"{name}-ars.npz"
+
+
+def train(name, total_steps=None, seed=None, progress=True):
+    """Train robot ``name``'s demonstrator and write its run file and summary.
+
+    Returns
+    -------
+    dict, the summary also written to ``<robot>-ars.json``.
+    """
+    robot = _robot(name)
+    config = robot.config if total_steps is None else replace(robot.config, total_steps=total_steps)
+    run = train_ars(robot.env_id, config, seed=robot.seed if seed is None else seed, progress=progress)
+    path = run_path(name)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    run.save(path)
+    summary = summarize(name, run)
+    path.with_suffix(".json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def load_run(name):
+    path = run_path(name)
+    if not path.exists():
+        raise FileNotFoundError(f"{path} is missing: run `dtp-course demonstrators train {name}`")
+    return ARSRun.load(path)
+
+
+def checkpoints(run):
+    """``{"expert": iteration, "medium": iteration}`` chosen from the run's evaluations."""
+    best = int(np.argmax(run.eval_return))
+    reached = np.flatnonzero(run.eval_return >= MEDIUM_FRACTION * run.eval_return[best])
+    return {"expert": int(run.eval_iteration[best]), "medium": int(run.eval_iteration[reached[0]])}
+
+
+def demonstrator(name, level):
+    """The ``"medium"`` or ``"expert"`` linear policy of robot ``name``."""
+    run = load_run(name)
+    return run.policy(checkpoints(run)[level])
+
+
+def episode_returns(env_id, policy, n_episodes, seed):
+    """Returns of ``n_episodes`` episodes (1000 steps at most), env seeds ``seed + i``."""
+    env = _make_env(env_id)
+    returns = [rollout(env, policy, seed + i, 1000).rewards.sum() for i in range(n_episodes)]
+    env.close()
+    return np.asarray(returns)
+
+
+def summarize(name, run):
+    chosen = checkpoints(run)
+    summary = {"robot": name, "env_id": run.env_id, "method": "ARS V2-t, linear policy",
+               "seed": run.seed, "config": asdict(run.config), "iterations": len(run.steps),
+               "train_steps": int(run.steps[-1]), "wall_seconds": round(run.wall_seconds, 1)}
+    for level, iteration in chosen.items():
+        returns = episode_returns(run.env_id, run.policy(iteration), CARD_EPISODES, seed=5_000_000)
+        summary[level] = {"iteration": iteration, "train_steps_before": int(run.steps[iteration - 1]) if iteration else 0,
+                          "return_mean": round(float(returns.mean()), 1), "return_std": round(float(returns.std()), 1),
+                          "episodes": CARD_EPISODES}
+    return summary
+
+
+# ---------------------------------------------------------------------------
+# The four D4RL-style datasets of one robot
+# ---------------------------------------------------------------------------
+
+DATA_STEPS = 1_000_000        # medium and expert, as D4RL
+QUICK_DATA_STEPS = 20_000
+ACTION_NOISE = 0.1            # std of the Gaussian noise on data actions (stands in for SAC's sampling)
+QUICK_REPLAY_STRIDE = 10      # quick mode replays every 10th training iteration only
+
+
+class Demonstrator:
+    """``robot``'s ``level`` policy, loaded from its run file on first call."""
+
+    def __init__(self, robot, level):
+        self.robot, self.level, self._policy = robot, level, None
+        self.__name__ = f"ARS {level} ({robot})"
+
+    def __call__(self, observation):
+        if self._policy is None:
+            self._policy = demonstrator(self.robot, self.level)
+        return self._policy(observation)
+
+    def __repr__(self):
+        return f"Demonstrator({self.robot!r}, {self.level!r})"
+
+
+def make_episodes(robot, kind, seed, progress=True):
+    """Episodes (Minari ``EpisodeBuffer``) of dataset ``dtp/<robot>/<kind>-v0``.
+
+    * ``medium`` / ``expert``: ``DATA_STEPS`` steps of that policy with
+      Gaussian action noise of std ``ACTION_NOISE``.
+    * ``medium-expert``: the medium episodes followed by the expert ones.
+    * ``medium-replay``: every training rollout before the medium checkpoint.
+    """
+    import dataclasses
+
+    import gymnasium as gym
+
+    from ..config import pick
+    from ..generate import episode_buffer, rollout_steps
+    from .ars import replay_rollouts
+    from .classic_control import GaussianNoise
+
+    env_id = ROBOTS[robot].env_id
+    if kind in ("medium", "expert"):
+        space = gym.make(env_id).action_space
+        behaviour = GaussianNoise(Demonstrator(robot, kind), space, sigma_range=(ACTION_NOISE, ACTION_NOISE))
+        offset = {"medium": 0, "expert": 500_000}[kind]
+        return rollout_steps(env_id, behaviour, pick(DATA_STEPS, QUICK_DATA_STEPS), seed + offset,
+                             progress=progress, desc=f"{robot} {kind}")
+    if kind == "medium-expert":
+        medium = make_episodes(robot, "medium", seed, progress)
+        expert = make_episodes(robot, "expert", seed, progress)
+        return medium + [dataclasses.replace(episode, id=len(medium) + i) for i, episode in enumerate(expert)]
+    if kind == "medium-replay":
+        run = load_run(robot)
+        iterations = range(0, checkpoints(run)["medium"], pick(1, QUICK_REPLAY_STRIDE))
+        return [episode_buffer(i, ep.observations, ep.actions, ep.rewards, ep.terminated, seed=ep.seed)
+                for i, (_, ep) in enumerate(replay_rollouts(run, iterations, progress=progress))]
+    raise ValueError(f"unknown locomotion dataset kind {kind!r}")
+
