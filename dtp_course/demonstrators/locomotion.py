@@ -85,7 +85,9 @@ def load_run(name):
 def checkpoints(run):
     """``{"expert": iteration, "medium": iteration}`` chosen from the run's evaluations."""
     best = int(np.argmax(run.eval_return))
-    reached = np.flatnonzero(run.eval_return >= MEDIUM_FRACTION * run.eval_return[best])
+    reached = np.flatnonzero((run.eval_return >= MEDIUM_FRACTION * run.eval_return[best]) & (run.eval_iteration > 0))
+    if best == 0 or len(reached) == 0:
+        raise ValueError(f"the {run.env_id} run never improved on its starting policy: train it longer")
     return {"expert": int(run.eval_iteration[best]), "medium": int(run.eval_iteration[reached[0]])}
 
 

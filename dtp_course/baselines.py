@@ -1,0 +1,175 @@
+"""Neural offline-RL baselines from d3rlpy, on any :class:`~dtp_course.data.OfflineDataset`.
+
+    policy = train_baseline("iql", dataset, steps=20_000, seconds=300)
+    evaluate(policy, dataset)
+
+Every baseline trains under two explicit budgets, gradient ``steps`` and
+wall-clock ``seconds``, whichever runs out first; the policy records what it
+actually used (``steps_``, ``fit_time_``). d3rlpy is slow on a CPU, so the
+budget is part of every result that quotes a baseline.
+
+The returned policy follows the protocol :func:`dtp_course.evaluate` uses:
+``reset(target_return)``, ``act(observation or batch)``, ``observe(reward or
+rewards)``. For the Decision Transformer, ``reset`` starts one d3rlpy
+stateful wrapper per parallel episode.
+"""
+
+import time
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+ALGORITHMS = ("bc", "cql", "iql", "td3+bc", "dt")
+
+
+class _OutOfTime(Exception):
+    pass
+
+
+def to_mdp_dataset(dataset):
+    """The dataset as a d3rlpy ``MDPDataset`` (episodes cut where ours are)."""
+    from d3rlpy.constants import ActionSpace
+    from d3rlpy.dataset import MDPDataset
+
+    ends = np.append(dataset.episode_starts[1:], True)
+    terminals = (dataset.terminations & ends).astype(np.float32)
+    timeouts = (ends & ~dataset.terminations).astype(np.float32)
+    discrete = dataset.is_discrete
+    return MDPDataset(
+        observations=dataset.observations.astype(np.float32),
+        actions=dataset.actions if discrete else dataset.actions.astype(np.float32),
+        rewards=dataset.rewards.astype(np.float32),
+        terminals=terminals,
+        timeouts=timeouts,
+        action_space=ActionSpace.DISCRETE if discrete else ActionSpace.CONTINUOUS,
+        action_size=int(dataset.action_space.n) if discrete else dataset.actions.shape[1],
+    )
+
+
+def _config(name, discrete, batch_size):
+    import d3rlpy.algos as algos
+    from d3rlpy.preprocessing import StandardObservationScaler
+
+    scaler = StandardObservationScaler()
+    if discrete:
+        table = {"bc": algos.DiscreteBCConfig, "cql": algos.DiscreteCQLConfig,
+                 "dt": algos.DiscreteDecisionTransformerConfig}
+    else:
+        table = {"bc": algos.BCConfig, "cql": algos.CQLConfig, "iql": algos.IQLConfig,
+                 "td3+bc": algos.TD3PlusBCConfig, "dt": algos.DecisionTransformerConfig}
+    if name not in table:
+        kind = "discrete" if discrete else "continuous"
+        raise InvalidInputError(f"no {name!r} baseline for {kind} actions; choose from {sorted(table)}")
+    return table[name](batch_size=batch_size, observation_scaler=scaler)
+
+
+def _quiet_d3rlpy():
+    """d3rlpy logs every parameter at INFO through structlog; keep warnings only."""
+    import logging
+
+    import structlog
+
+    structlog.configure(wrapper_class=structlog.make_filtering_bound_logger(logging.WARNING))
+
+
+def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=256, progress=True):
+    """Train d3rlpy's ``name`` on ``dataset`` within ``steps`` and ``seconds``.
+
+    Parameters
+    ----------
+    name : {"bc", "cql", "iql", "td3+bc", "dt"}
+    dataset : OfflineDataset
+    steps : int
+        Gradient-step budget.
+    seconds : float
+        Wall-clock budget; training stops at the first check after it.
+    seed : int
+
+    Returns
+    -------
+    D3RLPolicy
+    """
+    import d3rlpy
+
+    if name not in ALGORITHMS:
+        raise InvalidInputError(f"unknown baseline {name!r}; choose from {list(ALGORITHMS)}")
+    if steps <= 0 or seconds <= 0:
+        raise InvalidInputError("steps and seconds must both be positive budgets")
+    _quiet_d3rlpy()
+    d3rlpy.seed(seed)
+    algo = _config(name, dataset.is_discrete, batch_size).create(device="cpu:0")
+    mdp = to_mdp_dataset(dataset)
+    done = {"steps": 0}
+    start = time.perf_counter()
+
+    def check_budget(algo, epoch, total_step):
+        done["steps"] = total_step
+        if time.perf_counter() - start > seconds:
+            raise _OutOfTime
+
+    options = dict(n_steps=steps, n_steps_per_epoch=min(steps, 1000), show_progress=progress,
+                   save_interval=10**9, experiment_name=f"dtp-{name}", with_timestamp=False,
+                   logger_adapter=d3rlpy.logging.NoopAdapterFactory(), callback=check_budget)
+    try:
+        algo.fit(mdp, **options)
+    except _OutOfTime:
+        pass
+    return D3RLPolicy(name, algo, dataset, fit_time=time.perf_counter() - start, steps=done["steps"],
+                      budget={"steps": steps, "seconds": seconds})
+
+
+class D3RLPolicy:
+    """A trained d3rlpy algorithm behind the evaluate protocol.
+
+    Attributes
+    ----------
+    name_ : str
+    algo_ : d3rlpy algorithm
+    fit_time_ : float, seconds of training
+    steps_ : int, gradient steps done
+    budget_ : dict, the ``steps`` and ``seconds`` allowed
+    max_return_ : float, best episode return in the data (default DT target)
+    """
+
+    def __init__(self, name, algo, dataset, fit_time, steps, budget):
+        self.name_, self.algo_ = name, algo
+        self.fit_time_, self.steps_, self.budget_ = fit_time, steps, budget
+        self.env_id_, self.dataset_id_ = dataset.env_id, dataset.dataset_id
+        self.ref_min_score_, self.ref_max_score_ = dataset.ref_min_score, dataset.ref_max_score
+        self.action_space_ = dataset.action_space
+        self.max_return_ = float(dataset.episode_returns().max())
+        self._wrappers = None
+
+    def __repr__(self):
+        return f"D3RLPolicy({self.name_!r}, {self.steps_} steps in {self.fit_time_:.0f} s, {self.dataset_id_!r})"
+
+    def reset(self, target_return=None, n=1):
+        """Start episode(s); ``target_return`` float or shape (n_envs,) (DT only; default ``max_return_``)."""
+        if self.name_ == "dt":
+            target = self.max_return_ if target_return is None else target_return
+            targets = np.asarray(target, dtype=float)
+            targets = targets if targets.ndim == 1 else np.full(n, float(targets))
+            self._wrappers = [self.algo_.as_stateful_wrapper(target_return=float(g)) for g in targets]
+            self._rewards = np.zeros(len(targets))
+        return self
+
+    def act(self, observation):
+        """Action for one observation (obs_dim,) or a batch (n, obs_dim)."""
+        batch = np.asarray(observation, dtype=np.float32)
+        single = batch.ndim == 1
+        batch = batch[None] if single else batch
+        if self.name_ == "dt":
+            if self._wrappers is None or len(self._wrappers) != len(batch):
+                self.reset(n=len(batch))
+            actions = np.stack([w.predict(o, float(r)) for w, o, r in zip(self._wrappers, batch, self._rewards)])
+        else:
+            actions = self.algo_.predict(batch)
+        if not self.action_space_.shape == ():
+            actions = np.clip(actions, self.action_space_.low, self.action_space_.high)
+        return actions[0] if single else actions
+
+    def observe(self, reward):
+        if self.name_ == "dt":
+            self._rewards = np.broadcast_to(np.asarray(reward, dtype=float), (len(self._wrappers),)).copy()
+        return self
