@@ -166,6 +166,13 @@ class OfflineDataset:
         """D4RL score of ``returns`` against this dataset's references (NaN without them)."""
         return normalized_score(returns, self.ref_min_score, self.ref_max_score)
 
+    def iter_episodes(self):
+        """Yield ``(observations (T + 1, obs_dim), actions (T, ...), rewards (T,), terminated)`` per episode."""
+        bounds = np.append(np.flatnonzero(self.episode_starts), len(self))
+        for start, stop in zip(bounds[:-1], bounds[1:]):
+            observations = np.concatenate([self.observations[start:stop], self.next_observations[stop - 1:stop]])
+            yield observations, self.actions[start:stop], self.rewards[start:stop], bool(self.terminations[stop - 1])
+
     def with_rewards(self, rewards):
         """A copy with other rewards (same shape), e.g. ``returns.delay_rewards(...)``."""
         rewards = np.asarray(rewards, dtype=np.float64)

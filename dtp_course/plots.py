@@ -42,3 +42,39 @@ def score_bars(table, x="policy", y="eval/return_mean", hue=None, ax=None, title
         ax.annotate(label, (ax.get_xlim()[1], value), ha="right", va="bottom", color="gray")
     ax.set_title(title or y)
     return ax
+
+
+def ours_vs_paper(table, ax=None, title=None):
+    """Grouped bars of our normalized scores (± std over seeds) with the paper's as markers.
+
+    ``table`` has one row per (``dataset``, ``algorithm``) with columns
+    ``score``, ``score_std`` and ``paper`` (the paper's score on D4RL, or NaN).
+    """
+    datasets = list(dict.fromkeys(table["dataset"]))
+    algorithms = list(dict.fromkeys(table["algorithm"]))
+    ax = ax or plt.subplots(figsize=(max(6, 0.9 * len(datasets)), 3.5))[1]
+    width = 0.8 / len(algorithms)
+    colours = sns.color_palette("deep", len(algorithms))
+    for index, (algorithm, colour) in enumerate(zip(algorithms, colours)):
+        rows = table[table["algorithm"] == algorithm].set_index("dataset").reindex(datasets)
+        x = np.arange(len(datasets)) + (index - (len(algorithms) - 1) / 2) * width
+        ax.bar(x, rows["score"], width, yerr=rows["score_std"].fillna(0), color=colour, capsize=2,
+               label=f"{algorithm} (ours)")
+        ax.scatter(x, rows["paper"], marker="D", color="black", s=14, zorder=3,
+                   label="paper, D4RL data" if index == 0 else None)
+    ax.axhline(100, color="gray", linestyle=":", linewidth=1)
+    ax.set_xticks(np.arange(len(datasets)), datasets, rotation=45, ha="right")
+    ax.set_ylabel("normalized score (100 = expert)")
+    ax.set_title(title or "Our data (bars) and the paper's D4RL numbers (diamonds)")
+    ax.legend(fontsize=8, ncol=len(algorithms) + 1)
+    return ax
+
+
+def score_curve(table, x, hue=None, y="score", ax=None, title=None, xlabel=None):
+    """Mean score (± std over seeds) against a setting ``x``, one line per ``hue``."""
+    ax = ax or plt.subplots(figsize=(6, 3.5))[1]
+    sns.lineplot(data=table, x=x, y=y, hue=hue, marker="o", errorbar="sd", ax=ax)
+    ax.set_xlabel(xlabel or x)
+    ax.set_ylabel("normalized score (100 = expert)")
+    ax.set_title(title or f"{y} against {x}")
+    return ax

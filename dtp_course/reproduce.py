@@ -154,3 +154,25 @@ def summarize(frame, by=("dataset_id", "algorithm")):
     table = frame.groupby(list(by)).agg(score=("score", "mean"), score_std=("score", "std"),
                                         fit_seconds=("fit_seconds", "mean"), seeds=("seed", "nunique"))
     return table.round(2).reset_index()
+
+
+def table1_with_paper(frame):
+    """:func:`summarize` of a table1 CSV plus the paper's score for each cell.
+
+    Returns
+    -------
+    DataFrame with columns robot, kind, dataset ("hopper medium"...), algorithm,
+    score, score_std, fit_seconds, seeds, paper.
+    """
+    table = summarize(frame)
+    parts = table["dataset_id"].str.extract(r"dtp/(?P<robot>[a-z0-9]+)/(?P<kind>[a-z-]+)-v0")
+    table = table.join(parts)
+    table["dataset"] = table["robot"] + " " + table["kind"]
+    column = {"rwdtp": 0, "rcdtp": 1}
+    table["paper"] = [PAPER_TABLE1.get((robot, kind), (np.nan, np.nan))[column[algorithm]]
+                      if algorithm in column else np.nan
+                      for robot, kind, algorithm in zip(table["robot"], table["kind"], table["algorithm"])]
+    order = {(robot, kind): i for i, (robot, kind) in enumerate((r, k) for r in ROBOTS for k in KINDS)}
+    table["_order"] = [order.get((r, k), 99) for r, k in zip(table["robot"], table["kind"])]
+    table = table.sort_values(["_order", "algorithm"], ascending=[True, False]).drop(columns="_order")
+    return table[["robot", "kind", "dataset", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]

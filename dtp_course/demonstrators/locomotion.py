@@ -42,8 +42,8 @@ ROBOTS = {
                                            alive_bonus=1.0, total_steps=5_000_000, eval_every=5), 0, 3000),
     "halfcheetah": Robot("HalfCheetah-v5", ARSConfig(n_directions=32, top_directions=4, step_size=0.02, noise=0.03,
                                                      total_steps=6_000_000, eval_every=2), 0, 6000),
-    "walker2d": Robot("Walker2d-v5", ARSConfig(n_directions=40, top_directions=30, step_size=0.03, noise=0.025,
-                                               alive_bonus=1.0, total_steps=8_000_000, eval_every=2), 0, 4000),
+    "walker2d": Robot("Walker2d-v5", ARSConfig(n_directions=16, top_directions=8, step_size=0.02, noise=0.025,
+                                               alive_bonus=1.0, total_steps=8_000_000, eval_every=4), 0, 4000),
 }
 
 
@@ -152,8 +152,6 @@ def make_episodes(robot, kind, seed, progress=True):
     * ``medium-expert``: the medium episodes followed by the expert ones.
     * ``medium-replay``: every training rollout before the medium checkpoint.
     """
-    import dataclasses
-
     import gymnasium as gym
 
     from ..config import pick
@@ -169,9 +167,12 @@ def make_episodes(robot, kind, seed, progress=True):
         return rollout_steps(env_id, behaviour, pick(DATA_STEPS, QUICK_DATA_STEPS), seed + offset,
                              progress=progress, desc=f"{robot} {kind}")
     if kind == "medium-expert":
-        medium = make_episodes(robot, "medium", seed, progress)
-        expert = make_episodes(robot, "expert", seed, progress)
-        return medium + [dataclasses.replace(episode, id=len(medium) + i) for i, episode in enumerate(expert)]
+        # The two datasets themselves, read back from the store (made first if missing).
+        from ..data import load_dataset
+
+        parts = [load_dataset(f"dtp/{robot}/{level}-v0", progress=progress) for level in ("medium", "expert")]
+        return [episode_buffer(i, *arrays) for i, arrays in enumerate(
+            arrays for part in parts for arrays in part.iter_episodes())]
     if kind == "medium-replay":
         run = load_run(robot)
         iterations = range(0, checkpoints(run)["medium"], pick(1, QUICK_REPLAY_STRIDE))
