@@ -108,7 +108,7 @@ _CHEETAH_NAMES = ("tip z", "tip angle", "back thigh angle", "back shin angle", "
                   "back foot angular velocity", "front thigh angular velocity", "front shin angular velocity",
                   "front foot angular velocity")
 _LOCOMOTION_KINDS = {
-    "medium": "1M steps of the medium ARS policy (first checkpoint at >= 45% of the expert's return), "
+    "medium": "1M steps of the medium ARS policy (first checkpoint at >= 40% of the expert's return), "
               "Gaussian action noise std 0.1.",
     "medium-replay": "every training rollout of the ARS run before the medium checkpoint, replayed exactly.",
     "medium-expert": "the medium dataset's episodes followed by the expert dataset's.",

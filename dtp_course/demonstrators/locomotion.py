@@ -24,7 +24,7 @@ from ..config import REPO_ROOT
 from ..errors import UnknownDatasetError
 from .ars import ARSConfig, ARSRun, rollout, train_ars, _make_env
 
-MEDIUM_FRACTION = 0.45  # medium return / expert return (D4RL: roughly one third to one half)
+MEDIUM_FRACTION = 0.4   # medium return / expert return (D4RL: roughly one third to one half)
 CARD_EPISODES = 20      # episodes behind the returns on the card
 
 
@@ -70,8 +70,13 @@ def train(name, total_steps=None, seed=None, progress=True):
     path = run_path(name)
     path.parent.mkdir(parents=True, exist_ok=True)
     run.save(path)
-    summary = summarize(name, run)
-    path.with_suffix(".json").write_text(json.dumps(summary, indent=2) + "\n")
+    return write_summary(name, run)
+
+
+def write_summary(name, run=None):
+    """Evaluate the chosen checkpoints and write ``<robot>-ars.json``; returns the summary."""
+    summary = summarize(name, run or load_run(name))
+    run_path(name).with_suffix(".json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
 
