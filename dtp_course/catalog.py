@@ -108,11 +108,11 @@ _CHEETAH_NAMES = ("tip z", "tip angle", "back thigh angle", "back shin angle", "
                   "back foot angular velocity", "front thigh angular velocity", "front shin angular velocity",
                   "front foot angular velocity")
 _LOCOMOTION_KINDS = {
-    "medium": "1M steps of the medium ARS policy (first checkpoint at >= 40% of the expert's return), "
-              "Gaussian action noise std 0.1.",
+    "medium": "1M steps of the medium ARS policy (first checkpoint at >= 40% of the expert's return) "
+              "with Gaussian action noise.",
     "medium-replay": "every training rollout of the ARS run before the medium checkpoint, replayed exactly.",
     "medium-expert": "the medium dataset's episodes followed by the expert dataset's.",
-    "expert": "1M steps of the expert ARS policy (best evaluated checkpoint), Gaussian action noise std 0.1.",
+    "expert": "1M steps of the expert ARS policy (best evaluated checkpoint) with Gaussian action noise.",
 }
 
 
@@ -127,7 +127,8 @@ def _locomotion_recipes():
                 expert=locomotion.Demonstrator(robot, "expert"),
                 seed=seed,
                 description=f"{spec.env_id}, {kind}: {what} Linear policies trained here by ARS "
-                            f"(data/demonstrators/{robot}-ars.json).",
+                            f"(data/demonstrators/{robot}-ars.json); action noise std "
+                            f"{locomotion.ACTION_NOISE[robot]}.",
                 observation_names=names[robot],
                 build=partial(locomotion.make_episodes, robot, kind),
                 reference_episodes=(REFERENCE_EPISODES, 5),

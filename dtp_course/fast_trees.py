@@ -1,24 +1,24 @@
-"""A fast path for single-step inference: every tree of a model as flat numpy arrays.
+"""A fast path for single-step inference: every tree of a model as flat arrays.
 
-XGBoost's ``predict`` costs milliseconds per call whatever the model (setting
-up a prediction for one row dominates). In a control loop we ask for one
+XGBoost's ``predict`` costs about a millisecond or more per call whatever the
+model (setting up a prediction dominates). In a control loop we ask for one
 action at a time, so this module walks the trees itself:
 
 1. ``FlatTrees.from_xgboost`` reads the model's JSON dump once and lays all
    nodes of all trees end to end: ``feature``, ``threshold``, ``left`` (the
-   right child is always ``left + 1`` in XGBoost's layout) and each leaf's value.
-   A leaf points to itself with threshold ``+inf``, so walking past it stays put.
-2. ``margin(x)`` starts one cursor per tree at its root and advances all of them
-   one level per step, ``node = left[node] + (x[feature[node]] >= threshold[node])``,
-   ``max_depth`` times, then sums the leaves each cursor reached (plus the base score).
+   right child is always ``left + 1`` in XGBoost's layout) and each leaf's value
+   (a vector for multi-output trees). Leaves have threshold ``+inf``.
+2. ``margin(x)`` walks every tree from its root, going right when
+   ``x[feature] >= threshold``, and adds up the leaves it reaches plus the
+   base score: a plain loop, compiled by numba.
 
-The actions are XGBoost's (``tests/test_fast_trees.py`` checks them on every
-model kind the policies fit); the cost is ``max_depth`` numpy steps over
-``n_trees`` cursors, not a call into XGBoost.
+The actions are XGBoost's (``tests/test_fast_trees.py`` checks every model kind
+the policies fit).
 """
 
 import json
 
+import numba
 import numpy as np
 
 
@@ -32,13 +32,12 @@ class FlatTrees:
     value : ndarray of float32, shape (n_nodes, n_outputs); nonzero at leaves only
     roots : ndarray of int64, shape (n_trees,)
     base_margin : ndarray of float32, shape (n_outputs,)
-    depth : int, enough steps to reach a leaf from every root
     objective : str, XGBoost's objective name
     """
 
-    def __init__(self, feature, threshold, left, value, roots, base_margin, depth, objective):
+    def __init__(self, feature, threshold, left, value, roots, base_margin, objective):
         self.feature, self.threshold, self.left, self.value = feature, threshold, left, value
-        self.roots, self.base_margin, self.depth, self.objective = roots, base_margin, depth, objective
+        self.roots, self.base_margin, self.objective = roots, base_margin, objective
 
     @classmethod
     def from_xgboost(cls, booster):
@@ -54,7 +53,7 @@ class FlatTrees:
         base_margin = np.broadcast_to(base, (n_outputs,)).astype(np.float32)
 
         features, thresholds, lefts, values, roots = [], [], [], [], []
-        offset, depth = 0, 0
+        offset = 0
         for tree, group in zip(model["trees"], model["tree_info"]):
             left = np.array(tree["left_children"], dtype=np.int64)
             right = np.array(tree["right_children"], dtype=np.int64)
@@ -71,30 +70,19 @@ class FlatTrees:
                 value[leaf, group] = np.array(tree["split_conditions"], dtype=np.float32)[leaf]
             threshold = np.array(tree["split_conditions"], dtype=np.float32)
             threshold[leaf] = np.inf
-            node_ids = np.arange(n)
             features.append(np.where(leaf, 0, np.array(tree["split_indices"], dtype=np.int64)))
             thresholds.append(threshold)
-            lefts.append(np.where(leaf, node_ids, left) + offset)
+            lefts.append(np.where(leaf, -1, left + offset))
             values.append(value)
             roots.append(offset)
-            depth = max(depth, _depth(left))
             offset += n
         return cls(np.concatenate(features), np.concatenate(thresholds), np.concatenate(lefts),
-                   np.concatenate(values), np.array(roots, dtype=np.int64), base_margin, depth, objective)
+                   np.concatenate(values), np.array(roots, dtype=np.int64), base_margin, objective)
 
     def margin(self, x):
-        """Raw scores, shape (n, n_outputs), for ``x`` of shape (n, n_features) float32."""
-        x = np.asarray(x, dtype=np.float32)
-        if len(x) == 1:  # the control-loop case: 1-D takes are the cheapest numpy steps
-            row, node, take = x[0], self.roots, np.take
-            for _ in range(self.depth):
-                node = take(self.left, node) + (take(row, take(self.feature, node)) >= take(self.threshold, node))
-            return (take(self.value, node, axis=0).sum(axis=0) + self.base_margin)[None]
-        rows = np.arange(len(x))[:, None]
-        node = np.broadcast_to(self.roots, (len(x), len(self.roots)))
-        for _ in range(self.depth):
-            node = self.left[node] + (x[rows, self.feature[node]] >= self.threshold[node])
-        return self.value[node].sum(axis=1) + self.base_margin
+        """Raw scores, shape (n, n_outputs), for ``x`` of shape (n, n_features)."""
+        x = np.ascontiguousarray(x, dtype=np.float32)
+        return _walk(x, self.roots, self.feature, self.threshold, self.left, self.value, self.base_margin)
 
     def predict(self, x):
         """What the XGBoost sklearn model's ``predict`` returns: values, or class labels."""
@@ -106,10 +94,16 @@ class FlatTrees:
         return margin
 
 
-def _depth(left):
-    """Depth of a tree given its left-children array (children come after parents)."""
-    depth = np.zeros(len(left), dtype=np.int64)
-    for node in range(len(left)):
-        if left[node] != -1:
-            depth[left[node]] = depth[left[node] + 1] = depth[node] + 1
-    return int(depth.max())
+@numba.njit(cache=True, nogil=True)
+def _walk(x, roots, feature, threshold, left, value, base_margin):
+    out = np.empty((x.shape[0], value.shape[1]), dtype=np.float32)
+    for row in range(x.shape[0]):
+        total = base_margin.copy()
+        for root in roots:
+            node = root
+            while threshold[node] != np.inf:  # internal node
+                node = left[node] + (x[row, feature[node]] >= threshold[node])
+            total += value[node]
+        out[row] = total
+    return out
+

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CorruptFileError, EnvironmentMismatchError, InvalidInputError, NotFittedError
+from .fast_trees import FlatTrees
 from .returns import discounted_returns, return_weights, returns_to_go
 from .trees import (
     fit_xgboost,
@@ -114,6 +115,14 @@ class _TreePolicy:
                 f"This {name} instance is not fitted yet. Call 'fit' with an OfflineDataset, "
                 f"or {name}.load(path), before using it."
             )
+
+    @property
+    def flat_trees_(self):
+        """The fitted trees as flat arrays for fast per-step ``act`` (built on first use)."""
+        self._check_fitted()
+        if getattr(self, "_flat_trees", None) is None or self._flat_trees[0] is not self.model_:
+            self._flat_trees = (self.model_, FlatTrees.from_xgboost(self.model_.get_booster()))
+        return self._flat_trees[1]
 
     def _check_observations(self, observations):
         """Return observations as float32 of shape (n, obs_dim), and whether one was given."""
@@ -295,7 +304,7 @@ class RWDTP(_TreePolicy):
         """Action for one observation of shape (obs_dim,), or a batch of shape (n, obs_dim)."""
         self._check_fitted()
         batch, single = self._check_observations(observation)
-        actions = predict_actions(self.model_, batch, self.action_space_)
+        actions = predict_actions(self.model_, batch, self.action_space_, flat=self.flat_trees_)
         return actions[0] if single else actions
 
 
@@ -384,7 +393,7 @@ class RCDTP(_TreePolicy):
                 "call reset(target_return) with one target per environment"
             )
         features = rcdtp_features(batch, self.target_return, self.timestep)
-        actions = predict_actions(self.model_, features, self.action_space_)
+        actions = predict_actions(self.model_, features, self.action_space_, flat=self.flat_trees_)
         return actions[0] if single else actions
 
     def observe(self, reward):

@@ -12,6 +12,7 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
 
 import csv
 import json
+import os
 import platform
 import time
 from pathlib import Path
@@ -44,7 +45,7 @@ PAPER_DELAYED = {"medium": (53.96, 49.78), "medium-replay": (78.89, 52.91),
 # Locomotion settings of the two policies (the paper's starting points).
 RWDTP_PARAMS = dict(gamma=0.99, p=1.0, n_estimators=100, max_depth=11)
 RCDTP_PARAMS = dict(n_estimators=1000, max_depth=6)
-FAST_XGB = dict(max_bin=64, multi_strategy="multi_output_tree")  # see benchmarks/fit_time.py
+FAST_XGB = dict(max_bin=64)  # see benchmarks/fit_time.py and the README
 
 
 def results_dir():
@@ -94,7 +95,7 @@ def run_grid(cells, out, progress=True):
         done = {row["key"] for row in csv.DictReader(out.open())}
     todo = [cell for cell in cells if _key(cell) not in done]
     datasets = {}
-    machine = f"{platform.machine()} {platform.processor() or ''} {__import__('os').cpu_count()} cores".strip()
+    machine = f"{platform.machine()} {os.cpu_count()} cores"
     for cell in tqdm(todo, desc=out.stem, unit="run", disable=not progress):
         settings = {k: v for k, v in cell.items() if k not in ("dataset_id", "algorithm", "seed", "rewards")}
         if cell["dataset_id"] not in datasets:
@@ -105,7 +106,8 @@ def run_grid(cells, out, progress=True):
         row = {"key": _key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
                "settings": json.dumps(settings, sort_keys=True),
                **run_cell(dataset, cell["algorithm"], cell["seed"], pick(10, 2), **settings),
-               "quick_mode": quick_mode(), "machine": machine, "date": time.strftime("%Y-%m-%d")}
+               "quick_mode": quick_mode(), "machine": machine,
+               "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()), "date": time.strftime("%Y-%m-%d")}
         new_file = not out.exists()
         with out.open("a", newline="") as handle:
             writer = csv.DictWriter(handle, fieldnames=list(row))

@@ -59,17 +59,27 @@ def fit_xgboost(features, actions, weights, discrete, n_estimators, max_depth, s
     return model, time.perf_counter() - start
 
 
-def predict_actions(model, features, action_space):
-    """Actions for a batch of feature rows, via the booster's in-place predict.
+def predict_actions(model, features, action_space, flat=None):
+    """Actions for a batch of feature rows.
+
+    With ``flat`` (a :class:`~dtp_course.fast_trees.FlatTrees` of ``model``)
+    the trees are walked by compiled code, the fast path for a few rows at a
+    time; without it the booster's in-place predict runs (best for big batches).
 
     Returns
     -------
     ndarray of shape (n,) int64 for ``Discrete``, else (n, act_dim) float32
     clipped to the space's bounds.
     """
-    raw = model.get_booster().inplace_predict(features)
+    if flat is not None:
+        raw = flat.predict(features)
+    else:
+        raw = model.get_booster().inplace_predict(features)
     if isinstance(action_space, spaces.Discrete):
-        labels = (raw > 0.5).astype(np.int64) if raw.ndim == 1 else raw.argmax(axis=1)
+        if flat is not None:
+            labels = raw
+        else:
+            labels = (raw > 0.5).astype(np.int64) if raw.ndim == 1 else raw.argmax(axis=1)
         return labels + int(action_space.start)
     raw = np.asarray(raw, dtype=np.float32).reshape(len(features), -1)
     return np.clip(raw, action_space.low, action_space.high)

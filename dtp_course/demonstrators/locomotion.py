@@ -129,7 +129,9 @@ def summarize(name, run):
 
 DATA_STEPS = 1_000_000        # medium and expert, as D4RL
 QUICK_DATA_STEPS = 20_000
-ACTION_NOISE = 0.1            # std of the Gaussian noise on data actions (stands in for SAC's sampling)
+# Std of the Gaussian noise on data actions (stands in for SAC's sampled actions). HalfCheetah's linear
+# expert loses 12% of its return at 0.02 and 60% at 0.1 (it flips), so it gets less.
+ACTION_NOISE = {"hopper": 0.1, "halfcheetah": 0.02, "walker2d": 0.1}
 QUICK_REPLAY_STRIDE = 10      # quick mode replays every 10th training iteration only
 
 
@@ -153,7 +155,7 @@ def make_episodes(robot, kind, seed, progress=True):
     """Episodes (Minari ``EpisodeBuffer``) of dataset ``dtp/<robot>/<kind>-v0``.
 
     * ``medium`` / ``expert``: ``DATA_STEPS`` steps of that policy with
-      Gaussian action noise of std ``ACTION_NOISE``.
+      Gaussian action noise of std ``ACTION_NOISE[robot]``.
     * ``medium-expert``: the medium episodes followed by the expert ones.
     * ``medium-replay``: every training rollout before the medium checkpoint.
     """
@@ -167,7 +169,7 @@ def make_episodes(robot, kind, seed, progress=True):
     env_id = ROBOTS[robot].env_id
     if kind in ("medium", "expert"):
         space = gym.make(env_id).action_space
-        behaviour = GaussianNoise(Demonstrator(robot, kind), space, sigma_range=(ACTION_NOISE, ACTION_NOISE))
+        behaviour = GaussianNoise(Demonstrator(robot, kind), space, sigma_range=(ACTION_NOISE[robot],) * 2)
         offset = {"medium": 0, "expert": 500_000}[kind]
         return rollout_steps(env_id, behaviour, pick(DATA_STEPS, QUICK_DATA_STEPS), seed + offset,
                              progress=progress, desc=f"{robot} {kind}")
