@@ -32,6 +32,7 @@ def to_mdp_dataset(dataset):
     from d3rlpy.constants import ActionSpace
     from d3rlpy.dataset import MDPDataset
 
+    _quiet_d3rlpy()
     ends = np.append(dataset.episode_starts[1:], True)
     terminals = (dataset.terminations & ends).astype(np.float32)
     timeouts = (ends & ~dataset.terminations).astype(np.float32)

@@ -126,19 +126,19 @@ def table1_cells(seeds, robots=ROBOTS, kinds=KINDS, algorithms=("rwdtp", "rcdtp"
             for robot in robots for kind in kinds for seed in seeds for algorithm in algorithms]
 
 
-def delayed_cells(seeds):
+def delayed_cells(seeds, kinds=KINDS, algorithms=("dtp-bc", "rwdtp", "rcdtp")):
     return [{"dataset_id": f"dtp/hopper/{kind}-v0", "algorithm": algorithm, "seed": seed, "rewards": rewards}
-            for kind in KINDS for algorithm in ("rwdtp", "rcdtp", "dtp-bc")
+            for kind in kinds for algorithm in algorithms
             for rewards in ("original", "delayed") for seed in seeds]
 
 
-def p_sweep_cells(seeds, ps=(0, 0.5, 1, 2, 3, 4, 5)):
+def p_sweep_cells(seeds, ps=(0, 0.5, 1, 2, 3, 4, 5), kinds=KINDS):
     return [{"dataset_id": f"dtp/walker2d/{kind}-v0", "algorithm": "rwdtp", "seed": seed, "p": float(p)}
-            for kind in KINDS for p in ps for seed in seeds]
+            for kind in kinds for p in ps for seed in seeds]
 
 
 def trees_sweep_cells(seeds, n_estimators=(25, 50, 100, 200), max_depths=(4, 7, 11, 14)):
-    return [{"dataset_id": "dtp/walker2d/medium-expert-v0", "algorithm": "rwdtp", "seed": seed,
+    return [{"dataset_id": "dtp/walker2d/medium-replay-v0", "algorithm": "rwdtp", "seed": seed,
              "n_estimators": k, "max_depth": d}
             for k in n_estimators for d in max_depths for seed in seeds]
 

@@ -1,0 +1,42 @@
+"""d3rlpy baselines behind the evaluate protocol, with their budgets honoured (tiny budgets, quick data)."""
+
+import numpy as np
+import pytest
+
+from dtp_course import evaluate, load_dataset
+from dtp_course.baselines import to_mdp_dataset, train_baseline
+from dtp_course.errors import InvalidInputError
+
+
+@pytest.fixture(scope="module")
+def pendulum(tmp_path_factory):
+    with pytest.MonkeyPatch.context() as patch:  # a private store, as the `store` fixture, once per module
+        patch.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("store") / "minari"))
+        yield load_dataset("dtp/pendulum/medium-v0", progress=False)
+
+
+def test_mdp_dataset_keeps_our_episodes(pendulum):
+    mdp = to_mdp_dataset(pendulum)
+    assert mdp.size() == pendulum.n_episodes
+    assert [episode.size() for episode in mdp.episodes] == [200] * pendulum.n_episodes
+    assert not any(episode.terminated for episode in mdp.episodes)  # Pendulum episodes are time limits
+
+
+@pytest.mark.parametrize("name", ["bc", "iql", "dt"])
+def test_baselines_train_within_budget_and_evaluate(pendulum, name):
+    policy = train_baseline(name, pendulum, steps=20, seconds=60, batch_size=32, progress=False)
+    assert policy.steps_ == 20 and policy.fit_time_ < 60
+    result = evaluate(policy, pendulum, episodes=2, seed=0, progress=False)
+    assert result.returns.shape == (2,) and np.all(result.lengths == 200)
+    action = policy.reset().act(pendulum.observations[0])
+    assert action.shape == (1,) and -2.0 <= action[0] <= 2.0
+
+
+def test_wall_clock_budget_stops_training(pendulum):
+    policy = train_baseline("bc", pendulum, steps=10**6, seconds=1.0, batch_size=32, progress=False)
+    assert 0 < policy.steps_ < 10**6 and policy.fit_time_ < 30
+
+
+def test_unknown_baseline_is_refused(pendulum):
+    with pytest.raises(InvalidInputError, match="unknown baseline"):
+        train_baseline("ppo", pendulum)
