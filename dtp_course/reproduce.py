@@ -42,8 +42,9 @@ PAPER_TABLE1 = {
 PAPER_DELAYED = {"medium": (53.96, 49.78), "medium-replay": (78.89, 52.91),
                  "medium-expert": (110.37, 46.65), "expert": (110.67, 111.92)}
 
-# Locomotion settings of the two policies (the paper's starting points).
-RWDTP_PARAMS = dict(gamma=0.99, p=1.0, n_estimators=100, max_depth=11)
+# Locomotion settings of the two policies: the paper's K and D. For RWDTP, gamma = 1 and p = 4 (measured on
+# hopper medium-expert, 1 seed: 36.2 at gamma 0.99 / p 1, 37.0 at 0.99 / 4, 66.3 at 1 / 1, 97.5 at 1 / 4).
+RWDTP_PARAMS = dict(gamma=1.0, p=4.0, n_estimators=100, max_depth=11)
 RCDTP_PARAMS = dict(n_estimators=1000, max_depth=6)
 FAST_XGB = dict(max_bin=64)  # see benchmarks/fit_time.py and the README
 
@@ -52,14 +53,20 @@ def results_dir():
     return REPO_ROOT / "results" / ("quick" if quick_mode() else "")
 
 
-def make_policy(algorithm, seed, **params):
-    """``"rwdtp"``, ``"rcdtp"`` or ``"dtp-bc"`` (RWDTP with p = 0)."""
+def policy_settings(algorithm, **params):
+    """The full settings a cell's policy is built with (defaults of this module, then ``params``)."""
     if algorithm == "rcdtp":
-        return RCDTP(**{**RCDTP_PARAMS, **FAST_XGB, **params}, seed=seed, verbose=False)
+        return {**RCDTP_PARAMS, **FAST_XGB, **params}
     settings = {**RWDTP_PARAMS, **FAST_XGB, **params}
     if algorithm == "dtp-bc":
         settings["p"] = 0.0
-    return RWDTP(**settings, seed=seed, verbose=False)
+    return settings
+
+
+def make_policy(algorithm, seed, **params):
+    """``"rwdtp"``, ``"rcdtp"`` or ``"dtp-bc"`` (RWDTP with p = 0)."""
+    Policy = RCDTP if algorithm == "rcdtp" else RWDTP
+    return Policy(**policy_settings(algorithm, **params), seed=seed, verbose=False)
 
 
 def run_cell(dataset, algorithm, seed, episodes, **params):
@@ -93,7 +100,7 @@ def run_grid(cells, out, progress=True):
     done = set()
     if out.exists():
         done = {row["key"] for row in csv.DictReader(out.open())}
-    todo = [cell for cell in cells if _key(cell) not in done]
+    todo = [cell for cell in cells if _key(cell) not in done]  # the key holds the full settings
     datasets = {}
     machine = f"{platform.machine()} {os.cpu_count()} cores"
     for cell in tqdm(todo, desc=out.stem, unit="run", disable=not progress):
@@ -104,7 +111,7 @@ def run_grid(cells, out, progress=True):
         if cell.get("rewards", "original") == "delayed":
             dataset = dataset.with_rewards(delay_rewards(dataset.rewards, dataset.episode_starts))
         row = {"key": _key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
-               "settings": json.dumps(settings, sort_keys=True),
+               "settings": json.dumps(policy_settings(cell["algorithm"], **settings), sort_keys=True),
                **run_cell(dataset, cell["algorithm"], cell["seed"], pick(10, 2), **settings),
                "quick_mode": quick_mode(), "machine": machine,
                "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()), "date": time.strftime("%Y-%m-%d")}
@@ -118,7 +125,8 @@ def run_grid(cells, out, progress=True):
 
 
 def _key(cell):
-    return json.dumps(cell, sort_keys=True)
+    settings = {k: v for k, v in cell.items() if k not in ("dataset_id", "algorithm", "seed", "rewards")}
+    return json.dumps({**cell, **policy_settings(cell["algorithm"], **settings)}, sort_keys=True)
 
 
 def table1_cells(seeds, robots=ROBOTS, kinds=KINDS, algorithms=("rwdtp", "rcdtp")):
