@@ -119,8 +119,8 @@ _LOCOMOTION_KINDS = {
 def _locomotion_recipes():
     names = {"hopper": _HOPPER_NAMES, "halfcheetah": _CHEETAH_NAMES, "walker2d": _WALKER_NAMES}
     for robot_index, (robot, spec) in enumerate(locomotion.ROBOTS.items()):
+        seed = 10_000 * (robot_index + 3)
         for kind, what in _LOCOMOTION_KINDS.items():
-            seed = 10_000 * (robot_index + 3)
             yield DatasetRecipe(
                 dataset_id=f"dtp/{robot}/{kind}-v0",
                 env_id=spec.env_id,

@@ -107,6 +107,7 @@ class _TreePolicy:
         self.env_id_ = dataset.env_id
         self.dataset_id_ = dataset.dataset_id
         self.ref_min_score_, self.ref_max_score_ = dataset.ref_min_score, dataset.ref_max_score
+        self._flat_trees = None  # rebuilt from the new model on the next act
 
     def _check_fitted(self):
         if not hasattr(self, "model_"):
@@ -120,9 +121,9 @@ class _TreePolicy:
     def flat_trees_(self):
         """The fitted trees as flat arrays for fast per-step ``act`` (built on first use)."""
         self._check_fitted()
-        if getattr(self, "_flat_trees", None) is None or self._flat_trees[0] is not self.model_:
-            self._flat_trees = (self.model_, FlatTrees.from_xgboost(self.model_.get_booster()))
-        return self._flat_trees[1]
+        if getattr(self, "_flat_trees", None) is None:
+            self._flat_trees = FlatTrees.from_xgboost(self.model_.get_booster())
+        return self._flat_trees
 
     def _check_observations(self, observations):
         """Return observations as float32 of shape (n, obs_dim), and whether one was given."""

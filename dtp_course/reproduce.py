@@ -104,7 +104,7 @@ def run_grid(cells, out, progress=True):
     datasets = {}
     machine = f"{platform.machine()} {os.cpu_count()} cores"
     for cell in tqdm(todo, desc=out.stem, unit="run", disable=not progress):
-        settings = {k: v for k, v in cell.items() if k not in ("dataset_id", "algorithm", "seed", "rewards")}
+        settings = _settings(cell)
         if cell["dataset_id"] not in datasets:
             datasets = {cell["dataset_id"]: load_dataset(cell["dataset_id"], progress=False)}
         dataset = datasets[cell["dataset_id"]]
@@ -124,9 +124,13 @@ def run_grid(cells, out, progress=True):
     return pd.read_csv(out)
 
 
+def _settings(cell):
+    """The policy settings a cell overrides (everything but what names the cell)."""
+    return {k: v for k, v in cell.items() if k not in ("dataset_id", "algorithm", "seed", "rewards")}
+
+
 def _key(cell):
-    settings = {k: v for k, v in cell.items() if k not in ("dataset_id", "algorithm", "seed", "rewards")}
-    return json.dumps({**cell, **policy_settings(cell["algorithm"], **settings)}, sort_keys=True)
+    return json.dumps({**cell, **policy_settings(cell["algorithm"], **_settings(cell))}, sort_keys=True)
 
 
 def table1_cells(seeds, robots=ROBOTS, kinds=KINDS, algorithms=("rwdtp", "rcdtp")):

@@ -118,6 +118,11 @@ def rollout(env, policy, seed, horizon):
                    bool(terminated), seed)
 
 
+def episode_returns(env, policy, n_episodes, seed, horizon):
+    """Returns of ``n_episodes`` rollouts from env seeds ``seed + i``, ndarray of shape (n_episodes,)."""
+    return np.array([rollout(env, policy, seed + i, horizon).rewards.sum() for i in range(n_episodes)])
+
+
 def iteration_noise(seed, iteration, config, shape):
     """The directions ``(N, act_dim, obs_dim)`` and env seeds ``(N, 2)`` of one iteration."""
     rng = np.random.default_rng([seed, iteration])
@@ -226,8 +231,7 @@ def train_ars(env_id, config=ARSConfig(), seed=0, progress=True, on_iteration=No
         if iteration % config.eval_every == 0:
             center = LinearPolicy(weights, mean, std, low, high)
             eval_iteration.append(iteration)
-            eval_return.append(np.mean([rollout(env, center, 10**9 + k, config.episode_steps).rewards.sum()
-                                        for k in range(config.eval_episodes)]))
+            eval_return.append(episode_returns(env, center, config.eval_episodes, 10**9, config.episode_steps).mean())
         deltas, env_seeds = iteration_noise(seed, iteration, config, (act_dim, obs_dim))
         shaped = np.zeros((config.n_directions, 2))
         returns = []

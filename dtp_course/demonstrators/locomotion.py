@@ -22,7 +22,7 @@ import numpy as np
 
 from ..config import REPO_ROOT
 from ..errors import UnknownDatasetError
-from .ars import ARSConfig, ARSRun, rollout, train_ars, _make_env
+from .ars import ARSConfig, ARSRun, _make_env, episode_returns, train_ars
 
 MEDIUM_FRACTION = 0.4   # medium return / expert return (D4RL: roughly one third to one half)
 CARD_EPISODES = 20      # episodes behind the returns on the card
@@ -102,24 +102,18 @@ def demonstrator(name, level):
     return run.policy(checkpoints(run)[level])
 
 
-def episode_returns(env_id, policy, n_episodes, seed):
-    """Returns of ``n_episodes`` episodes (1000 steps at most), env seeds ``seed + i``."""
-    env = _make_env(env_id)
-    returns = [rollout(env, policy, seed + i, 1000).rewards.sum() for i in range(n_episodes)]
-    env.close()
-    return np.asarray(returns)
-
-
 def summarize(name, run):
     chosen = checkpoints(run)
     summary = {"robot": name, "env_id": run.env_id, "method": "ARS V2-t, linear policy",
                "seed": run.seed, "config": asdict(run.config), "iterations": len(run.steps),
                "train_steps": int(run.steps[-1]), "wall_seconds": round(run.wall_seconds, 1)}
+    env = _make_env(run.env_id)
     for level, iteration in chosen.items():
-        returns = episode_returns(run.env_id, run.policy(iteration), CARD_EPISODES, seed=5_000_000)
+        returns = episode_returns(env, run.policy(iteration), CARD_EPISODES, 5_000_000, horizon=1000)
         summary[level] = {"iteration": iteration, "train_steps_before": int(run.steps[iteration - 1]) if iteration else 0,
                           "return_mean": round(float(returns.mean()), 1), "return_std": round(float(returns.std()), 1),
                           "episodes": CARD_EPISODES}
+    env.close()
     return summary
 
 
