@@ -85,7 +85,12 @@ def _reproduce(args):
 
     make_cells, filename = reproduce.GRIDS[args.grid]
     out = args.out or reproduce.results_dir() / filename
-    frame = reproduce.run_grid(make_cells(args.seeds), out)
+    cells = [cell for cell in make_cells(args.seeds)
+             if (not args.algorithm or cell["algorithm"] in args.algorithm)
+             and (not args.dataset or any(part in cell["dataset_id"] for part in args.dataset))]
+    if not cells:
+        raise SystemExit("no cells left after --algorithm/--dataset: check the spelling")
+    frame = reproduce.run_grid(cells, out)
     print(reproduce.summarize(frame).to_string(index=False))
     print(f"rows in {out}")
 
@@ -140,6 +145,8 @@ def build_parser():
     reproduce.add_argument("grid", choices=sorted(GRIDS))
     reproduce.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     reproduce.add_argument("--out", help="CSV to append to (default results/<grid>.csv)")
+    reproduce.add_argument("--algorithm", nargs="+", help="only these algorithms (rwdtp, rcdtp, dtp-bc)")
+    reproduce.add_argument("--dataset", nargs="+", help="only datasets whose id contains one of these")
     reproduce.set_defaults(run=_reproduce)
     return parser
 
