@@ -27,8 +27,19 @@ class _OutOfTime(Exception):
     pass
 
 
+def _import_d3rlpy():
+    """Import d3rlpy without the notice its old ``gym`` dependency prints to stderr (gym is not used)."""
+    import contextlib
+    import io
+
+    with contextlib.redirect_stderr(io.StringIO()):
+        import d3rlpy
+    return d3rlpy
+
+
 def to_mdp_dataset(dataset):
     """The dataset as a d3rlpy ``MDPDataset`` (episodes cut where ours are)."""
+    _import_d3rlpy()
     from d3rlpy.constants import ActionSpace
     from d3rlpy.dataset import MDPDataset
 
@@ -91,7 +102,7 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
     -------
     D3RLPolicy
     """
-    import d3rlpy
+    d3rlpy = _import_d3rlpy()
 
     if name not in ALGORITHMS:
         raise InvalidInputError(f"unknown baseline {name!r}; choose from {list(ALGORITHMS)}")

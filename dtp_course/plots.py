@@ -78,3 +78,146 @@ def score_curve(table, x, hue=None, y="score", ax=None, title=None, xlabel=None)
     ax.set_ylabel("normalized score (100 = expert)")
     ax.set_title(title or f"{y} against {x}")
     return ax
+
+
+# ----------------------------------------------------------------------------- explainability
+
+def tree(policy, index=0, max_depth=None, ax=None, title=None):
+    """Draw one weak policy (tree ``index`` of the booster) with the policy's feature names.
+
+    Each split reads ``feature < threshold``: "yes" goes left, "no" right. A leaf shows the
+    value this tree adds to the ensemble's output (for CartPole: log-odds of pushing right).
+    ``max_depth`` stops drawing below that depth (the cut branches end in "...").
+    """
+    frame = policy.model_.get_booster().trees_to_dataframe()
+    nodes = frame[frame["Tree"] == index].set_index("ID")
+    if nodes.empty:
+        raise ValueError(f"tree index {index} out of range (the model has {frame['Tree'].nunique()} trees)")
+    names = dict(enumerate(policy.feature_names_))
+    positions, cut, next_leaf = {}, set(), [0]
+
+    def place(node_id, depth):  # leaves left to right, a parent centred over its children
+        node = nodes.loc[node_id]
+        if node["Feature"] == "Leaf" or (max_depth is not None and depth >= max_depth):
+            positions[node_id] = (next_leaf[0], -depth)
+            next_leaf[0] += 1
+            if node["Feature"] != "Leaf":
+                cut.add(node_id)
+        else:
+            place(node["Yes"], depth + 1)
+            place(node["No"], depth + 1)
+            positions[node_id] = ((positions[node["Yes"]][0] + positions[node["No"]][0]) / 2, -depth)
+
+    place(f"{index}-0", 0)
+    width = max(next_leaf[0], 2)
+    depth = -min(y for _, y in positions.values())
+    ax = ax or plt.subplots(figsize=(min(1.6 * width, 22), 1.3 * depth + 1.5))[1]
+    for node_id, (x, y) in positions.items():
+        node = nodes.loc[node_id]
+        if node["Feature"] == "Leaf":
+            label, colour = f"leaf\n{node['Gain']:+.3f}", "#d8ecd4" if node["Gain"] >= 0 else "#f4d6d2"
+        elif node_id in cut:
+            label, colour = "...", "#eeeeee"
+        else:
+            label, colour = f"{_feature_name(node['Feature'], names)}\n< {node['Split']:.3g}", "#dde6f4"
+        ax.text(x, y, label, ha="center", va="center", fontsize=8,
+                bbox=dict(boxstyle="round", facecolor=colour, edgecolor="gray"))
+        if node["Feature"] != "Leaf" and node_id not in cut:
+            for child, edge in ((node["Yes"], "yes"), (node["No"], "no")):
+                cx, cy = positions[child]
+                ax.plot([x, cx], [y - 0.18, cy + 0.18], color="gray", linewidth=0.8, zorder=0)
+                ax.text((x + cx) / 2, (y + cy) / 2, edge, fontsize=7, color="dimgray", ha="center")
+    ax.set_xlim(-0.7, width - 0.3)
+    ax.set_ylim(-depth - 0.6, 0.6)
+    ax.axis("off")
+    ax.set_title(title or f"Tree {index} of {type(policy).__name__} on {policy.dataset_id_}")
+    return ax
+
+
+def _feature_name(feature, names):
+    """XGBoost calls features f0, f1, ... unless it was given names."""
+    if feature.startswith("f") and feature[1:].isdigit():
+        return names.get(int(feature[1:]), feature)
+    return feature
+
+
+def action_map(x_values, y_values, actions, xlabel, ylabel, colorbar_label, ax=None, title=None,
+               discrete=False):
+    """Colour map of a policy's action over a 2-D grid of two observation entries.
+
+    ``actions`` has shape (len(y_values), len(x_values)). Discrete actions get two colours
+    and the decision boundary as a black line; continuous ones a diverging colour scale.
+    """
+    ax = ax or plt.subplots(figsize=(5.5, 4))[1]
+    cmap = "coolwarm"
+    limit = np.abs(actions).max() or 1.0
+    mesh = ax.pcolormesh(x_values, y_values, actions, cmap=cmap, shading="auto",
+                         vmin=0 if discrete else -limit, vmax=1 if discrete else limit)
+    if discrete:
+        ax.contour(x_values, y_values, actions, levels=[0.5], colors="black", linewidths=1.5)
+    colorbar = plt.colorbar(mesh, ax=ax, label=colorbar_label)
+    if discrete:
+        colorbar.set_ticks([0, 1])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title or colorbar_label)
+    return ax
+
+
+def action_distances(distances, ax=None, title=None, unit=""):
+    """Overlaid histograms of per-state action distances, one per entry of ``{label: distances}``."""
+    ax = ax or plt.subplots(figsize=(6.5, 3.5))[1]
+    table = pd.concat([pd.DataFrame({"distance": np.asarray(values), "pair": label})
+                       for label, values in distances.items()], ignore_index=True)
+    sns.histplot(data=table, x="distance", hue="pair", bins=50, element="step", stat="density",
+                 common_norm=False, ax=ax)
+    ax.set_xlabel(f"Euclidean distance between actions{unit}")
+    ax.set_ylabel("density")
+    ax.set_title(title or "How far apart the actions are, state by state")
+    return ax
+
+
+def target_vs_achieved(table, ax=None, title=None, hue="policy"):
+    """Achieved episode return (mean ± std) against the target return, with the diagonal.
+
+    ``table`` has columns ``target``, ``achieved`` (one row per episode) and ``hue``.
+    """
+    ax = ax or plt.subplots(figsize=(5.5, 4.5))[1]
+    sns.lineplot(data=table, x="target", y="achieved", hue=hue, marker="o", errorbar="sd", ax=ax)
+    low = min(table["target"].min(), table["achieved"].min())
+    high = max(table["target"].max(), table["achieved"].max())
+    ax.plot([low, high], [low, high], color="gray", linestyle="--", linewidth=1, label="achieved = target")
+    ax.set_xlabel("target return given at reset")
+    ax.set_ylabel("achieved episode return")
+    ax.set_title(title or "Does the policy return what it is asked for?")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def with_slider(draw, options, value, description="value"):
+    """Draw ``draw(value)`` now, then add a slider that redraws it for the other ``options``.
+
+    The first figure is a plain matplotlib figure, so a saved or headless run keeps it;
+    the slider (ipywidgets) only appears in a live Jupyter front end, and each move
+    redraws below it. Returns the slider, or None when ipywidgets is missing.
+    """
+    draw(value)
+    plt.show()
+    try:
+        import ipywidgets as widgets
+        from IPython.display import display
+    except ImportError:
+        return None
+    slider = widgets.SelectionSlider(options=list(options), value=value, description=description,
+                                     continuous_update=False)
+    output = widgets.Output()
+
+    def redraw(change):
+        with output:
+            output.clear_output(wait=True)
+            draw(change["new"])
+            plt.show()
+
+    slider.observe(redraw, names="value")
+    display(widgets.VBox([slider, output]))
+    return slider
