@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CorruptFileError, EnvironmentMismatchError, InvalidInputError, NotFittedError
-from .fast_trees import FlatTrees
+from .fast_trees import FlatTrees, all_finite
 from .returns import discounted_returns, return_weights, returns_to_go
 from .trees import (
     fit_xgboost,
@@ -135,7 +135,7 @@ class _TreePolicy:
                 f"expected an observation of shape ({self.observation_dim_},) or a batch of shape "
                 f"(n, {self.observation_dim_}) for {self.env_id_}; got shape {observations.shape}"
             )
-        if not np.isfinite(batch).all():
+        if not all_finite(batch):
             raise InvalidInputError("observations contain NaN or inf")
         return batch, single
 

@@ -14,6 +14,7 @@ from gymnasium import spaces
 from tqdm.auto import tqdm
 
 from .errors import CorruptFileError
+from .fast_trees import clip_rows
 
 
 class ProgressBar(xgb.callback.TrainingCallback):
@@ -82,7 +83,7 @@ def predict_actions(model, features, action_space, flat=None):
             labels = (raw > 0.5).astype(np.int64) if raw.ndim == 1 else raw.argmax(axis=1)
         return labels + int(action_space.start)
     raw = np.asarray(raw, dtype=np.float32).reshape(len(features), -1)
-    return np.clip(raw, action_space.low, action_space.high)
+    return clip_rows(raw, np.asarray(action_space.low, np.float32), np.asarray(action_space.high, np.float32))
 
 
 def space_to_json(space):

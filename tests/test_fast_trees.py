@@ -32,3 +32,19 @@ def test_classifier_labels_match_xgboost(n_classes):
     model = xgb.XGBClassifier(n_estimators=20, max_depth=6).fit(X, labels)
     flat = FlatTrees.from_xgboost(model.get_booster())
     np.testing.assert_array_equal(flat.predict(X), model.predict(X))
+
+
+def test_walk_depth_and_single_leaf_trees():
+    deep = xgb.XGBRegressor(n_estimators=5, max_depth=4, tree_method="hist").fit(X, X[:, 0] * X[:, 1])
+    assert FlatTrees.from_xgboost(deep.get_booster()).depth == 4
+    # a constant target: every tree is a single leaf (depth 0), and walks still add its value
+    stump = xgb.XGBRegressor(n_estimators=3, max_depth=3, base_score=0.0).fit(X, np.full(len(X), 2.5))
+    flat = FlatTrees.from_xgboost(stump.get_booster())
+    assert flat.depth == 0
+    np.testing.assert_allclose(flat.predict(X[:10])[:, 0], stump.predict(X[:10]), atol=1e-5)
+
+
+def test_more_trees_than_lanes_and_uneven_last_block():
+    model = xgb.XGBRegressor(n_estimators=37, max_depth=3).fit(X, np.sin(X[:, 2]))  # 37 = 2 x 16 + 5
+    np.testing.assert_allclose(FlatTrees.from_xgboost(model.get_booster()).predict(X)[:, 0], model.predict(X),
+                               atol=1e-5)
