@@ -1,0 +1,103 @@
+"""Timing helpers for notebook 10 and ``benchmarks/speed.py``: per-action inference and evaluation overhead.
+
+Every figure is wall-clock time on this machine, measured in this process; report
+it with the machine and its load (:func:`machine`), since a second busy process
+on a 2-core CPU can double these numbers.
+"""
+
+import os
+import platform
+import time
+
+import gymnasium as gym
+import numpy as np
+
+from .evaluate import evaluate
+
+
+def machine():
+    """One line: CPU architecture, cores and the 1-minute load average when measured."""
+    return f"{platform.machine()} {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}"
+
+
+def per_call_seconds(function, repeats=1000, warmup=3):
+    """Mean wall-clock seconds of ``function()`` over ``repeats`` calls, after ``warmup`` calls."""
+    for _ in range(warmup):
+        function()
+    start = time.perf_counter()
+    for _ in range(repeats):
+        function()
+    return (time.perf_counter() - start) / repeats
+
+
+def per_action_seconds(policy, observation, repeats=1000, episode_length=500):
+    """Seconds per ``policy.act`` on one observation (shape (obs_dim,)), the control-loop case.
+
+    ``observe(0.0)`` follows every action and ``reset()`` comes every
+    ``episode_length`` actions, as in episodes (a Decision Transformer's
+    timestep must stay inside the range it was trained on).
+    """
+    count = [0]
+
+    def step():
+        if count[0] % episode_length == 0:
+            policy.reset()
+        policy.act(observation)
+        policy.observe(0.0)
+        count[0] += 1
+
+    return per_call_seconds(step, repeats)
+
+
+class _Recorder:
+    """Passes everything to ``policy`` and keeps a copy of each batch of actions."""
+
+    def __init__(self, policy):
+        self.policy, self.actions = policy, []
+
+    def act(self, observations):
+        actions = self.policy.act(observations)
+        self.actions.append(np.array(actions))
+        return actions
+
+    def __getattr__(self, name):  # reset, observe, check_env, reference scores, ...
+        return getattr(self.policy, name)
+
+
+def replay_seconds(env_id, actions, seed=0):
+    """Seconds the simulator alone needs to replay ``actions`` (a list of batches, one per vector step).
+
+    The vector env is the one ``evaluate`` uses, reset with the same seed, so a
+    deterministic simulator retraces the evaluated episodes step for step.
+    """
+    envs = gym.make_vec(env_id, num_envs=len(actions[0]), vectorization_mode="sync")
+    envs.reset(seed=seed)
+    start = time.perf_counter()
+    for batch in actions:
+        envs.step(batch)
+    elapsed = time.perf_counter() - start
+    envs.close()
+    return elapsed
+
+
+def evaluation_overhead(policy, dataset, episodes=10, seed=0):
+    """Time ``evaluate`` against the simulator alone replaying the same actions.
+
+    Returns
+    -------
+    dict with ``evaluate_seconds``, ``simulator_seconds``, ``ratio`` (evaluate / simulator),
+    ``vector_steps`` (steps of the side-by-side envs) and ``score`` (mean normalized score).
+    """
+    recorder = _Recorder(policy)
+    start = time.perf_counter()
+    result = evaluate(recorder, dataset, episodes=episodes, seed=seed, progress=False)
+    evaluate_seconds = time.perf_counter() - start
+    simulator = replay_seconds(dataset.env_id, recorder.actions, seed)
+    return {"evaluate_seconds": evaluate_seconds, "simulator_seconds": simulator,
+            "ratio": evaluate_seconds / simulator, "vector_steps": len(recorder.actions),
+            "score": result.mean_score}
+
+
+def one_row(values):
+    """The first row of ``values`` as a batch of one, float32 (what ``XGBRegressor.predict`` gets per step)."""
+    return np.asarray(values[:1], dtype=np.float32)
