@@ -8,6 +8,7 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
     dtp-course reproduce delayed  [--seeds ...]         -> results/delayed_rewards.csv
     dtp-course reproduce p-sweep  [--seeds ...]         -> results/p_sweep.csv
     dtp-course reproduce trees    [--seeds ...]         -> results/trees_sweep.csv
+    dtp-course reproduce iql      [--seeds ...]         -> results/iql_guided.csv
 """
 
 import csv
@@ -48,6 +49,14 @@ RWDTP_PARAMS = dict(gamma=1.0, p=4.0, n_estimators=100, max_depth=11)
 RCDTP_PARAMS = dict(n_estimators=1000, max_depth=6)
 FAST_XGB = dict(max_bin=64)  # see benchmarks/fit_time.py and the README
 
+# The appendix's critic-guided trees: an IQL critic (d3rlpy) trained within this budget per dataset and seed
+# picks the best of N actions sampled around the tree's action. Quick mode: a token budget.
+IQL_BUDGET = dict(steps=50_000, seconds=900)
+QUICK_IQL_BUDGET = dict(steps=200, seconds=60)
+GUIDED = dict(n_samples=10, std=0.2)
+# The paper's averages over the six non-expert locomotion datasets (D4RL), for context.
+PAPER_IQL_AVERAGES = {"rwdtp": 60.28, "rcdtp": 63.59, "rwdtp+iql": 72.99, "rcdtp+iql": 73.37, "iql": 67.47}
+
 
 def results_dir():
     return REPO_ROOT / "results" / ("quick" if quick_mode() else "")
@@ -55,6 +64,10 @@ def results_dir():
 
 def policy_settings(algorithm, **params):
     """The full settings a cell's policy is built with (defaults of this module, then ``params``)."""
+    if algorithm == "iql":
+        return {**pick(IQL_BUDGET, QUICK_IQL_BUDGET), **params}
+    if algorithm.endswith("+iql"):
+        return {**policy_settings(algorithm[:-4]), **pick(IQL_BUDGET, QUICK_IQL_BUDGET), **GUIDED, **params}
     if algorithm == "rcdtp":
         return {**RCDTP_PARAMS, **FAST_XGB, **params}
     settings = {**RWDTP_PARAMS, **FAST_XGB, **params}
@@ -65,16 +78,49 @@ def policy_settings(algorithm, **params):
 
 def make_policy(algorithm, seed, **params):
     """``"rwdtp"``, ``"rcdtp"`` or ``"dtp-bc"`` (RWDTP with p = 0)."""
+    if algorithm not in ("rwdtp", "rcdtp", "dtp-bc"):
+        raise ValueError(f"make_policy makes tree policies: 'rwdtp', 'rcdtp' or 'dtp-bc' (got {algorithm!r})")
     Policy = RCDTP if algorithm == "rcdtp" else RWDTP
     return Policy(**policy_settings(algorithm, **params), seed=seed, verbose=False)
 
 
+_fitted = {}  # policies and critics of the dataset the grid is on, reused by its cells
+
+
+def _fit_once(key, make):
+    if key not in _fitted:
+        if _fitted and next(iter(_fitted))[0] != key[0]:
+            _fitted.clear()  # keep one dataset's models at a time
+        _fitted[key] = make()
+    return _fitted[key]
+
+
+def _cell_policy(dataset, algorithm, seed, **params):
+    """The evaluable policy of a cell and its fit seconds (a guided tree counts its critic too)."""
+    from .baselines import train_baseline
+    from .guided import CriticGuided
+
+    settings = policy_settings(algorithm, **params)
+    budget = {k: settings.pop(k) for k in ("steps", "seconds") if k in settings}
+    if algorithm == "iql" or algorithm.endswith("+iql"):
+        critic = _fit_once((dataset.dataset_id, "iql", seed, json.dumps(budget, sort_keys=True)),
+                           lambda: train_baseline("iql", dataset, seed=seed, progress=False, **budget))
+        if algorithm == "iql":
+            return critic, critic.fit_time_
+        guided = {k: settings.pop(k) for k in GUIDED}
+        tree, _ = _cell_policy(dataset, algorithm[:-4], seed, **settings)
+        return CriticGuided(tree, critic, seed=seed, **guided), tree.fit_time_ + critic.fit_time_
+    base = "rcdtp" if algorithm == "rcdtp" else "rwdtp"
+    tree = _fit_once((dataset.dataset_id, base, seed, json.dumps(settings, sort_keys=True)),
+                     lambda: make_policy(algorithm, seed, **params).fit(dataset))
+    return tree, tree.fit_time_
+
+
 def run_cell(dataset, algorithm, seed, episodes, **params):
     """Fit one policy on ``dataset`` and evaluate it: one result row (dict)."""
-    policy = make_policy(algorithm, seed, **params)
-    policy.fit(dataset)
+    policy, fit_seconds = _cell_policy(dataset, algorithm, seed, **params)
     result = evaluate(policy, dataset, episodes=episodes, seed=10_000 + seed, progress=False)
-    return {"fit_seconds": round(policy.fit_time_, 2), "return_mean": round(result.mean_return, 1),
+    return {"fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
             "episodes": episodes}
 
@@ -155,11 +201,18 @@ def trees_sweep_cells(seeds, n_estimators=(25, 50, 100, 200), max_depths=(4, 7, 
             for k in n_estimators for d in max_depths for seed in seeds]
 
 
+def iql_cells(seeds, robots=ROBOTS, kinds=("medium", "medium-replay"),
+              algorithms=("rwdtp", "rwdtp+iql", "rcdtp", "rcdtp+iql", "iql")):
+    return [{"dataset_id": f"dtp/{robot}/{kind}-v0", "algorithm": algorithm, "seed": seed}
+            for robot in robots for kind in kinds for seed in seeds for algorithm in algorithms]
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
     "p-sweep": (p_sweep_cells, "p_sweep.csv"),
     "trees": (trees_sweep_cells, "trees_sweep.csv"),
+    "iql": (iql_cells, "iql_guided.csv"),
 }
 
 
