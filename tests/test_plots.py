@@ -1,0 +1,75 @@
+"""The explainability plots draw what they say: feature names, cut branches, diagonals, a static figure first."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+
+from dtp_course import RWDTP, plots  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def policy():
+    from dtp_course import OfflineDataset
+    from gymnasium import spaces
+
+    rng = np.random.default_rng(0)
+    obs = rng.uniform(-1, 1, (400, 2)).astype(np.float32)
+    starts = np.zeros(400, bool)
+    starts[::20] = True
+    labels = ((obs[:, 0] > 0) ^ (obs[:, 1] > 0.3)).astype(np.int64)  # needs more than one split level
+    data = OfflineDataset.from_arrays(obs, labels, np.ones(400), starts,
+                                      spaces.Discrete(2), env_id="CartPole-v1", dataset_id="toy/line-v0",
+                                      observation_names=("pole angle", "pole angular velocity"))
+    return RWDTP(n_estimators=3, max_depth=3, verbose=False).fit(data)
+
+
+def texts(ax):
+    return [t.get_text() for t in ax.texts]
+
+
+def test_tree_uses_feature_names_and_leaf_values(policy):
+    ax = plots.tree(policy, 0)
+    labels = texts(ax)
+    assert any(label.startswith("pole angle\n<") for label in labels)
+    assert not any(label.startswith("f0") for label in labels)
+    assert any(label.startswith("leaf\n") for label in labels)
+    plt.close("all")
+
+
+def test_tree_cut_by_max_depth_and_bad_index(policy):
+    full = [t for t in texts(plots.tree(policy, 0)) if t not in ("yes", "no")]
+    cut = [t for t in texts(plots.tree(policy, 0, max_depth=1)) if t not in ("yes", "no")]
+    assert len(cut) == 3 < len(full)  # the root and its two children only
+    assert "..." in cut or all(t.startswith("leaf") for t in cut[1:])
+    with pytest.raises(ValueError, match="out of range"):
+        plots.tree(policy, 99)
+    plt.close("all")
+
+
+def test_action_map_and_distances_label_their_axes():
+    x, y = np.linspace(-1, 1, 5), np.linspace(-2, 2, 4)
+    ax = plots.action_map(x, y, np.ones((4, 5)), "angle (rad)", "rate (rad/s)", "torque (N m)")
+    assert ax.get_xlabel() == "angle (rad)" and ax.get_ylabel() == "rate (rad/s)"
+    ax = plots.action_distances({"a vs b": np.abs(np.random.default_rng(0).normal(size=100))})
+    assert "distance" in ax.get_xlabel()
+    plt.close("all")
+
+
+def test_target_vs_achieved_draws_the_diagonal():
+    table = pd.DataFrame({"target": [1.0, 1.0, 2.0, 2.0], "achieved": [0.9, 1.1, 1.5, 1.7], "policy": "p"})
+    ax = plots.target_vs_achieved(table)
+    diagonal = [line for line in ax.lines if line.get_label() == "achieved = target"]
+    assert len(diagonal) == 1 and list(diagonal[0].get_xdata()) == list(diagonal[0].get_ydata())
+    plt.close("all")
+
+
+def test_with_slider_draws_the_static_figure_first():
+    drawn = []
+    plots.with_slider(lambda value: drawn.append(value) or plt.plot([value]), options=[1, 2, 3], value=2)
+    assert drawn == [2]  # one static figure for the default value; the slider only redraws on a move
+    plt.close("all")
