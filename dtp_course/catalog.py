@@ -11,7 +11,7 @@ from functools import partial
 from typing import Callable, Optional
 
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
-from .demonstrators import locomotion
+from .demonstrators import locomotion, maze2d
 
 REFERENCE_EPISODES = 100  # episodes averaged for ref_min_score / ref_max_score
 
@@ -136,5 +136,25 @@ def _locomotion_recipes():
             )
 
 
+def _maze2d_recipes():
+    for maze_index, maze in enumerate(maze2d.MAZES):
+        seed = 70_000 + 1_000 * maze_index
+        yield DatasetRecipe(
+            dataset_id=f"dtp/maze2d/{maze}-v0",
+            env_id=maze2d.ENV_IDS[maze],
+            expert=maze2d.MazePlanner(maze),
+            seed=seed,
+            description=f"{maze2d.ENV_IDS[maze]} (PointMaze v3 {maze}, goal fixed in D4RL's goal cell "
+                        f"{maze2d.GOAL_CELLS[maze]}, sparse reward): one continuing stream of a BFS + PD cell "
+                        f"planner driving to random target cells with Gaussian action noise std "
+                        f"{maze2d.ACTION_NOISE}, cut into {maze2d.EPISODE_STEPS[maze]}-step segments "
+                        "(the evaluation episode length). Observation (x, y, vx, vy), no goal.",
+            observation_names=maze2d.OBSERVATION_NAMES,
+            build=partial(maze2d.make_episodes, maze),
+            reference_episodes=(50, 5),
+            reference_seed=seed + 1_000_000,
+        )
+
+
 RECIPES = {recipe.dataset_id: recipe
-           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes())}
+           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_maze2d_recipes())}

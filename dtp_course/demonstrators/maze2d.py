@@ -1,0 +1,247 @@
+"""Maze2d: a point mass in PointMaze, driven by a cell planner, with D4RL's sparse reward.
+
+D4RL's maze2d data (Fu et al., 2020) came from a planner that drove a point
+mass to randomly chosen goals in one continuing stream; the rewards were then
+relabelled against the maze's *fixed* evaluation goal (1 within reach of it,
+else 0), and the observation holds no goal at all. We rebuild that on
+gymnasium-robotics' ``PointMaze_{UMaze,Medium,Large}-v3`` (same maps as D4RL):
+
+* **Envs** ``dtp/Maze2d_UMaze-v0``, ``dtp/Maze2d_Medium-v0``, ``dtp/Maze2d_Large-v0``:
+  PointMaze v3 (sparse reward 1 when within 0.45 m of the goal, continuing,
+  goal never moved) with the goal fixed in D4RL's goal cell (uniform noise of
+  +-0.25 m per axis, PointMaze's own) and a random start cell. The dict
+  observation is reduced to the flat ``OBSERVATION_NAMES``
+  (x, y, vx, vy), as in D4RL. Episodes last 300 / 600 / 800 steps.
+* **Planner** :class:`MazePlanner`: breadth-first search over maze cells to
+  the target cell, then PD control ``a = 10 (waypoint - pos) - 1 vel``
+  (clipped to [-1, 1]) towards the centre of the next cell on the path, or of
+  the target cell once in it; optional Gaussian action noise.
+* **Data** :func:`make_stream`: one continuing run of the planner to random
+  target cells (a new one each time it comes within ``REACHED`` of the
+  target's centre); the env's reward is relative to the fixed evaluation goal.
+  The stream is cut into **fixed-length segments of the evaluation episode
+  length** (D4RL's timeouts); those segments are the episodes that returns,
+  returns-to-go, timesteps and top-x% selections use.
+"""
+
+from collections import deque
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+MAZES = ("umaze", "medium", "large")
+ENV_IDS = {"umaze": "dtp/Maze2d_UMaze-v0", "medium": "dtp/Maze2d_Medium-v0", "large": "dtp/Maze2d_Large-v0"}
+EPISODE_STEPS = {"umaze": 300, "medium": 600, "large": 800}   # D4RL's maze2d evaluation lengths
+GOAL_CELLS = {"umaze": (1, 1), "medium": (6, 6), "large": (7, 9)}  # D4RL's evaluation goals (row, col)
+OBSERVATION_NAMES = ("x (m)", "y (m)", "x velocity (m/s)", "y velocity (m/s)")
+
+P_GAIN, D_GAIN = 10.0, 1.0     # a = P_GAIN * (waypoint - pos) - D_GAIN * vel
+ACTION_NOISE = 0.5             # std of the Gaussian action noise in the data (actions clip to [-1, 1])
+REACHED = 0.25                 # m from the target cell's centre at which the data planner picks a new target
+
+
+def maze_map(maze):
+    """The maze as a list of rows, 1 = wall, 0 = free (gymnasium-robotics' maps, same as D4RL's)."""
+    from gymnasium_robotics.envs.maze import maps
+
+    layouts = {"umaze": maps.U_MAZE, "medium": maps.MEDIUM_MAZE, "large": maps.LARGE_MAZE}
+    if maze not in layouts:
+        raise ValueError(f"unknown maze {maze!r}; choose from {MAZES}")
+    return [list(row) for row in layouts[maze]]
+
+
+class FlatMazeObservation(gym.ObservationWrapper):
+    """Keep only PointMaze's ``observation`` entry: (x, y, vx, vy), float32, shape (4,)."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (4,), np.float32)
+
+    def observation(self, observation):
+        return np.asarray(observation["observation"], dtype=np.float32)
+
+
+def make_env(maze="umaze", render_mode=None):
+    """PointMaze v3 with the goal fixed in D4RL's goal cell and a flat observation.
+
+    Without a time limit; ``gym.make(ENV_IDS[maze])`` adds D4RL's episode length.
+    """
+    import gymnasium_robotics  # noqa: F401  (registers the robotics envs)
+    from gymnasium_robotics.envs.maze.point_maze import PointMazeEnv
+
+    layout = maze_map(maze)
+    row, col = GOAL_CELLS[maze]
+    layout[row][col] = "g"  # the only goal cell; every other free cell is a start cell
+    env = PointMazeEnv(maze_map=layout, reward_type="sparse", continuing_task=True, reset_target=False,
+                       render_mode=render_mode)
+    return FlatMazeObservation(env)
+
+
+def register_envs():
+    """Register ``dtp/Maze2d_*-v0`` with gymnasium (idempotent)."""
+    for maze, env_id in ENV_IDS.items():
+        if env_id not in gym.registry:
+            gym.register(env_id, entry_point="dtp_course.demonstrators.maze2d:make_env",
+                         kwargs={"maze": maze}, max_episode_steps=EPISODE_STEPS[maze])
+
+
+register_envs()
+
+
+# ----------------------------------------------------------------------------- planning
+
+def cell_centre(maze, cell):
+    """(x, y) in m of the centre of ``cell`` = (row, col), in PointMaze's frame (scaling 1)."""
+    layout = maze_map(maze)
+    return np.array([cell[1] + 0.5 - len(layout[0]) / 2, len(layout) / 2 - cell[0] - 0.5])
+
+
+def cell_of(maze, position):
+    """(row, col) of the cell holding ``position`` (x, y) in m."""
+    layout = maze_map(maze)
+    return (int(np.floor(len(layout) / 2 - position[1])), int(np.floor(position[0] + len(layout[0]) / 2)))
+
+
+def free_cells(maze):
+    """All free (row, col) cells, in row-major order."""
+    return [(r, c) for r, row in enumerate(maze_map(maze)) for c, v in enumerate(row) if v != 1]
+
+
+def next_cells(maze, target):
+    """Breadth-first search from ``target``: for each free cell, the neighbour one step closer to it.
+
+    Returns
+    -------
+    dict (row, col) -> (row, col); the target maps to itself.
+    """
+    layout = maze_map(maze)
+    step_towards = {tuple(target): tuple(target)}
+    queue = deque([tuple(target)])
+    while queue:
+        cell = queue.popleft()
+        for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            neighbour = (cell[0] + dr, cell[1] + dc)
+            if layout[neighbour[0]][neighbour[1]] != 1 and neighbour not in step_towards:
+                step_towards[neighbour] = cell
+                queue.append(neighbour)
+    return step_towards
+
+
+class MazePlanner:
+    """BFS over cells plus PD control to the next cell's centre.
+
+    ``action = planner(observation)`` with observation (x, y, vx, vy); the
+    action (2,) is a force in [-1, 1]. ``set_target(cell)`` changes the target
+    cell; by default it is D4RL's evaluation goal, so the planner is the
+    expert reference. ``noise`` is the std of Gaussian action noise drawn
+    from the generator given to ``reset(rng)``.
+    """
+
+    def __init__(self, maze="umaze", noise=0.0):
+        self.maze = maze
+        self.noise = noise
+        self.rng = np.random.default_rng(0)
+        self._paths = {}
+        self.set_target(GOAL_CELLS[maze])
+
+    def __repr__(self):
+        return f"MazePlanner({self.maze!r}, noise={self.noise})"
+
+    @property
+    def __name__(self):
+        return "planner"
+
+    def reset(self, rng):
+        self.rng = rng
+
+    def set_target(self, cell):
+        self.target = tuple(cell)
+        if self.target not in self._paths:
+            self._paths[self.target] = next_cells(self.maze, self.target)
+
+    def waypoint(self, position):
+        """Centre of the next cell on the way to the target (m)."""
+        cell = cell_of(self.maze, position)
+        step = self._paths[self.target].get(cell, cell)  # pushed into a wall cell: aim at its centre
+        return cell_centre(self.maze, step)
+
+    def __call__(self, observation):
+        position, velocity = np.asarray(observation[:2]), np.asarray(observation[2:4])
+        action = P_GAIN * (self.waypoint(position) - position) - D_GAIN * velocity
+        if self.noise:
+            action = action + self.noise * self.rng.standard_normal(2)
+        return np.clip(action, -1.0, 1.0).astype(np.float32)
+
+
+# ----------------------------------------------------------------------------- the data stream
+
+def run_stream(maze, n_steps, seed, noise=ACTION_NOISE, progress=True):
+    """Run the planner to random target cells for ``n_steps`` steps, one continuing stream.
+
+    Returns
+    -------
+    dict of arrays: ``observations`` (n_steps + 1, 4), ``actions`` (n_steps, 2),
+    ``rewards`` (n_steps,) w.r.t. the fixed evaluation goal, ``targets``
+    (n_steps, 2) the planner's target cell at each step, ``goals_reached`` (int).
+    """
+    from tqdm.auto import tqdm
+
+    env = make_env(maze)
+    rng = np.random.default_rng(seed)
+    planner = MazePlanner(maze, noise=noise)
+    planner.reset(rng)
+    cells = free_cells(maze)
+    observation, _ = env.reset(seed=seed)
+    planner.set_target(cells[rng.integers(len(cells))])
+    observations, actions, rewards, targets = [observation], [], [], []
+    reached = 0
+    for _ in tqdm(range(n_steps), desc=f"maze2d {maze} stream", unit="step", disable=not progress):
+        if np.linalg.norm(observation[:2] - cell_centre(maze, planner.target)) < REACHED:
+            reached += 1
+            planner.set_target(cells[rng.integers(len(cells))])
+        action = planner(observation)
+        targets.append(planner.target)
+        observation, reward, _, _, _ = env.step(action)
+        observations.append(observation)
+        actions.append(action)
+        rewards.append(reward)
+    env.close()
+    return {"observations": np.asarray(observations, np.float32), "actions": np.asarray(actions, np.float32),
+            "rewards": np.asarray(rewards, np.float64), "targets": np.asarray(targets), "goals_reached": reached}
+
+
+def cut_stream(stream, episode_steps):
+    """Cut a stream into fixed-length segments (the last one may be shorter), as ``EpisodeBuffer`` list.
+
+    Every segment ends truncated (the task never terminates); segment ``i``
+    covers steps ``i * episode_steps`` to ``(i + 1) * episode_steps - 1``.
+    """
+    from ..generate import episode_buffer
+
+    n = len(stream["rewards"])
+    return [episode_buffer(index, stream["observations"][start:start + episode_steps + 1],
+                           stream["actions"][start:start + episode_steps],
+                           stream["rewards"][start:start + episode_steps], terminated=False)
+            for index, start in enumerate(range(0, n, episode_steps))]
+
+
+DATA_STEPS = {"umaze": 150_000, "medium": 240_000, "large": 320_000}   # D4RL: 1M / 2M / 4M
+QUICK_SEGMENTS = 10                                                   # quick mode: 10 evaluation lengths
+
+
+def make_episodes(maze, seed, progress=True):
+    """Episodes of ``dtp/maze2d/<maze>-v0``: the planner stream cut into evaluation-length segments."""
+    from ..config import pick
+
+    n_steps = pick(DATA_STEPS[maze], QUICK_SEGMENTS * EPISODE_STEPS[maze])
+    return cut_stream(run_stream(maze, n_steps, seed, progress=progress), EPISODE_STEPS[maze])
+
+
+def success_rate(maze, episodes=10, seed=0, noise=0.0):
+    """Fraction of evaluation episodes in which the planner gets within 0.45 m of the goal, and their mean return."""
+    from ..generate import rollout_episodes
+
+    runs = rollout_episodes(ENV_IDS[maze], MazePlanner(maze, noise=noise), episodes, seed, progress=False)
+    returns = np.array([run.rewards.sum() for run in runs])
+    return float((returns > 0).mean()), float(returns.mean())
