@@ -33,7 +33,8 @@ from .errors import (
 )
 from .generate import mean_return, minari_path, rollout_episodes, write_minari_dataset
 
-__all__ = ["OfflineDataset", "normalized_score", "load_dataset", "make_dataset", "list_datasets", "from_minari"]
+__all__ = ["OfflineDataset", "normalized_score", "load_dataset", "make_dataset", "list_datasets", "from_minari",
+           "top_episodes"]
 
 
 def normalized_score(returns, ref_min_score, ref_max_score):
@@ -179,6 +180,32 @@ class OfflineDataset:
         if rewards.shape != self.rewards.shape:
             raise InvalidInputError(f"rewards must have shape {self.rewards.shape} (got {rewards.shape})")
         return dataclasses.replace(self, rewards=rewards)
+
+
+def top_episodes(dataset, fraction):
+    """The ``fraction`` of episodes with the highest returns (the "%BC" subsets of Chen et al., 2021).
+
+    Parameters
+    ----------
+    dataset : OfflineDataset
+    fraction : float in (0, 1]
+        Share of episodes kept: ``ceil(fraction * n_episodes)`` of them, ranked
+        by undiscounted return; ties go to the earlier episode.
+
+    Returns
+    -------
+    OfflineDataset with whole episodes only, in their original order.
+    """
+    if not 0.0 < fraction <= 1.0:
+        raise InvalidInputError(f"fraction must be in (0, 1] (got {fraction}); 1 keeps every episode")
+    returns = dataset.episode_returns()
+    n_keep = int(np.ceil(fraction * len(returns) - 1e-9))
+    kept = np.sort(np.argsort(-returns, kind="stable")[:n_keep])
+    steps = np.isin(R.episode_ids(dataset.episode_starts), kept)
+    arrays = {name: getattr(dataset, name)[steps] for name in (
+        "observations", "actions", "rewards", "next_observations", "terminations", "truncations",
+        "episode_starts", "timesteps")}
+    return dataclasses.replace(dataset, dataset_id=f"{dataset.dataset_id}[top {100 * fraction:g}%]", **arrays)
 
 
 # ----------------------------------------------------------------------------- flattening

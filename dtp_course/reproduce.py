@@ -8,6 +8,7 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
     dtp-course reproduce delayed  [--seeds ...]         -> results/delayed_rewards.csv
     dtp-course reproduce p-sweep  [--seeds ...]         -> results/p_sweep.csv
     dtp-course reproduce trees    [--seeds ...]         -> results/trees_sweep.csv
+    dtp-course reproduce maze2d   [--seeds ...]         -> results/maze2d.csv
 """
 
 import csv
@@ -47,6 +48,8 @@ PAPER_DELAYED = {"medium": (53.96, 49.78), "medium-replay": (78.89, 52.91),
 RWDTP_PARAMS = dict(gamma=1.0, p=4.0, n_estimators=100, max_depth=11)
 RCDTP_PARAMS = dict(n_estimators=1000, max_depth=6)
 FAST_XGB = dict(max_bin=64)  # see benchmarks/fit_time.py and the README
+# d3rlpy baselines in a grid: share of episodes kept by return ("%BC") and the training budgets.
+NEURAL = {"bc": dict(top=1.0, steps=10_000, seconds=300), "dt": dict(top=1.0, steps=300, seconds=600)}
 
 
 def results_dir():
@@ -55,6 +58,8 @@ def results_dir():
 
 def policy_settings(algorithm, **params):
     """The full settings a cell's policy is built with (defaults of this module, then ``params``)."""
+    if algorithm in NEURAL:
+        return {**NEURAL[algorithm], **params}
     if algorithm == "rcdtp":
         return {**RCDTP_PARAMS, **FAST_XGB, **params}
     settings = {**RWDTP_PARAMS, **FAST_XGB, **params}
@@ -70,9 +75,21 @@ def make_policy(algorithm, seed, **params):
 
 
 def run_cell(dataset, algorithm, seed, episodes, **params):
-    """Fit one policy on ``dataset`` and evaluate it: one result row (dict)."""
-    policy = make_policy(algorithm, seed, **params)
-    policy.fit(dataset)
+    """Fit one policy on ``dataset`` and evaluate it: one result row (dict).
+
+    Neural baselines (``"bc"``, ``"dt"``) train with d3rlpy on the ``top``
+    fraction of episodes by return, within ``steps`` and ``seconds``.
+    """
+    if algorithm in NEURAL:
+        from .baselines import train_baseline
+        from .data import top_episodes
+
+        settings = policy_settings(algorithm, **params)
+        policy = train_baseline(algorithm, top_episodes(dataset, settings["top"]), steps=settings["steps"],
+                                seconds=settings["seconds"], seed=seed, progress=False)
+    else:
+        policy = make_policy(algorithm, seed, **params)
+        policy.fit(dataset)
     result = evaluate(policy, dataset, episodes=episodes, seed=10_000 + seed, progress=False)
     return {"fit_seconds": round(policy.fit_time_, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
@@ -155,11 +172,34 @@ def trees_sweep_cells(seeds, n_estimators=(25, 50, 100, 200), max_depths=(4, 7, 
             for k in n_estimators for d in max_depths for seed in seeds]
 
 
+# Maze2d (sparse reward), notebook 05: tree policies against behaviour cloning on the same data.
+MAZE2D_RWDTP = dict(gamma=0.99, p=8.0)  # umaze, seed 0: p 1 -> 21.5, p 4 -> 37.7, p 8 -> 52.1 (notebook 05)
+PAPER_MAZE2D = {  # the paper's maze2d scores (D4RL data, not ours): umaze, medium, large
+    "rwdtp": (64.74, 56.51, 76.96), "rcdtp": (101.61, 63.37, 73.66), "dtp-bc": (9.38, 11.61, 3.85),
+    "bc-100": (0.36, 0.79, 2.26), "bc-10": (12.18, 14.25, 11.32), "dt": (18.08, 31.71, 35.66),
+}
+
+
+def maze2d_cells(seeds, mazes=("umaze", "medium", "large"), bc_fractions=(0.1, 0.5, 1.0), with_dt=True):
+    cells = []
+    for maze in mazes:
+        dataset_id = f"dtp/maze2d/{maze}-v0"
+        for seed in seeds:
+            cells += [{"dataset_id": dataset_id, "algorithm": "rwdtp", "seed": seed, **MAZE2D_RWDTP},
+                      {"dataset_id": dataset_id, "algorithm": "rcdtp", "seed": seed},
+                      {"dataset_id": dataset_id, "algorithm": "dtp-bc", "seed": seed, **MAZE2D_RWDTP}]
+            cells += [{"dataset_id": dataset_id, "algorithm": "bc", "seed": seed, "top": top} for top in bc_fractions]
+            if with_dt:
+                cells.append({"dataset_id": dataset_id, "algorithm": "dt", "seed": seed})
+    return cells
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
     "p-sweep": (p_sweep_cells, "p_sweep.csv"),
     "trees": (trees_sweep_cells, "trees_sweep.csv"),
+    "maze2d": (maze2d_cells, "maze2d.csv"),
 }
 
 
