@@ -78,3 +78,28 @@ def score_curve(table, x, hue=None, y="score", ax=None, title=None, xlabel=None)
     ax.set_ylabel("normalized score (100 = expert)")
     ax.set_title(title or f"{y} against {x}")
     return ax
+
+
+def maze_paths(maze, paths, ax=None, title=None, goal_cell=None, labels=None):
+    """Walls of a maze2d maze (grey squares) with (x, y) paths drawn over them.
+
+    ``paths`` is a list of arrays of shape (T, 2) in m; each starts at a dot.
+    """
+    from .demonstrators.maze2d import GOAL_CELLS, cell_centre, maze_map
+
+    layout = np.array(maze_map(maze)) == 1
+    rows, cols = layout.shape
+    ax = ax or plt.subplots(figsize=(cols * 0.45 + 1, rows * 0.45 + 0.5))[1]
+    ax.imshow(layout, cmap="Greys", vmin=0, vmax=1.6, extent=(-cols / 2, cols / 2, -rows / 2, rows / 2))
+    colours = sns.color_palette("husl", max(len(paths), 1))
+    for index, (path, colour) in enumerate(zip(paths, colours)):
+        ax.plot(path[:, 0], path[:, 1], color=colour, linewidth=1, label=labels[index] if labels else None)
+        ax.plot(*path[0], "o", color=colour, markersize=4)
+    goal = cell_centre(maze, GOAL_CELLS[maze] if goal_cell is None else goal_cell)
+    ax.add_patch(plt.Circle(goal, 0.45, color="red", alpha=0.3, label="goal (reward 1 inside)"))
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title or f"maze2d {maze}")
+    if labels:
+        ax.legend(fontsize=7, loc="upper right")
+    return ax

@@ -230,3 +230,27 @@ def table1_with_paper(frame):
     table["_order"] = [order.get((r, k), 99) for r, k in zip(table["robot"], table["kind"])]
     table = table.sort_values(["_order", "algorithm"], ascending=[True, False]).drop(columns="_order")
     return table[["robot", "kind", "dataset", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
+
+
+def maze2d_with_paper(frame):
+    """Mean score over seeds per (maze, method) of a maze2d CSV, with the paper's score.
+
+    ``method`` is the algorithm, with the BC share of episodes: ``bc-10``, ``bc-50``, ``bc-100``.
+
+    Returns
+    -------
+    DataFrame with columns maze, method, score, score_std, paper, fit_seconds, seeds.
+    """
+    frame = frame.copy()
+    tops = [json.loads(s).get("top") for s in frame["settings"]]
+    frame["method"] = [f"{a}-{round(100 * t)}" if a == "bc" else a for a, t in zip(frame["algorithm"], tops)]
+    frame["maze"] = frame["dataset_id"].str.extract(r"dtp/maze2d/([a-z]+)-v0", expand=False)
+    table = summarize(frame, by=("maze", "method"))
+    mazes = ("umaze", "medium", "large")
+    table["paper"] = [PAPER_MAZE2D.get(m, (np.nan,) * 3)[mazes.index(z)] if m in PAPER_MAZE2D else np.nan
+                      for z, m in zip(table["maze"], table["method"])]
+    methods = ("rwdtp", "rcdtp", "dtp-bc", "bc-10", "bc-50", "bc-100", "dt")
+    table["_order"] = [mazes.index(z) * 10 + (methods.index(m) if m in methods else 9)
+                       for z, m in zip(table["maze"], table["method"])]
+    table = table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
+    return table[["maze", "method", "score", "score_std", "paper", "fit_seconds", "seeds"]]
