@@ -9,6 +9,7 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
     dtp-course reproduce p-sweep  [--seeds ...]         -> results/p_sweep.csv
     dtp-course reproduce trees    [--seeds ...]         -> results/trees_sweep.csv
     dtp-course reproduce iql      [--seeds ...]         -> results/iql_guided.csv
+    dtp-course reproduce maze2d   [--seeds ...]         -> results/maze2d.csv
 """
 
 import csv
@@ -48,6 +49,8 @@ PAPER_DELAYED = {"medium": (53.96, 49.78), "medium-replay": (78.89, 52.91),
 RWDTP_PARAMS = dict(gamma=1.0, p=4.0, n_estimators=100, max_depth=11)
 RCDTP_PARAMS = dict(n_estimators=1000, max_depth=6)
 FAST_XGB = dict(max_bin=64)  # see benchmarks/fit_time.py and the README
+# d3rlpy baselines in a grid: share of episodes kept by return ("%BC") and the training budgets.
+NEURAL = {"bc": dict(top=1.0, steps=10_000, seconds=300), "dt": dict(top=1.0, steps=300, seconds=600)}
 
 # The appendix's critic-guided trees: an IQL critic (d3rlpy) trained within this budget per dataset and seed
 # picks the best of N actions sampled around the tree's action. Quick mode: a token budget.
@@ -64,6 +67,8 @@ def results_dir():
 
 def policy_settings(algorithm, **params):
     """The full settings a cell's policy is built with (defaults of this module, then ``params``)."""
+    if algorithm in NEURAL:
+        return {**NEURAL[algorithm], **params}
     if algorithm == "iql":
         return {**pick(IQL_BUDGET, QUICK_IQL_BUDGET), **params}
     if algorithm.endswith("+iql"):
@@ -101,6 +106,12 @@ def _cell_policy(dataset, algorithm, seed, **params):
     from .guided import CriticGuided
 
     settings = policy_settings(algorithm, **params)
+    if algorithm in NEURAL:
+        from .data import top_episodes
+
+        policy = train_baseline(algorithm, top_episodes(dataset, settings["top"]), steps=settings["steps"],
+                                seconds=settings["seconds"], seed=seed, progress=False)
+        return policy, policy.fit_time_
     budget = {k: settings.pop(k) for k in ("steps", "seconds") if k in settings}
     if algorithm == "iql" or algorithm.endswith("+iql"):
         critic = _fit_once((dataset.dataset_id, "iql", seed, json.dumps(budget, sort_keys=True)),
@@ -117,7 +128,11 @@ def _cell_policy(dataset, algorithm, seed, **params):
 
 
 def run_cell(dataset, algorithm, seed, episodes, **params):
-    """Fit one policy on ``dataset`` and evaluate it: one result row (dict)."""
+    """Fit one policy on ``dataset`` and evaluate it: one result row (dict).
+
+    Neural baselines (``"bc"``, ``"dt"``) train with d3rlpy on the ``top``
+    fraction of episodes by return, within ``steps`` and ``seconds``.
+    """
     policy, fit_seconds = _cell_policy(dataset, algorithm, seed, **params)
     result = evaluate(policy, dataset, episodes=episodes, seed=10_000 + seed, progress=False)
     return {"fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
@@ -207,12 +222,40 @@ def iql_cells(seeds, robots=ROBOTS, kinds=("medium", "medium-replay"),
             for robot in robots for kind in kinds for seed in seeds for algorithm in algorithms]
 
 
+# Maze2d (sparse reward), notebook 05: tree policies against behaviour cloning on the same data.
+# RWDTP on maze2d: p = 8 and a discount per maze (the longer the paths, the longer the horizon). Picked on the
+# evaluation seed, one training seed (notebook 05): umaze p 1 / 4 / 8 at gamma 0.99 -> 21.5 / 37.7 / 52.1,
+# gamma 0.9975 -> 23.8; medium gamma 0.99 / 0.995 / 0.9975 -> 21.1 / 22.1 / 28.6; large 0.99 -> 1.5, 0.9975 -> 11.0.
+MAZE2D_RWDTP = dict(gamma=0.99, p=8.0)  # DTP-BC cells carry these too (p is set to 0, gamma then has no effect)
+MAZE2D_GAMMA = {"umaze": 0.99, "medium": 0.9975, "large": 0.9975}
+PAPER_MAZE2D = {  # the paper's maze2d scores (D4RL data, not ours): umaze, medium, large
+    "rwdtp": (64.74, 56.51, 76.96), "rcdtp": (101.61, 63.37, 73.66), "dtp-bc": (9.38, 11.61, 3.85),
+    "bc-100": (0.36, 0.79, 2.26), "bc-10": (12.18, 14.25, 11.32), "dt": (18.08, 31.71, 35.66),
+}
+
+
+def maze2d_cells(seeds, mazes=("umaze", "medium", "large"), bc_fractions=(0.1, 0.5, 1.0), with_dt=True):
+    cells = []
+    for maze in mazes:
+        dataset_id = f"dtp/maze2d/{maze}-v0"
+        for seed in seeds:
+            cells += [{"dataset_id": dataset_id, "algorithm": "rwdtp", "seed": seed,
+                       **MAZE2D_RWDTP, "gamma": MAZE2D_GAMMA[maze]},
+                      {"dataset_id": dataset_id, "algorithm": "rcdtp", "seed": seed},
+                      {"dataset_id": dataset_id, "algorithm": "dtp-bc", "seed": seed, **MAZE2D_RWDTP}]
+            cells += [{"dataset_id": dataset_id, "algorithm": "bc", "seed": seed, "top": top} for top in bc_fractions]
+            if with_dt:
+                cells.append({"dataset_id": dataset_id, "algorithm": "dt", "seed": seed})
+    return cells
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
     "p-sweep": (p_sweep_cells, "p_sweep.csv"),
     "trees": (trees_sweep_cells, "trees_sweep.csv"),
     "iql": (iql_cells, "iql_guided.csv"),
+    "maze2d": (maze2d_cells, "maze2d.csv"),
 }
 
 
@@ -243,3 +286,27 @@ def table1_with_paper(frame):
     table["_order"] = [order.get((r, k), 99) for r, k in zip(table["robot"], table["kind"])]
     table = table.sort_values(["_order", "algorithm"], ascending=[True, False]).drop(columns="_order")
     return table[["robot", "kind", "dataset", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
+
+
+def maze2d_with_paper(frame):
+    """Mean score over seeds per (maze, method) of a maze2d CSV, with the paper's score.
+
+    ``method`` is the algorithm, with the BC share of episodes: ``bc-10``, ``bc-50``, ``bc-100``.
+
+    Returns
+    -------
+    DataFrame with columns maze, method, score, score_std, paper, fit_seconds, seeds.
+    """
+    frame = frame.copy()
+    tops = [json.loads(s).get("top") for s in frame["settings"]]
+    frame["method"] = [f"{a}-{round(100 * t)}" if a == "bc" else a for a, t in zip(frame["algorithm"], tops)]
+    frame["maze"] = frame["dataset_id"].str.extract(r"dtp/maze2d/([a-z]+)-v0", expand=False)
+    table = summarize(frame, by=("maze", "method"))
+    mazes = ("umaze", "medium", "large")
+    table["paper"] = [PAPER_MAZE2D.get(m, (np.nan,) * 3)[mazes.index(z)] if m in PAPER_MAZE2D else np.nan
+                      for z, m in zip(table["maze"], table["method"])]
+    methods = ("rwdtp", "rcdtp", "dtp-bc", "bc-10", "bc-50", "bc-100", "dt")
+    table["_order"] = [mazes.index(z) * 10 + (methods.index(m) if m in methods else 9)
+                       for z, m in zip(table["maze"], table["method"])]
+    table = table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
+    return table[["maze", "method", "score", "score_std", "paper", "fit_seconds", "seeds"]]
