@@ -4,6 +4,7 @@ A thin helper package for the course notebooks: Minari dataset loading and
 making, return computation, the two policies, evaluation and plots.
 """
 
+from . import envs  # registers dtp/Racecar-v0, dtp/Hover-v0, dtp/HoverGoal-v0 (pybullet loads on make)
 from .data import OfflineDataset, list_datasets, load_dataset, make_dataset
 from .errors import DTPError
 from .evaluate import EvaluationResult, evaluate

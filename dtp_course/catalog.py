@@ -10,8 +10,13 @@ from dataclasses import dataclass, field
 from functools import partial
 from typing import Callable, Optional
 
+import numpy as np
+
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
 from .demonstrators import locomotion
+from .demonstrators.drone import DetunedHoverPD, HoverPD
+from .demonstrators.racecar import GapPursuit
+from .envs import HOVER_GOAL_ID, RACECAR_ID
 
 REFERENCE_EPISODES = 100  # episodes averaged for ref_min_score / ref_max_score
 
@@ -136,5 +141,41 @@ def _locomotion_recipes():
             )
 
 
+RACECAR_TRAIN_TRACK = DatasetRecipe(
+    dataset_id="dtp/racecar/train-track-v0",
+    env_id=RACECAR_ID,
+    expert=GapPursuit(),
+    make_behaviour=lambda space: GaussianNoise(GapPursuit(), space, sigma_range=(0.1, 0.7)),
+    n_episodes=100,
+    quick_episodes=10,
+    seed=5000,
+    description=(
+        "dtp/Racecar-v0 on the training track (kidney), 500-step (25 s) episodes from random start points: "
+        "a lidar pure-pursuit-towards-the-widest-gap controller whose [steering, motor] gets Gaussian noise "
+        "of std sigma (clipped to [-1, 1]), sigma ~ U(0.1, 0.7) drawn per episode; wall contacts end episodes."
+    ),
+    observation_names=tuple(f"lidar {angle:+.0f} deg" for angle in np.linspace(-135, 135, 100)) + ("speed",),
+    reference_episodes=(20, 3),
+)
+
+DRONE_HOVER = DatasetRecipe(
+    dataset_id="dtp/drone/hover-v0",
+    env_id=HOVER_GOAL_ID,
+    expert=HoverPD(),
+    make_behaviour=lambda space: DetunedHoverPD(),
+    n_episodes=100,
+    quick_episodes=30,
+    seed=6000,
+    description=(
+        "dtp/HoverGoal-v0 with z_target = 1 m (observation entry 2 is z_target - z), 240-step (8 s) episodes: "
+        "a PD controller on z with gains drawn per episode, kp ~ U(0.3, 1.5) 1/m and kd ~ U(0, 0.8) s/m, "
+        "plus Gaussian action noise of std 0.3 (the expert reference uses kp = 2.0, kd = 1.6)."
+    ),
+    observation_names=("x", "y", "z_target - z", "roll", "pitch", "yaw", "vx", "vy", "vz",
+                       "roll rate", "pitch rate", "yaw rate") + tuple(f"action t-{k}" for k in range(15, 0, -1)),
+    reference_episodes=(20, 5),
+)
+
 RECIPES = {recipe.dataset_id: recipe
-           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes())}
+           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(),
+                          RACECAR_TRAIN_TRACK, DRONE_HOVER)}
