@@ -43,6 +43,9 @@ XY_LIMIT, Z_LIMIT, TILT_LIMIT = 1.5, 2.0, 0.4  # metres, metres, radians
 # X configuration: rotors at 45 degrees between the body axes; 0 and 2 spin one way, 1 and 3 the other.
 ROTOR_POSITIONS = ARM / np.sqrt(2) * np.array([[1, -1, 0], [-1, -1, 0], [-1, 1, 0], [1, 1, 0]])
 ROTOR_SPIN = np.array([-1, 1, -1, 1])
+# Bounds of position (m), roll/pitch/yaw (rad), velocity (m/s), angular velocity (rad/s): far outside
+# what an episode reaches before the truncation box (1.5 m, 2 m, 0.4 rad) ends it.
+OBSERVATION_BOUNDS = np.repeat([5.0, np.pi, 20.0, 50.0], 3)
 
 
 class HoverEnv(gym.Env):
@@ -52,8 +55,8 @@ class HoverEnv(gym.Env):
 
     def __init__(self, z_target=1.0):
         self.z_target = float(z_target)
-        low = np.concatenate([np.full(12, -np.inf), -np.ones(ACTION_BUFFER)]).astype(np.float32)
-        self.observation_space = spaces.Box(low, -low, dtype=np.float32)
+        high = np.concatenate([OBSERVATION_BOUNDS, np.ones(ACTION_BUFFER)]).astype(np.float32)
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
         self._client = None
 
@@ -80,7 +83,8 @@ class HoverEnv(gym.Env):
         return np.concatenate([position, sim.getEulerFromQuaternion(orientation), velocity, angular_velocity])
 
     def _observation(self, state):
-        return np.concatenate([state, self._actions]).astype(np.float32)
+        observation = np.concatenate([state, self._actions]).astype(np.float32)
+        return np.clip(observation, self.observation_space.low, self.observation_space.high)
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
