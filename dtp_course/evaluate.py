@@ -99,7 +99,9 @@ def evaluate(policy, env_or_dataset, episodes=10, seed=0, target_return=None, pr
         refs = (env_or_dataset.ref_min_score, env_or_dataset.ref_max_score)
         env_or_dataset = env_or_dataset.env_id
     envs = _make_vector_env(env_or_dataset, episodes)
-    env_id = envs.spec.id if envs.spec is not None else str(env_or_dataset)
+    # A vector env of callables has no spec; its sub-envs do (gym.make(id, **kwargs) keeps the id).
+    spec = envs.spec if envs.spec is not None else envs.envs[0].spec
+    env_id = spec.id if spec is not None else str(env_or_dataset)
     if hasattr(policy, "check_env"):
         policy.check_env(env_id)
     single_obs_space = envs.single_observation_space
