@@ -166,3 +166,22 @@ def test_hover_pd_expert_settles_at_any_target_and_detuned_does_worse(z_target):
         if name == "expert":
             assert abs(info["z"] - z_target) < 0.01
     assert returns["detuned"] < returns["expert"]
+
+
+def test_evaluate_on_an_env_factory_reports_the_registered_id():
+    from functools import partial
+
+    from dtp_course import evaluate
+
+    class Straight:
+        def reset(self, target_return=None):
+            return self
+
+        def act(self, observations):
+            return np.tile([0.0, 0.5], (len(observations), 1)).astype(np.float32)
+
+        def observe(self, rewards):
+            return self
+
+    result = evaluate(Straight(), partial(gym.make, RACECAR_ID, track="oval"), episodes=1, seed=0, progress=False)
+    assert result.env_id == RACECAR_ID  # so a policy's check_env accepts every track

@@ -27,6 +27,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from .bullet import new_client
+
 URDF = Path(__file__).parent / "assets" / "cf2x.urdf"
 MASS = 0.027  # kg
 ARM = 0.0397  # metres, centre to rotor
@@ -61,13 +63,9 @@ class HoverEnv(gym.Env):
         self._client = None
 
     def _build_world(self, z):
-        import pybullet
-        import pybullet_data
-        from pybullet_utils.bullet_client import BulletClient
-
         if self._client is None:
-            self._client = BulletClient(connection_mode=pybullet.DIRECT)
-            self._client.setAdditionalSearchPath(pybullet_data.getDataPath())
+            self._client = new_client()
+        import pybullet  # after new_client, which imports it quietly
         sim = self._client
         sim.resetSimulation()
         sim.setGravity(0, 0, -GRAVITY)

@@ -26,6 +26,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from .bullet import new_client
+
 from .tracks import TRAIN_TRACK, make_track
 
 PHYSICS_DT = 0.01  # seconds per physics step
@@ -67,13 +69,9 @@ class RacecarEnv(gym.Env):
 
     # -- world -------------------------------------------------------------------------------------------------
     def _build_world(self, xy, heading):
-        import pybullet
-        import pybullet_data
-        from pybullet_utils.bullet_client import BulletClient
-
         if self._client is None:
-            self._client = BulletClient(connection_mode=pybullet.DIRECT)
-            self._client.setAdditionalSearchPath(pybullet_data.getDataPath())
+            self._client = new_client()
+        import pybullet  # after new_client, which imports it quietly
         sim = self._client
         sim.resetSimulation()
         sim.setGravity(0, 0, -9.81)
