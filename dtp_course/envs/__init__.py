@@ -1,18 +1,16 @@
 """Our own gymnasium environments on pybullet, registered under the ``dtp`` namespace.
 
-====================  =====================================================  ======================
-id                    what                                                   module
-====================  =====================================================  ======================
-``dtp/Racecar-v0``    MIT racecar on a closed track (``track=`` kidney,       :mod:`.racecar`
-                      oval, lshape, wavy); lidar + speed; 500 steps
-``dtp/Hover-v0``      Crazyflie hovering at z = 1 (after HoverAviary)         :mod:`.drone`
-``dtp/HoverGoal-v0``  the same with z replaced by ``z_target - z``            :mod:`.drone`
-                      (``z_target=`` keyword, default 1.0)
-====================  =====================================================  ======================
+- ``dtp/Racecar-v0`` (:mod:`.racecar`): the MIT racecar on a closed track, lidar + speed in,
+  ``[steering, motor]`` out, reward = fraction of a lap gained, 500 steps. Keyword ``track=``
+  picks ``"kidney"`` (training, the default), ``"oval"``, ``"lshape"`` or ``"wavy"`` (:mod:`.tracks`).
+- ``dtp/Hover-v0`` (:mod:`.drone`): a Crazyflie hovering at ``z_target`` (default 1 m) after
+  gym-pybullet-drones' HoverAviary, 240 steps of 1/30 s.
+- ``dtp/HoverGoal-v0`` (:mod:`.drone`): the same with z replaced by ``z_target - z`` in the observation.
 
 Importing this package only registers the ids; pybullet is imported when an
 env is made. ``gym.make("dtp/Racecar-v0", track="wavy")`` keeps the id, so a
-policy trained on the training track can be evaluated zero-shot elsewhere.
+policy trained on the training track can be evaluated zero-shot elsewhere
+(``evaluate(policy, functools.partial(gym.make, "dtp/Racecar-v0", track="wavy"))``).
 """
 
 from gymnasium.envs.registration import register, registry
