@@ -1,0 +1,373 @@
+"""Scripted demonstrators for the Adroit hand (door, hammer, relocate, pen).
+
+Adroit's 24-joint hand sits on a small arm; every actuator is a position
+servo, and the env maps an action in [-1, 1] to the servo's control range.
+So a scripted controller decides *where the joints should be* and converts
+those joint targets to actions (:meth:`HandKinematics.to_action`).
+
+* The **arm** (door: 4 base joints, relocate: 6, hammer: 2, pen: none) moves
+  the palm with damped least-squares inverse kinematics: MuJoCo's Jacobian of
+  the palm site ``S_grasp`` (``mujoco.mj_jacSite``) on a private copy of the
+  model, set to the joint angles read from the observation.
+* The **fingers** follow grasp primitives: open, or closed around an object.
+
+Each demonstrator reads only its observation (everything it needs, the
+handle, the hammer, the nail, the ball, is in there) plus a few numbers it
+keeps from earlier steps of the episode, so it is an ordinary
+``action = demonstrator(observation)`` callable with ``reset(rng)``.
+"""
+
+import gymnasium as gym
+import gymnasium_robotics
+import mujoco
+import numpy as np
+
+gym.register_envs(gymnasium_robotics)
+
+__all__ = ["HandKinematics", "AdroitDemonstrator", "DoorDemonstrator", "RelocateDemonstrator",
+           "HammerDemonstrator", "PenDemonstrator", "DEMONSTRATORS", "TASKS", "episode_success",
+           "measure_demonstrator"]
+
+FINGERS = ("FF", "MF", "RF", "LF")
+PEN_ENV_ID = "dtp/AdroitHandPen100-v1"  # AdroitHandPen-v1 cut to D4RL's 100 steps
+if PEN_ENV_ID not in gym.registry:
+    gym.register(PEN_ENV_ID, entry_point="gymnasium_robotics.envs.adroit_hand.adroit_pen:AdroitHandPenEnv",
+                 max_episode_steps=100)
+
+# Task -> (gymnasium id, steps per episode as in D4RL, steps with info["success"] an episode needs).
+# The success rule is DAPG's / D4RL's: the goal held for 25 steps (pen: 20).
+TASKS = {
+    "door": ("AdroitHandDoor-v1", 200, 25),
+    "hammer": ("AdroitHandHammer-v1", 200, 25),
+    "relocate": ("AdroitHandRelocate-v1", 200, 25),
+    "pen": (PEN_ENV_ID, 100, 20),
+}
+
+
+class HandKinematics:
+    """A private copy of an Adroit model for Jacobians and action scaling.
+
+    Parameters
+    ----------
+    env_id : str
+        ``AdroitHand{Door,Hammer,Relocate,Pen}-v1``.
+    arm_joints : tuple of str
+        The joints inverse kinematics may move (arm and, optionally, wrist).
+    """
+
+    def __init__(self, env_id, arm_joints):
+        env = gym.make(env_id)
+        self.model = env.unwrapped.model
+        self.act_mean = env.unwrapped.act_mean.copy()
+        self.act_rng = env.unwrapped.act_rng.copy()
+        env.close()
+        self.data = mujoco.MjData(self.model)
+        self.palm_site = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, "S_grasp")
+        self.joint_names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)
+                            for j in range(self.model.njnt)]
+        # Actuator i drives joint i on every Adroit model (trnid), so joint targets are controls.
+        self.n_actuators = self.model.nu
+        self.arm = np.array([self.joint_names.index(name) for name in arm_joints])
+        # Servo force = gain * ctrl + bias * q: it rests where q = -gain / bias * ctrl
+        # (fingers 1:1, but the arm servos settle at 2.5 x their control).
+        self.ctrl_per_rad = -self.model.actuator_biasprm[:, 1] / self.model.actuator_gainprm[:, 0]
+        self.q_low = self.model.actuator_ctrlrange[:, 0] / self.ctrl_per_rad
+        self.q_high = self.model.actuator_ctrlrange[:, 1] / self.ctrl_per_rad
+        self.q_low = np.maximum(self.q_low, self.model.jnt_range[:self.n_actuators, 0])
+        self.q_high = np.minimum(self.q_high, self.model.jnt_range[:self.n_actuators, 1])
+
+    def joint(self, name):
+        """Index of joint ``name`` in qpos (= its actuator's index)."""
+        return self.joint_names.index(name)
+
+    def palm(self, qpos_robot):
+        """Palm position (m, world frame) of the robot joints ``qpos_robot`` (shape (nu,))."""
+        self.data.qpos[:self.n_actuators] = qpos_robot
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)  # the Jacobians need cdof
+        return self.data.site_xpos[self.palm_site].copy()
+
+    def ik_step(self, qpos_robot, palm_now, palm_target, memory, palm_axes=None, turn_weight=0.3,
+                damping=0.05, max_step=0.05, gain=2.5, integral_gain=0.05, damping_gain=3.0, rest_gain=0.02):
+        """Arm joint targets that move the palm from ``palm_now`` towards ``palm_target``.
+
+        Damped least squares on the palm site's Jacobian ``J`` (arm joints),
+        ``dq = J^T (J J^T + damping^2 I)^-1 e``: ``e`` is the position error
+        ``palm_target - palm_now`` (m, at most ``max_step``) and, if
+        ``palm_axes`` (3 x 3 rotation matrix) is given, the orientation error
+        towards it (rad, weighted by ``turn_weight``); a small pull of the arm
+        towards 0 acts in the Jacobian's null space. The servo target is a PID
+        law, ``q + gain * dq + bias - damping_gain * (q - q_previous)``: the
+        bias integrates ``integral_gain * dq`` and works off gravity's sag, the
+        last term brakes the heavy, underdamped arm. ``memory`` (a dict, empty
+        at the start of an episode) keeps the bias and the previous ``q``.
+
+        Returns
+        -------
+        ndarray of shape (len(arm_joints),), arm joint targets (rad or m).
+        """
+        self.palm(qpos_robot)
+        jac_pos = np.zeros((3, self.model.nv))
+        jac_rot = np.zeros((3, self.model.nv))
+        mujoco.mj_jacSite(self.model, self.data, jac_pos, jac_rot, self.palm_site)
+        error = np.asarray(palm_target, dtype=float) - np.asarray(palm_now)
+        norm = np.linalg.norm(error)
+        if norm > max_step:
+            error *= max_step / norm
+        jac = jac_pos[:, self.arm]
+        if palm_axes is not None:
+            axes = self.data.site_xmat[self.palm_site].reshape(3, 3)
+            turn = 0.5 * sum(np.cross(axes[:, i], palm_axes[:, i]) for i in range(3))
+            error = np.concatenate([error, turn_weight * np.clip(turn, -0.2, 0.2)])
+            jac = np.vstack([jac, turn_weight * jac_rot[:, self.arm]])
+        q = qpos_robot[self.arm]
+        low, high = self.q_low[self.arm], self.q_high[self.arm]
+        free = np.ones(len(self.arm))
+        for _ in range(2):  # solve, then again without the joints that would push past a limit
+            jac_free = jac * free
+            inverse = jac_free.T @ np.linalg.inv(jac_free @ jac_free.T + damping**2 * np.eye(len(error)))
+            null = np.diag(free) - inverse @ jac_free
+            dq = inverse @ error + null @ (rest_gain * -q)
+            stuck = ((q <= low + 1e-3) & (dq < 0)) | ((q >= high - 1e-3) & (dq > 0))
+            if not stuck.any():
+                break
+            free[stuck] = 0.0
+        bias = np.clip(memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
+        velocity = q - memory.get("q", q)
+        memory.update(bias=bias, q=q.copy())
+        return np.clip(q + gain * dq + bias - damping_gain * velocity, low, high)
+
+    def palm_axes(self, qpos_robot):
+        """Palm site orientation (3 x 3, columns = site axes in the world) at ``qpos_robot``."""
+        self.palm(qpos_robot)
+        return self.data.site_xmat[self.palm_site].reshape(3, 3).copy()
+
+    def to_action(self, joint_targets):
+        """Joint targets (rad or m, shape (nu,)) to the env's action in [-1, 1]."""
+        ctrl = np.asarray(joint_targets) * self.ctrl_per_rad
+        return np.clip((ctrl - self.act_mean) / self.act_rng, -1.0, 1.0).astype(np.float32)
+
+
+def grasp_pose(kinematics, flex=1.5, thumb=(0.5, 1.2, 0.0, 0.3, -0.6)):
+    """Joint targets of a closed hand (shape (nu,)): fingers flexed by ``flex`` rad, thumb set.
+
+    ``thumb`` gives THJ4..THJ0 (rad). Arm entries are 0 (the arm is set by IK).
+    """
+    pose = np.zeros(kinematics.n_actuators)
+    for finger in FINGERS:
+        for joint in ("J2", "J1", "J0"):
+            pose[kinematics.joint(finger + joint)] = flex
+    for value, joint in zip(thumb, ("THJ4", "THJ3", "THJ2", "THJ1", "THJ0")):
+        pose[kinematics.joint(joint)] = value
+    return pose
+
+
+class AdroitDemonstrator:
+    """A scripted Adroit controller: a little state machine of reach, grasp and move phases.
+
+    Subclasses say how to read the observation (:meth:`read`) and where the
+    palm should go in each phase (:meth:`plan`); this class runs the phases,
+    the inverse kinematics and the conversion to actions, and adds Gaussian
+    action noise of std ``action_noise`` (drawn from the generator given to
+    :meth:`reset`, so episodes are reproducible).
+    """
+
+    env_id = None
+    arm_joints = ()
+    keep_orientation = True
+
+    def __init__(self, action_noise=0.0):
+        self.action_noise = action_noise
+        self.kinematics = HandKinematics(self.env_id, self.arm_joints)
+        self.start_axes = self.kinematics.palm_axes(np.zeros(self.kinematics.n_actuators))
+        self.open_pose = np.zeros(self.kinematics.n_actuators)
+        self.closed_pose = grasp_pose(self.kinematics)
+        self.reset(np.random.default_rng(0))
+
+    def __repr__(self):
+        return f"{type(self).__name__}(action_noise={self.action_noise})"
+
+    def reset(self, rng):
+        """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
+        self.rng = rng
+        self.phase, self.phase_steps, self.memory = 0, 0, {}
+
+    def next_phase(self):
+        self.phase, self.phase_steps = self.phase + 1, 0
+
+    def __call__(self, observation):
+        observation = np.asarray(observation, dtype=np.float64)
+        state = self.read(observation)
+        self.phase_steps += 1
+        palm_target, hand_pose = self.plan(state)
+        targets = hand_pose.copy()
+        if len(self.arm_joints):
+            targets[self.kinematics.arm] = self.kinematics.ik_step(
+                state["q"], state["palm"], palm_target, self.memory,
+                palm_axes=self.start_axes if self.keep_orientation else None)
+        action = self.kinematics.to_action(targets)
+        if self.action_noise > 0:
+            action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
+        return action.astype(np.float32)
+
+
+class DoorDemonstrator(AdroitDemonstrator):
+    """Door: reach above the handle, close the hand round it, press it down (latch), pull.
+
+    Observation (39): qpos[1:28] (ARTz is left out), latch, hinge, palm,
+    handle, palm - handle, door-open flag. ARTz is recovered from the palm
+    position (it is a slide along the arm's first axis, so the Jacobian does
+    not depend on it).
+    """
+
+    env_id = "AdroitHandDoor-v1"
+    arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+
+    def read(self, observation):
+        kin = self.kinematics
+        q = np.zeros(kin.n_actuators)
+        q[1:28] = observation[:27]
+        palm = observation[29:32]
+        base_palm = kin.palm(q)
+        q[0] = np.dot(palm - base_palm, kin.data.xaxis[0])
+        return dict(q=q, palm=palm, handle=observation[32:35], latch=observation[27], hinge=observation[28])
+
+    def plan(self, s):
+        above, grasp = s["handle"] + [0.0, -0.01, 0.08], s["handle"] + [0.0, -0.01, 0.0]
+        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 40):
+            self.next_phase()
+        if self.phase == 1 and self.phase_steps > 15:
+            self.next_phase()
+        if self.phase == 2 and self.phase_steps > 10:
+            self.next_phase()
+        if self.phase == 3 and (s["latch"] > 1.2 or self.phase_steps > 60):
+            self.next_phase()
+        if self.phase == 0:
+            return above, self.open_pose
+        if self.phase in (1, 2):
+            return grasp, self.open_pose if self.phase == 1 else self.closed_pose
+        if self.phase == 3:  # press the lever down
+            return s["palm"] + [-0.01, 0.0, -0.03], self.closed_pose
+        return s["palm"] + [0.0, -0.03, -0.01], self.closed_pose  # pull the door open
+
+
+class RelocateDemonstrator(AdroitDemonstrator):
+    """Relocate: reach above the ball, descend, close the hand, carry the ball to the target.
+
+    Observation (39): qpos[:30] (6 arm + 24 hand), palm - ball, palm - target,
+    ball - target; the palm comes from the model's kinematics.
+    """
+
+    env_id = "AdroitHandRelocate-v1"
+    arm_joints = ("ARTx", "ARTy", "ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+
+    def read(self, observation):
+        q = observation[:30].copy()
+        palm = self.kinematics.palm(q)
+        return dict(q=q, palm=palm, ball=palm - observation[30:33], target=palm - observation[33:36])
+
+    def plan(self, s):
+        grasp = s["ball"] + [0.0, -0.01, -0.02]
+        above = grasp + [0.0, 0.0, 0.08]
+        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 50):
+            self.next_phase()
+        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.01 or self.phase_steps > 25):
+            self.next_phase()
+        if self.phase == 2 and self.phase_steps > 15:
+            self.next_phase()
+        if self.phase == 0:
+            return above, self.open_pose
+        if self.phase == 1:
+            return grasp, self.open_pose
+        if self.phase == 2:
+            return grasp, self.closed_pose
+        return s["palm"] + (s["target"] - s["ball"]), self.closed_pose
+
+
+class HammerDemonstrator(AdroitDemonstrator):
+    """Hammer: reach above the handle, grasp, lift, swing the hammer towards the nail.
+
+    Observation (46): qpos[:27], qvel[-6:], palm, hammer, hammer angles
+    (Euler), nail, nail impact. The arm has 2 joints (+ 2 wrist): position
+    only, no orientation task.
+    """
+
+    env_id = "AdroitHandHammer-v1"
+    arm_joints = ("ARRx", "ARRy", "WRJ1", "WRJ0")
+    keep_orientation = False
+
+    def read(self, observation):
+        q = np.zeros(self.kinematics.n_actuators)
+        q[:] = observation[:self.kinematics.n_actuators]
+        return dict(q=q, palm=observation[33:36], hammer=observation[36:39], nail=observation[42:45])
+
+    def plan(self, s):
+        grasp = s["hammer"] + [0.0, 0.0, 0.03]
+        if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
+            self.next_phase()
+        if self.phase == 1 and self.phase_steps > 15:
+            self.next_phase()
+        if self.phase == 2 and self.phase_steps > 30:
+            self.next_phase()
+        if self.phase == 0:
+            return grasp, self.open_pose
+        if self.phase == 1:
+            return grasp, self.closed_pose
+        if self.phase == 2:  # lift
+            return s["palm"] + [0.0, 0.0, 0.03], self.closed_pose
+        return s["palm"] + (s["nail"] - s["hammer"]) + [0.0, 0.0, -0.05], self.closed_pose  # strike
+
+
+class PenDemonstrator(AdroitDemonstrator):
+    """Pen: hold the pen still in the open hand (no reorientation strategy).
+
+    Succeeds only when the random goal orientation happens to be close to
+    the pen's starting orientation; a floor, not a solution.
+    """
+
+    env_id = PEN_ENV_ID
+    arm_joints = ()
+
+    def read(self, observation):
+        return dict(q=observation[:24], palm=None)
+
+    def plan(self, s):
+        return None, self.open_pose
+
+
+DEMONSTRATORS = {"door": DoorDemonstrator, "hammer": HammerDemonstrator,
+                 "relocate": RelocateDemonstrator, "pen": PenDemonstrator}
+
+
+def episode_success(successes, task):
+    """DAPG/D4RL success: ``info["success"]`` held for at least the task's number of steps."""
+    return int(np.sum(successes)) >= TASKS[task][2]
+
+
+def measure_demonstrator(task, episodes=50, seed=0, action_noise=0.0, progress=False):
+    """Success rate and mean return of the task's demonstrator over seeded episodes.
+
+    Episode ``i`` resets with ``seed + i``. Returns a dict with ``success_rate``
+    (0-1), ``mean_return``, ``std_return`` and ``episodes``.
+    """
+    from tqdm.auto import tqdm
+
+    env_id = TASKS[task][0]
+    env = gym.make(env_id)
+    demonstrator = DEMONSTRATORS[task](action_noise=action_noise)
+    rng = np.random.default_rng(seed)
+    returns, successes = [], []
+    for index in tqdm(range(episodes), desc=f"{task} demonstrator", disable=not progress):
+        demonstrator.reset(rng)
+        observation, _ = env.reset(seed=seed + index)
+        total, flags, done = 0.0, [], False
+        while not done:
+            observation, reward, terminated, truncated, info = env.step(demonstrator(observation))
+            total += reward
+            flags.append(bool(info["success"]))
+            done = terminated or truncated
+        returns.append(total)
+        successes.append(episode_success(flags, task))
+    env.close()
+    return dict(success_rate=float(np.mean(successes)), mean_return=float(np.mean(returns)),
+                std_return=float(np.std(returns)), episodes=episodes)
