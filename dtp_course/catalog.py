@@ -11,7 +11,7 @@ from functools import partial
 from typing import Callable, Optional
 
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
-from .demonstrators import locomotion
+from .demonstrators import adroit, locomotion
 
 REFERENCE_EPISODES = 100  # episodes averaged for ref_min_score / ref_max_score
 
@@ -136,5 +136,27 @@ def _locomotion_recipes():
             )
 
 
+ADROIT_NOISE = 0.1  # std of the Gaussian action noise in the Adroit data (actions in [-1, 1])
+
+
+def _adroit_recipes():
+    for task_index, (task, (env_id, steps, _)) in enumerate(adroit.TASKS.items()):
+        demonstrator = adroit.DEMONSTRATORS[task]
+        yield DatasetRecipe(
+            dataset_id=f"dtp/{task}/expert-v0",
+            env_id=env_id,
+            expert=demonstrator(),
+            make_behaviour=lambda space, demonstrator=demonstrator: demonstrator(action_noise=ADROIT_NOISE),
+            n_episodes=50_000 // steps,
+            quick_episodes=4,
+            seed=100_000 + 10_000 * task_index,
+            description=f"{env_id}, expert: {steps}-step episodes of the scripted {task} demonstrator "
+                        f"(dtp_course/demonstrators/adroit.py: palm inverse kinematics and grasp primitives) "
+                        f"with Gaussian action noise std {ADROIT_NOISE}. Not D4RL's data: no human "
+                        f"demonstrations, no DAPG policy; see data/cards/adroit.md for its success rate.",
+            reference_episodes=(50, 4),
+        )
+
+
 RECIPES = {recipe.dataset_id: recipe
-           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes())}
+           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_adroit_recipes())}

@@ -1,0 +1,95 @@
+"""Adroit: the palm kinematics, the servo conversion, the scripted demonstrators and their datasets."""
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+from dtp_course.data import load_dataset
+from dtp_course.demonstrators import adroit
+
+
+def test_private_kinematics_puts_the_palm_where_the_env_does():
+    kinematics = adroit.HandKinematics("AdroitHandRelocate-v1", adroit.RelocateDemonstrator.arm_joints)
+    env = gym.make("AdroitHandRelocate-v1")
+    observation, _ = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        observation, *_ = env.step(rng.uniform(-0.5, 0.5, env.action_space.shape))
+    data = env.unwrapped.data
+    mujoco.mj_kinematics(env.unwrapped.model, data)  # after mj_step, site_xpos lags qpos by one substep
+    np.testing.assert_allclose(kinematics.palm(data.qpos[:30]), data.site_xpos[kinematics.palm_site], atol=1e-9)
+
+
+def test_door_recovers_the_hidden_slide_joint_from_the_palm():
+    demonstrator = adroit.DoorDemonstrator()
+    env = gym.make("AdroitHandDoor-v1")
+    observation, _ = env.reset(seed=0)
+    for _ in range(20):
+        observation, *_ = env.step(np.full(28, 0.4, np.float32))
+    state = demonstrator.read(observation)
+    # The observed palm is from the last substep's start, so allow a few mm.
+    np.testing.assert_allclose(state["q"][0], env.unwrapped.data.qpos[0], atol=5e-3)
+
+
+def test_to_action_inverts_the_servo_law():
+    """Arm servos settle at q = 2.5 * ctrl, fingers at q = ctrl; the env maps [-1, 1] to ctrlrange."""
+    kinematics = adroit.HandKinematics("AdroitHandDoor-v1", ("ARTz",))
+    targets = np.zeros(kinematics.n_actuators)
+    targets[kinematics.joint("ARRx")] = 0.5
+    targets[kinematics.joint("FFJ2")] = 1.0
+    action = kinematics.to_action(targets)
+    ctrl = kinematics.act_mean + action * kinematics.act_rng
+    assert ctrl[kinematics.joint("ARRx")] == pytest.approx(0.2)
+    assert ctrl[kinematics.joint("FFJ2")] == pytest.approx(1.0)
+
+
+def test_servo_reaches_an_arm_target_converted_by_to_action():
+    kinematics = adroit.HandKinematics("AdroitHandRelocate-v1", ("ARTx",))
+    env = gym.make("AdroitHandRelocate-v1")
+    env.reset(seed=0)
+    targets = np.zeros(kinematics.n_actuators)
+    targets[kinematics.joint("ARRz")] = 0.3
+    for _ in range(100):
+        env.step(kinematics.to_action(targets))
+    assert env.unwrapped.data.qpos[kinematics.joint("ARRz")] == pytest.approx(0.3, abs=0.02)
+
+
+def test_success_needs_the_goal_held_for_d4rl_steps():
+    assert adroit.episode_success([True] * 25, "door")
+    assert not adroit.episode_success([True] * 24 + [False] * 176, "door")
+    assert adroit.episode_success([True] * 20, "pen")
+
+
+@pytest.mark.parametrize("task", sorted(adroit.TASKS))
+def test_demonstrator_is_reproducible(task):
+    env_id = adroit.TASKS[task][0]
+    runs = []
+    for _ in range(2):
+        demonstrator = adroit.DEMONSTRATORS[task](action_noise=0.1)
+        demonstrator.reset(np.random.default_rng(7))
+        env = gym.make(env_id)
+        observation, _ = env.reset(seed=7)
+        actions = []
+        for _ in range(30):
+            action = demonstrator(observation)
+            observation, *_ = env.step(action)
+            actions.append(action)
+        runs.append(np.array(actions))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert runs[0].shape == (30, env.action_space.shape[0]) and np.abs(runs[0]).max() <= 1
+
+
+@pytest.mark.parametrize("task", ["door", "pen"])
+def test_quick_dataset_has_d4rl_episode_lengths_and_is_deterministic(store, tmp_path, monkeypatch, task):
+    dataset = load_dataset(f"dtp/{task}/expert-v0", progress=False)
+    env_id, steps, _ = adroit.TASKS[task]
+    assert dataset.env_id == env_id
+    assert np.all(np.diff(np.flatnonzero(np.r_[dataset.episode_starts, True])) == steps)
+    assert dataset.observations.shape == (4 * steps, gym.make(env_id).observation_space.shape[0])
+    assert np.isfinite([dataset.ref_min_score, dataset.ref_max_score]).all()
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "again"))
+    again = load_dataset(f"dtp/{task}/expert-v0", progress=False)
+    np.testing.assert_array_equal(dataset.actions, again.actions)
+    np.testing.assert_array_equal(dataset.observations, again.observations)
