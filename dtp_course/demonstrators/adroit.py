@@ -88,7 +88,8 @@ class HandKinematics:
         return self.data.site_xpos[self.palm_site].copy()
 
     def ik_step(self, qpos_robot, palm_now, palm_target, memory, palm_axes=None, turn_weight=0.3,
-                damping=0.05, max_step=0.05, gain=2.5, integral_gain=0.05, damping_gain=3.0, rest_gain=0.02):
+                damping=0.05, max_step=0.05, gain=2.5, integral_gain=0.05, damping_gain=3.0, rest_gain=0.02,
+                integral_zone=0.06):
         """Arm joint targets that move the palm from ``palm_now`` towards ``palm_target``.
 
         Damped least squares on the palm site's Jacobian ``J`` (arm joints),
@@ -98,7 +99,8 @@ class HandKinematics:
         towards it (rad, weighted by ``turn_weight``); a small pull of the arm
         towards 0 acts in the Jacobian's null space. The servo target is a PID
         law, ``q + gain * dq + bias - damping_gain * (q - q_previous)``: the
-        bias integrates ``integral_gain * dq`` and works off gravity's sag, the
+        bias integrates ``integral_gain * dq`` while the palm is within
+        ``integral_zone`` (m) of its target and works off gravity's sag, the
         last term brakes the heavy, underdamped arm. ``memory`` (a dict, empty
         at the start of an episode) keeps the bias and the previous ``q``.
 
@@ -132,7 +134,8 @@ class HandKinematics:
             if not stuck.any():
                 break
             free[stuck] = 0.0
-        bias = np.clip(memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
+        near = norm < integral_zone  # integrate only near the target: no wind-up on long moves
+        bias = np.clip(memory.get("bias", 0.0) + near * integral_gain * dq, -0.3, 0.3)
         velocity = q - memory.get("q", q)
         memory.update(bias=bias, q=q.copy())
         return np.clip(q + gain * dq + bias - damping_gain * velocity, low, high)
@@ -142,9 +145,27 @@ class HandKinematics:
         self.palm(qpos_robot)
         return self.data.site_xmat[self.palm_site].reshape(3, 3).copy()
 
-    def to_action(self, joint_targets):
-        """Joint targets (rad or m, shape (nu,)) to the env's action in [-1, 1]."""
+    def gravity(self, qpos_robot):
+        """Joint forces that hold the robot still against gravity at ``qpos_robot`` (N or N m, shape (nu,)).
+
+        The arm carries the whole hand: its vertical slide needs about 48 N,
+        which would sag the servo (stiffness 200 N/m) by 24 cm uncompensated.
+        """
+        self.palm(qpos_robot)
+        self.data.qvel[:] = 0.0
+        forces = np.zeros(self.model.nv)
+        mujoco.mj_rne(self.model, self.data, 0, forces)
+        return forces[:self.n_actuators]
+
+    def to_action(self, joint_targets, gravity=None):
+        """Joint targets (rad or m, shape (nu,)) to the env's action in [-1, 1].
+
+        ``gravity`` (from :meth:`gravity`) is added as feed-forward control,
+        ``gravity / gain``, so the servos settle on the targets instead of below.
+        """
         ctrl = np.asarray(joint_targets) * self.ctrl_per_rad
+        if gravity is not None:
+            ctrl = ctrl + gravity / self.model.actuator_gainprm[:, 0]
         return np.clip((ctrl - self.act_mean) / self.act_rng, -1.0, 1.0).astype(np.float32)
 
 
@@ -199,13 +220,15 @@ class AdroitDemonstrator:
         observation = np.asarray(observation, dtype=np.float64)
         state = self.read(observation)
         self.phase_steps += 1
-        palm_target, hand_pose = self.plan(state)
+        plan = self.plan(state)
+        palm_target, hand_pose = plan[:2]
+        palm_axes, turn_weight = plan[2:] if len(plan) == 4 else (
+            self.start_axes if self.keep_orientation else None, 0.3)
         targets = hand_pose.copy()
         if len(self.arm_joints):
             targets[self.kinematics.arm] = self.kinematics.ik_step(
-                state["q"], state["palm"], palm_target, self.memory,
-                palm_axes=self.start_axes if self.keep_orientation else None)
-        action = self.kinematics.to_action(targets)
+                state["q"], state["palm"], palm_target, self.memory, palm_axes=palm_axes, turn_weight=turn_weight)
+        action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
         return action.astype(np.float32)
@@ -255,11 +278,25 @@ class RelocateDemonstrator(AdroitDemonstrator):
     """Relocate: reach above the ball, descend, close the hand, carry the ball to the target.
 
     Observation (39): qpos[:30] (6 arm + 24 hand), palm - ball, palm - target,
-    ball - target; the palm comes from the model's kinematics.
+    ball - target; the palm comes from the model's kinematics. The arm's
+    vertical slide starts on its lower limit, so the palm reaches the table by
+    tilting the forearm: the reach keeps the palm at the orientation of a
+    0.45 rad tilt (ARRx), the carry keeps the orientation it grasped with.
+    The ball is grasped 3.5 cm ahead of the palm site, so the curling
+    fingers close round it rather than in front of it.
     """
 
     env_id = "AdroitHandRelocate-v1"
     arm_joints = ("ARTx", "ARTy", "ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+    reach_tilt = 0.45   # rad of ARRx in the reaching orientation
+    grasp_offset = np.array([0.0, -0.035, 0.0])  # palm site relative to the ball (m)
+
+    def __init__(self, action_noise=0.0):
+        super().__init__(action_noise)
+        tilted = np.zeros(self.kinematics.n_actuators)
+        tilted[self.kinematics.joint("ARRx")] = self.reach_tilt
+        self.reach_axes = self.kinematics.palm_axes(tilted)
+        self.closed_pose = grasp_pose(self.kinematics, flex=1.3)
 
     def read(self, observation):
         q = observation[:30].copy()
@@ -267,21 +304,22 @@ class RelocateDemonstrator(AdroitDemonstrator):
         return dict(q=q, palm=palm, ball=palm - observation[30:33], target=palm - observation[33:36])
 
     def plan(self, s):
-        grasp = s["ball"] + [0.0, -0.01, -0.02]
+        grasp = s["ball"] + self.grasp_offset
         above = grasp + [0.0, 0.0, 0.08]
         if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 50):
             self.next_phase()
-        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.01 or self.phase_steps > 25):
+        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.012 or self.phase_steps > 35):
             self.next_phase()
+            self.grasp_axes = self.kinematics.palm_axes(s["q"])
         if self.phase == 2 and self.phase_steps > 15:
             self.next_phase()
         if self.phase == 0:
-            return above, self.open_pose
+            return above, self.open_pose, self.reach_axes, 0.3
         if self.phase == 1:
-            return grasp, self.open_pose
+            return grasp, self.open_pose, self.reach_axes, 0.3
         if self.phase == 2:
-            return grasp, self.closed_pose
-        return s["palm"] + (s["target"] - s["ball"]), self.closed_pose
+            return grasp, self.closed_pose, self.grasp_axes, 0.5
+        return s["palm"] + (s["target"] - s["ball"]), self.closed_pose, self.grasp_axes, 0.5
 
 
 class HammerDemonstrator(AdroitDemonstrator):
@@ -371,3 +409,32 @@ def measure_demonstrator(task, episodes=50, seed=0, action_noise=0.0, progress=F
     env.close()
     return dict(success_rate=float(np.mean(successes)), mean_return=float(np.mean(returns)),
                 std_return=float(np.std(returns)), episodes=episodes)
+
+
+def write_demonstrator_table(path, episodes=50, seed=0):
+    """Measure every task's demonstrator (no action noise) and write a CSV row per task.
+
+    Command: ``python -m dtp_course.demonstrators.adroit`` (writes
+    ``results/adroit_demonstrators.csv``; about a minute per task on one core).
+    """
+    import csv
+    import time
+
+    rows = []
+    for task in TASKS:
+        start = time.perf_counter()
+        row = {"task": task, "env_id": TASKS[task][0], **measure_demonstrator(task, episodes, seed)}
+        row["seconds"] = round(time.perf_counter() - start, 1)
+        rows.append(row)
+    with open(path, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return rows
+
+
+if __name__ == "__main__":
+    from ..config import REPO_ROOT
+
+    for result in write_demonstrator_table(REPO_ROOT / "results" / "adroit_demonstrators.csv"):
+        print(result)
