@@ -136,7 +136,7 @@ def _locomotion_recipes():
             )
 
 
-ADROIT_NOISE = 0.1  # std of the Gaussian action noise in the Adroit data (actions in [-1, 1])
+ADROIT_NOISE = 0.02  # std of the Gaussian action noise in the Adroit data (actions in [-1, 1]); 0.04 already halves relocate success
 
 
 def _adroit_recipes():
@@ -147,7 +147,7 @@ def _adroit_recipes():
             env_id=env_id,
             expert=demonstrator(),
             make_behaviour=lambda space, demonstrator=demonstrator: demonstrator(action_noise=ADROIT_NOISE),
-            n_episodes=50_000 // steps,
+            n_episodes=20_000 // steps,  # 20k steps: a few minutes on one core (D4RL: 5000 episodes)
             quick_episodes=4,
             seed=100_000 + 10_000 * task_index,
             description=f"{env_id}, expert: {steps}-step episodes of the scripted {task} demonstrator "

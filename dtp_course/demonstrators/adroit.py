@@ -245,6 +245,7 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+    latch_open = 1.0  # rad: the bolt clears the frame post beyond about 1.15 rad
 
     def read(self, observation):
         kin = self.kinematics
@@ -256,22 +257,29 @@ class DoorDemonstrator(AdroitDemonstrator):
         return dict(q=q, palm=palm, handle=observation[32:35], latch=observation[27], hinge=observation[28])
 
     def plan(self, s):
+        if self.phase == 0 and self.phase_steps == 1:
+            # The hinge is 0.31 m right of and 0.15 m behind the handle of the closed door (model geometry).
+            self.hinge = s["handle"] + [0.31, 0.15, 0.0]
         above, grasp = s["handle"] + [0.0, -0.01, 0.08], s["handle"] + [0.0, -0.01, 0.0]
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 40):
+        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.03 or self.phase_steps > 40):
             self.next_phase()
-        if self.phase == 1 and self.phase_steps > 15:
+        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.015 or self.phase_steps > 20):
             self.next_phase()
-        if self.phase == 2 and self.phase_steps > 10:
+        if self.phase == 2 and self.phase_steps > 8:
             self.next_phase()
-        if self.phase == 3 and (s["latch"] > 1.2 or self.phase_steps > 60):
+        if self.phase == 3 and (s["latch"] > self.latch_open or self.phase_steps > 60):
             self.next_phase()
         if self.phase == 0:
             return above, self.open_pose
         if self.phase in (1, 2):
             return grasp, self.open_pose if self.phase == 1 else self.closed_pose
         if self.phase == 3:  # press the lever down
-            return s["palm"] + [-0.01, 0.0, -0.03], self.closed_pose
-        return s["palm"] + [0.0, -0.03, -0.01], self.closed_pose  # pull the door open
+            return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose
+        # Pull while still pressing: lead the palm round the hinge (the door swings about +z).
+        radius = s["palm"][:2] - self.hinge[:2]
+        turn = 0.2
+        ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
+        return s["palm"] + np.r_[ahead - radius, -0.01], self.closed_pose
 
 
 class RelocateDemonstrator(AdroitDemonstrator):
