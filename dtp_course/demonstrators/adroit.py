@@ -196,6 +196,7 @@ class AdroitDemonstrator:
     env_id = None
     arm_joints = ()
     keep_orientation = True
+    arm_gain = 2.5
 
     def __init__(self, action_noise=0.0):
         self.action_noise = action_noise
@@ -227,7 +228,8 @@ class AdroitDemonstrator:
         targets = hand_pose.copy()
         if len(self.arm_joints):
             targets[self.kinematics.arm] = self.kinematics.ik_step(
-                state["q"], state["palm"], palm_target, self.memory, palm_axes=palm_axes, turn_weight=turn_weight)
+                state["q"], state["palm"], palm_target, self.memory, palm_axes=palm_axes, turn_weight=turn_weight,
+                gain=self.arm_gain)
         action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
@@ -245,7 +247,12 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
-    latch_open = 1.0  # rad: the bolt clears the frame post beyond about 1.15 rad
+    grip_at = 0.15     # m from the lever's pivot (the handle site, its tip)
+    pre_roll = 0.0     # rad the palm starts rolled against the lever's turn
+    max_roll = 1.8     # rad: the forearm roll (ARRz) reaches 2 rad
+    pull_turn_weight = 0.0
+    pull_lead = 0.2    # rad: how far round the hinge the pull aims ahead of the lever
+    latch_open = 1.2  # rad: the bolt clears the frame post beyond about 1.15 rad
 
     def read(self, observation):
         kin = self.kinematics
@@ -260,7 +267,8 @@ class DoorDemonstrator(AdroitDemonstrator):
         if self.phase == 0 and self.phase_steps == 1:
             # The hinge is 0.31 m right of and 0.15 m behind the handle of the closed door (model geometry).
             self.hinge = s["handle"] + [0.31, 0.15, 0.0]
-        above, grasp = s["handle"] + [0.0, -0.01, 0.08], s["handle"] + [0.0, -0.01, 0.0]
+        grasp = self.lever_point(s, self.grip_at)
+        above = grasp + [0.0, 0.0, 0.08]
         if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.03 or self.phase_steps > 40):
             self.next_phase()
         if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.015 or self.phase_steps > 20):
@@ -269,17 +277,33 @@ class DoorDemonstrator(AdroitDemonstrator):
             self.next_phase()
         if self.phase == 3 and (s["latch"] > self.latch_open or self.phase_steps > 60):
             self.next_phase()
+        # The palm rolls with the lever (about the world y axis), starting rolled the other way so that
+        # the forearm's +-0.75 rad covers the lever's turn.
+        roll = np.clip(s["latch"] - self.pre_roll, -self.max_roll, self.max_roll)
+        axes = np.array([[np.cos(roll), 0, np.sin(roll)], [0, 1, 0], [-np.sin(roll), 0, np.cos(roll)]]) @ self.start_axes
         if self.phase == 0:
-            return above, self.open_pose
+            return above, self.open_pose, axes, 0.3
         if self.phase in (1, 2):
-            return grasp, self.open_pose if self.phase == 1 else self.closed_pose
-        if self.phase == 3:  # press the lever down
-            return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose
-        # Pull while still pressing: lead the palm round the hinge (the door swings about +z).
-        radius = s["palm"][:2] - self.hinge[:2]
-        turn = 0.2
+            return grasp, self.open_pose if self.phase == 1 else self.closed_pose, axes, 0.3
+        if self.phase == 3:  # press the lever down: aim the palm further round the lever's arc
+            if s["latch"] < 0.8:
+                return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose, axes, 0.3
+            return self.lever_point(dict(s, latch=s["latch"] + 0.3), self.grip_at), self.closed_pose, axes, 0.3
+        # Pull: lead the palm round the hinge (the door swings about +z).
+        grip = self.lever_point(s, self.grip_at)
+        radius = grip[:2] - self.hinge[:2]
+        turn = self.pull_lead
         ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
-        return s["palm"] + np.r_[ahead - radius, -0.01], self.closed_pose
+        return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
+
+    def lever_point(self, s, distance):
+        """World point ``distance`` (m) along the lever from its pivot, 1 cm in front of it.
+
+        The lever (15 cm to the handle site) turns about the latch's y axis by ``latch`` rad.
+        """
+        latch = s["latch"]
+        pivot = s["handle"] - [0.15 * np.cos(latch), 0.0, -0.15 * np.sin(latch)]
+        return pivot + [distance * np.cos(latch), -0.01, -distance * np.sin(latch)]
 
 
 class RelocateDemonstrator(AdroitDemonstrator):
