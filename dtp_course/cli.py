@@ -6,7 +6,7 @@
     dtp-course evaluate FILE [--dataset ID] [--episodes N] [--seed S] [--target-return R]
     dtp-course demonstrators train hopper|halfcheetah|walker2d [--steps N] [--seed S]
     dtp-course demonstrators show ROBOT
-    dtp-course reproduce table1|delayed|p-sweep|trees [--seeds 0 1 2 3 4] [--out CSV]
+    dtp-course reproduce table1|delayed|p-sweep|trees|adroit [--seeds 0 1 2 3 4] [--out CSV]
 """
 
 import argparse

@@ -8,6 +8,7 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
     dtp-course reproduce delayed  [--seeds ...]         -> results/delayed_rewards.csv
     dtp-course reproduce p-sweep  [--seeds ...]         -> results/p_sweep.csv
     dtp-course reproduce trees    [--seeds ...]         -> results/trees_sweep.csv
+    dtp-course reproduce adroit   [--seeds ...]         -> results/adroit.csv
 """
 
 import csv
@@ -155,11 +156,22 @@ def trees_sweep_cells(seeds, n_estimators=(25, 50, 100, 200), max_depths=(4, 7, 
             for k in n_estimators for d in max_depths for seed in seeds]
 
 
+ADROIT_TASKS = ("door", "hammer", "relocate", "pen")
+
+
+def adroit_cells(seeds, tasks=ADROIT_TASKS, algorithms=("rwdtp", "rcdtp")):
+    """Adroit expert-v0: RWDTP with the paper's Adroit K = 50, RCDTP with its defaults."""
+    return [{"dataset_id": f"dtp/{task}/expert-v0", "algorithm": algorithm, "seed": seed,
+             **({"n_estimators": 50} if algorithm == "rwdtp" else {})}
+            for task in tasks for seed in seeds for algorithm in algorithms]
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
     "p-sweep": (p_sweep_cells, "p_sweep.csv"),
     "trees": (trees_sweep_cells, "trees_sweep.csv"),
+    "adroit": (adroit_cells, "adroit.csv"),
 }
 
 

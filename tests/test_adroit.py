@@ -61,6 +61,12 @@ def test_success_needs_the_goal_held_for_d4rl_steps():
     assert adroit.episode_success([True] * 20, "pen")
 
 
+def test_relocate_demonstrator_moves_the_ball_to_the_target():
+    result = adroit.measure_demonstrator("relocate", episodes=3, seed=100)
+    assert result["success_rate"] == 1.0
+    assert result["mean_return"] > 500  # the ball sits within 5 cm of the target for many steps
+
+
 @pytest.mark.parametrize("task", sorted(adroit.TASKS))
 def test_demonstrator_is_reproducible(task):
     env_id = adroit.TASKS[task][0]

@@ -443,11 +443,13 @@ def measure_demonstrator(task, episodes=50, seed=0, action_noise=0.0, progress=F
                 std_return=float(np.std(returns)), episodes=episodes)
 
 
-def write_demonstrator_table(path, episodes=50, seed=0):
-    """Measure every task's demonstrator (no action noise) and write a CSV row per task.
+def write_demonstrator_table(path, episodes=50, seed=0, data_noise=0.02):
+    """Measure every task's demonstrator and write a CSV row per task.
 
+    Columns: success rate and return without action noise (the reference
+    demonstrator) and with the datasets' Gaussian action noise ``data_noise``.
     Command: ``python -m dtp_course.demonstrators.adroit`` (writes
-    ``results/adroit_demonstrators.csv``; about a minute per task on one core).
+    ``results/adroit_demonstrators.csv``; about two minutes per task on one core).
     """
     import csv
     import time
@@ -455,9 +457,13 @@ def write_demonstrator_table(path, episodes=50, seed=0):
     rows = []
     for task in TASKS:
         start = time.perf_counter()
-        row = {"task": task, "env_id": TASKS[task][0], **measure_demonstrator(task, episodes, seed)}
-        row["seconds"] = round(time.perf_counter() - start, 1)
-        rows.append(row)
+        clean = measure_demonstrator(task, episodes, seed)
+        noisy = measure_demonstrator(task, episodes, seed, action_noise=data_noise)
+        rows.append({"task": task, "env_id": TASKS[task][0], "episodes": episodes,
+                     "success_rate": clean["success_rate"], "mean_return": round(clean["mean_return"], 1),
+                     "std_return": round(clean["std_return"], 1), "data_noise": data_noise,
+                     "noisy_success_rate": noisy["success_rate"], "noisy_mean_return": round(noisy["mean_return"], 1),
+                     "seconds": round(time.perf_counter() - start, 1)})
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()
