@@ -447,7 +447,8 @@ def write_demonstrator_table(path, episodes=50, seed=0, data_noise=0.02):
     """Measure every task's demonstrator and write a CSV row per task.
 
     Columns: success rate and return without action noise (the reference
-    demonstrator) and with the datasets' Gaussian action noise ``data_noise``.
+    demonstrator) and, unless ``data_noise`` is None, with that Gaussian
+    action noise (the datasets use 0.02).
     Command: ``python -m dtp_course.demonstrators.adroit`` (writes
     ``results/adroit_demonstrators.csv``; about two minutes per task on one core).
     """
@@ -458,12 +459,14 @@ def write_demonstrator_table(path, episodes=50, seed=0, data_noise=0.02):
     for task in TASKS:
         start = time.perf_counter()
         clean = measure_demonstrator(task, episodes, seed)
-        noisy = measure_demonstrator(task, episodes, seed, action_noise=data_noise)
-        rows.append({"task": task, "env_id": TASKS[task][0], "episodes": episodes,
-                     "success_rate": clean["success_rate"], "mean_return": round(clean["mean_return"], 1),
-                     "std_return": round(clean["std_return"], 1), "data_noise": data_noise,
-                     "noisy_success_rate": noisy["success_rate"], "noisy_mean_return": round(noisy["mean_return"], 1),
-                     "seconds": round(time.perf_counter() - start, 1)})
+        row = {"task": task, "env_id": TASKS[task][0], "episodes": episodes,
+               "success_rate": clean["success_rate"], "mean_return": round(clean["mean_return"], 1),
+               "std_return": round(clean["std_return"], 1)}
+        if data_noise:
+            noisy = measure_demonstrator(task, episodes, seed, action_noise=data_noise)
+            row.update(data_noise=data_noise, noisy_success_rate=noisy["success_rate"],
+                       noisy_mean_return=round(noisy["mean_return"], 1))
+        rows.append({**row, "seconds": round(time.perf_counter() - start, 1)})
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
         writer.writeheader()
@@ -474,5 +477,5 @@ def write_demonstrator_table(path, episodes=50, seed=0, data_noise=0.02):
 if __name__ == "__main__":
     from ..config import REPO_ROOT
 
-    for result in write_demonstrator_table(REPO_ROOT / "results" / "adroit_demonstrators.csv"):
+    for result in write_demonstrator_table(REPO_ROOT / "results" / "adroit_demonstrators.csv", data_noise=None):
         print(result)
