@@ -214,6 +214,10 @@ class AdroitDemonstrator:
         self.rng = rng
         self.phase, self.phase_steps, self.memory = 0, 0, {}
 
+    def ik_settings(self):
+        """Keyword arguments for :meth:`HandKinematics.ik_step` in the current phase."""
+        return dict(gain=self.arm_gain)
+
     def next_phase(self):
         self.phase, self.phase_steps = self.phase + 1, 0
 
@@ -229,7 +233,7 @@ class AdroitDemonstrator:
         if len(self.arm_joints):
             targets[self.kinematics.arm] = self.kinematics.ik_step(
                 state["q"], state["palm"], palm_target, self.memory, palm_axes=palm_axes, turn_weight=turn_weight,
-                gain=self.arm_gain)
+                **self.ik_settings())
         action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
@@ -247,11 +251,14 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
-    grip_at = 0.15     # m from the lever's pivot (the handle site, its tip)
+    grip_at = 0.13     # m from the lever's pivot (the handle site is at 0.15, the lever ends at 0.2)
     pre_roll = 0.0     # rad the palm starts rolled against the lever's turn
     max_roll = 1.8     # rad: the forearm roll (ARRz) reaches 2 rad
     pull_turn_weight = 0.0
-    pull_lead = 0.2    # rad: how far round the hinge the pull aims ahead of the lever
+    pull_lead = 0.3    # rad: how far round the hinge the pull aims ahead of the lever
+    pull_gain = 2.5
+    pull_step = 0.1    # m: longest palm step the pull asks for
+    press_steps = 80   # steps of pressing before pulling anyway
     latch_open = 1.2  # rad: the bolt clears the frame post beyond about 1.15 rad
 
     def read(self, observation):
@@ -275,7 +282,7 @@ class DoorDemonstrator(AdroitDemonstrator):
             self.next_phase()
         if self.phase == 2 and self.phase_steps > 8:
             self.next_phase()
-        if self.phase == 3 and (s["latch"] > self.latch_open or self.phase_steps > 60):
+        if self.phase == 3 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
             self.next_phase()
         # The palm rolls with the lever (about the world y axis), starting rolled the other way so that
         # the forearm's +-0.75 rad covers the lever's turn.
@@ -295,6 +302,11 @@ class DoorDemonstrator(AdroitDemonstrator):
         turn = self.pull_lead
         ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
         return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
+
+    def ik_settings(self):
+        if self.phase >= 4:  # the pull drags the door: longer steps, stiffer
+            return dict(gain=self.pull_gain, max_step=self.pull_step)
+        return dict(gain=self.arm_gain)
 
     def lever_point(self, s, distance):
         """World point ``distance`` (m) along the lever from its pivot, 1 cm in front of it.
