@@ -241,7 +241,15 @@ class AdroitDemonstrator:
 
 
 class DoorDemonstrator(AdroitDemonstrator):
-    """Door: reach above the handle, close the hand round it, press it down (latch), pull.
+    """Door: grip the lever, press it down rolling the palm with it, pull the door round its hinge.
+
+    Phases: 0 reach above the grip point (13 cm along the lever from its
+    pivot), 1 descend, 2 close the hand, 3 press down (palm 5 cm lower each
+    step, then following the lever's arc) while the palm's orientation rolls
+    with the latch angle, until the latch passes 1.2 rad (the bolt clears
+    the frame post at about 1.15 rad), 4 pull the grip point round the hinge.
+    Measured: the latch turns and the door opens part way in some episodes,
+    but not to the 1.35 rad the env counts as success (data/cards/adroit.md).
 
     Observation (39): qpos[1:28] (ARTz is left out), latch, hinge, palm,
     handle, palm - handle, door-open flag. ARTz is recovered from the palm
@@ -252,7 +260,6 @@ class DoorDemonstrator(AdroitDemonstrator):
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
     grip_at = 0.13     # m from the lever's pivot (the handle site is at 0.15, the lever ends at 0.2)
-    pre_roll = 0.0     # rad the palm starts rolled against the lever's turn
     max_roll = 1.8     # rad: the forearm roll (ARRz) reaches 2 rad
     pull_turn_weight = 0.0
     pull_lead = 0.3    # rad: how far round the hinge the pull aims ahead of the lever
@@ -284,9 +291,8 @@ class DoorDemonstrator(AdroitDemonstrator):
             self.next_phase()
         if self.phase == 3 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
             self.next_phase()
-        # The palm rolls with the lever (about the world y axis), starting rolled the other way so that
-        # the forearm's +-0.75 rad covers the lever's turn.
-        roll = np.clip(s["latch"] - self.pre_roll, -self.max_roll, self.max_roll)
+        # The palm rolls with the lever (about the world y axis; the forearm's ARRz does it).
+        roll = min(s["latch"], self.max_roll)
         axes = np.array([[np.cos(roll), 0, np.sin(roll)], [0, 1, 0], [-np.sin(roll), 0, np.cos(roll)]]) @ self.start_axes
         if self.phase == 0:
             return above, self.open_pose, axes, 0.3
@@ -304,7 +310,7 @@ class DoorDemonstrator(AdroitDemonstrator):
         return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
 
     def ik_settings(self):
-        if self.phase >= 4:  # the pull drags the door: longer steps, stiffer
+        if self.phase >= 4:  # the pull drags the door: longer palm steps
             return dict(gain=self.pull_gain, max_step=self.pull_step)
         return dict(gain=self.arm_gain)
 
