@@ -4,6 +4,13 @@ A thin helper package for the course notebooks: Minari dataset loading and
 making, return computation, the two policies, evaluation and plots.
 """
 
+import contextlib as _contextlib
+import io as _io
+
+with _contextlib.redirect_stderr(_io.StringIO()):
+    # gymnasium-robotics prints a notice on import about the *Dense* Adroit rewards, which we do not use
+    import gymnasium_robotics as _gymnasium_robotics  # noqa: F401
+
 from . import envs  # registers dtp/Racecar-v0, dtp/Hover-v0, dtp/HoverGoal-v0 (pybullet loads on make)
 from .data import OfflineDataset, list_datasets, load_dataset, make_dataset
 from .errors import DTPError

@@ -13,7 +13,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
-from .demonstrators import locomotion, maze2d
+from .demonstrators import adroit, locomotion, maze2d
 from .demonstrators.drone import DetunedHoverPD, HoverPD
 from .demonstrators.racecar import GapPursuit
 from .envs import HOVER_GOAL_ID, RACECAR_ID
@@ -196,6 +196,28 @@ DRONE_HOVER = DatasetRecipe(
     reference_episodes=(20, 5),
 )
 
+ADROIT_NOISE = 0.02  # std of the Gaussian action noise in the Adroit data (actions in [-1, 1]); 0.04 already halves relocate success
+
+
+def _adroit_recipes():
+    for task_index, (task, (env_id, steps, _)) in enumerate(adroit.TASKS.items()):
+        demonstrator = adroit.DEMONSTRATORS[task]
+        yield DatasetRecipe(
+            dataset_id=f"dtp/{task}/expert-v0",
+            env_id=env_id,
+            expert=demonstrator(),
+            make_behaviour=lambda space, demonstrator=demonstrator: demonstrator(action_noise=ADROIT_NOISE),
+            n_episodes=20_000 // steps,  # 20k steps: a few minutes on one core (D4RL: 5000 episodes)
+            quick_episodes=4,
+            seed=100_000 + 10_000 * task_index,
+            description=f"{env_id}, expert: {steps}-step episodes of the scripted {task} demonstrator "
+                        f"(dtp_course/demonstrators/adroit.py: palm inverse kinematics and grasp primitives) "
+                        f"with Gaussian action noise std {ADROIT_NOISE}. Not D4RL's data: no human "
+                        f"demonstrations, no DAPG policy; see data/cards/adroit.md for its success rate.",
+            reference_episodes=(50, 4),
+        )
+
+
 RECIPES = {recipe.dataset_id: recipe
-           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_maze2d_recipes(),
-                          RACECAR_TRAIN_TRACK, DRONE_HOVER)}
+           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_adroit_recipes(),
+                          *_maze2d_recipes(), RACECAR_TRAIN_TRACK, DRONE_HOVER)}

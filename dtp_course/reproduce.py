@@ -10,6 +10,7 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
     dtp-course reproduce trees    [--seeds ...]         -> results/trees_sweep.csv
     dtp-course reproduce iql      [--seeds ...]         -> results/iql_guided.csv
     dtp-course reproduce maze2d   [--seeds ...]         -> results/maze2d.csv
+    dtp-course reproduce adroit   [--seeds ...]         -> results/adroit.csv
 """
 
 import csv
@@ -249,6 +250,16 @@ def maze2d_cells(seeds, mazes=("umaze", "medium", "large"), bc_fractions=(0.1, 0
     return cells
 
 
+ADROIT_TASKS = ("door", "hammer", "relocate", "pen")
+
+
+def adroit_cells(seeds, tasks=ADROIT_TASKS, algorithms=("rwdtp", "rcdtp")):
+    """Adroit expert-v0: RWDTP with the paper's Adroit K = 50, RCDTP with its defaults."""
+    return [{"dataset_id": f"dtp/{task}/expert-v0", "algorithm": algorithm, "seed": seed,
+             **({"n_estimators": 50} if algorithm == "rwdtp" else {})}
+            for task in tasks for seed in seeds for algorithm in algorithms]
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
@@ -256,6 +267,7 @@ GRIDS = {
     "trees": (trees_sweep_cells, "trees_sweep.csv"),
     "iql": (iql_cells, "iql_guided.csv"),
     "maze2d": (maze2d_cells, "maze2d.csv"),
+    "adroit": (adroit_cells, "adroit.csv"),
 }
 
 
