@@ -10,8 +10,13 @@ from dataclasses import dataclass, field
 from functools import partial
 from typing import Callable, Optional
 
+import numpy as np
+
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
-from .demonstrators import locomotion
+from .demonstrators import adroit, locomotion, maze2d
+from .demonstrators.drone import DetunedHoverPD, HoverPD
+from .demonstrators.racecar import GapPursuit
+from .envs import HOVER_GOAL_ID, RACECAR_ID
 
 REFERENCE_EPISODES = 100  # episodes averaged for ref_min_score / ref_max_score
 
@@ -136,5 +141,83 @@ def _locomotion_recipes():
             )
 
 
+def _maze2d_recipes():
+    for maze_index, maze in enumerate(maze2d.MAZES):
+        seed = 70_000 + 1_000 * maze_index
+        yield DatasetRecipe(
+            dataset_id=f"dtp/maze2d/{maze}-v0",
+            env_id=maze2d.ENV_IDS[maze],
+            expert=maze2d.MazePlanner(maze),
+            seed=seed,
+            description=f"{maze2d.ENV_IDS[maze]} (PointMaze v3 {maze}, goal fixed in D4RL's goal cell "
+                        f"{maze2d.GOAL_CELLS[maze]}, sparse reward): one continuing stream of a BFS + PD cell "
+                        f"planner driving to random target cells with Gaussian action noise std "
+                        f"{maze2d.ACTION_NOISE}, cut into {maze2d.EPISODE_STEPS[maze]}-step segments "
+                        "(the evaluation episode length). Observation (x, y, vx, vy), no goal.",
+            observation_names=maze2d.OBSERVATION_NAMES,
+            build=partial(maze2d.make_episodes, maze),
+            reference_episodes=(50, 5),
+            reference_seed=seed + 1_000_000,
+        )
+
+
+RACECAR_TRAIN_TRACK = DatasetRecipe(
+    dataset_id="dtp/racecar/train-track-v0",
+    env_id=RACECAR_ID,
+    expert=GapPursuit(),
+    make_behaviour=lambda space: GaussianNoise(GapPursuit(), space, sigma_range=(0.1, 0.7)),
+    n_episodes=100,
+    quick_episodes=10,
+    seed=5000,
+    description=(
+        "dtp/Racecar-v0 on the training track (kidney), 500-step (25 s) episodes from random start points: "
+        "a lidar pure-pursuit-towards-the-widest-gap controller whose [steering, motor] gets Gaussian noise "
+        "of std sigma (clipped to [-1, 1]), sigma ~ U(0.1, 0.7) drawn per episode; wall contacts end episodes."
+    ),
+    observation_names=tuple(f"lidar {angle:+.0f} deg" for angle in np.linspace(-135, 135, 100)) + ("speed",),
+    reference_episodes=(20, 3),
+)
+
+DRONE_HOVER = DatasetRecipe(
+    dataset_id="dtp/drone/hover-v0",
+    env_id=HOVER_GOAL_ID,
+    expert=HoverPD(),
+    make_behaviour=lambda space: DetunedHoverPD(),
+    n_episodes=100,
+    quick_episodes=30,
+    seed=6000,
+    description=(
+        "dtp/HoverGoal-v0 with z_target = 1 m (observation entry 2 is z_target - z), 240-step (8 s) episodes: "
+        "a PD controller on z with gains drawn per episode, kp ~ U(0.3, 1.5) 1/m and kd ~ U(0, 0.8) s/m, "
+        "plus Gaussian action noise of std 0.3 (the expert reference uses kp = 2.0, kd = 1.6)."
+    ),
+    observation_names=("x", "y", "z_target - z", "roll", "pitch", "yaw", "vx", "vy", "vz",
+                       "roll rate", "pitch rate", "yaw rate") + tuple(f"action t-{k}" for k in range(15, 0, -1)),
+    reference_episodes=(20, 5),
+)
+
+ADROIT_NOISE = 0.02  # std of the Gaussian action noise in the Adroit data (actions in [-1, 1]); 0.04 already halves relocate success
+
+
+def _adroit_recipes():
+    for task_index, (task, (env_id, steps, _)) in enumerate(adroit.TASKS.items()):
+        demonstrator = adroit.DEMONSTRATORS[task]
+        yield DatasetRecipe(
+            dataset_id=f"dtp/{task}/expert-v0",
+            env_id=env_id,
+            expert=demonstrator(),
+            make_behaviour=lambda space, demonstrator=demonstrator: demonstrator(action_noise=ADROIT_NOISE),
+            n_episodes=20_000 // steps,  # 20k steps: a few minutes on one core (D4RL: 5000 episodes)
+            quick_episodes=4,
+            seed=100_000 + 10_000 * task_index,
+            description=f"{env_id}, expert: {steps}-step episodes of the scripted {task} demonstrator "
+                        f"(dtp_course/demonstrators/adroit.py: palm inverse kinematics and grasp primitives) "
+                        f"with Gaussian action noise std {ADROIT_NOISE}. Not D4RL's data: no human "
+                        f"demonstrations, no DAPG policy; see data/cards/adroit.md for its success rate.",
+            reference_episodes=(50, 4),
+        )
+
+
 RECIPES = {recipe.dataset_id: recipe
-           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes())}
+           for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_adroit_recipes(),
+                          *_maze2d_recipes(), RACECAR_TRAIN_TRACK, DRONE_HOVER)}
