@@ -1,19 +1,10 @@
-"""Test configuration: quick mode everywhere, Hugging Face hub offline.
+"""Test fixtures. Quick mode and the offline hub are set in the repository's root ``conftest.py``."""
 
-``DTP_QUICK=1`` is set before anything runs, so the notebooks nbval executes
-(their kernels inherit this environment) use small datasets too.
-"""
+import numpy as np
+import pytest
+from gymnasium import spaces
 
-import os
-
-os.environ["DTP_QUICK"] = "1"
-os.environ.setdefault("HF_HUB_OFFLINE", "1")  # no retries against a network we do not have
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from gymnasium import spaces  # noqa: E402
-
-from dtp_course import OfflineDataset  # noqa: E402
+from dtp_course import OfflineDataset
 
 
 @pytest.fixture
