@@ -14,7 +14,8 @@ action at a time, so this module walks the trees itself:
    without asking whether it has arrived.
 3. ``margin(x)`` walks 16 trees side by side, one level at a time. Each step
    of one walk waits for a memory read; 16 independent walks let the CPU
-   wait for 16 reads at once. On hopper's RWDTP (300 trees of depth 11,
+   wait for 16 reads at once. For a batch (side-by-side episodes) each block
+   of 16 trees serves every row before the next block is read. On hopper's RWDTP (300 trees of depth 11,
    350k nodes, more than the CPU's fast caches hold) that is about 3.5x
    faster than walking the trees one after another (``benchmarks/inference.py``).
 
@@ -121,11 +122,11 @@ def _depth(nodes, roots):
 def _walk(x, roots, nodes, value, base_margin, depth):
     threshold = nodes.view(np.float32)
     out = np.empty((x.shape[0], value.shape[1]), dtype=np.float32)
+    out[:] = base_margin
     lanes = np.empty(LANES, dtype=np.int64)
-    for row in range(x.shape[0]):
-        total = base_margin.copy()
-        for first in range(0, roots.shape[0], LANES):
-            width = min(LANES, roots.shape[0] - first)
+    for first in range(0, roots.shape[0], LANES):  # a block of trees, reused for every row while it is in cache
+        width = min(LANES, roots.shape[0] - first)
+        for row in range(x.shape[0]):
             for lane in range(width):
                 lanes[lane] = roots[first + lane]
             for _ in range(depth):  # independent walks: their memory reads overlap
@@ -133,8 +134,8 @@ def _walk(x, roots, nodes, value, base_margin, depth):
                     node = lanes[lane]
                     lanes[lane] = nodes[node, 1] + (x[row, nodes[node, 0]] >= threshold[node, 2])
             for lane in range(width):
-                total += value[lanes[lane]]
-        out[row] = total
+                for k in range(value.shape[1]):
+                    out[row, k] += value[lanes[lane], k]
     return out
 
 
