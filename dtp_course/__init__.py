@@ -6,6 +6,10 @@ making, return computation, the two policies, evaluation and plots.
 
 import contextlib as _contextlib
 import io as _io
+import os as _os
+
+if not _os.environ.get("DISPLAY"):  # headless (CI, servers): render MuJoCo frames offscreen
+    _os.environ.setdefault("MUJOCO_GL", "egl")
 
 with _contextlib.redirect_stderr(_io.StringIO()):
     # gymnasium-robotics prints a notice on import about the *Dense* Adroit rewards, which we do not use
