@@ -85,7 +85,7 @@ def _quiet_d3rlpy():
     structlog.configure(wrapper_class=structlog.make_filtering_bound_logger(logging.WARNING))
 
 
-def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=256, progress=True):
+def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=None, progress=True):
     """Train d3rlpy's ``name`` on ``dataset`` within ``steps`` and ``seconds``.
 
     Parameters
@@ -97,6 +97,10 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
     seconds : float
         Wall-clock budget; training stops at the first check after it.
     seed : int
+    batch_size : int, optional
+        Transitions (DT: context windows) per gradient step. Default 256, and 64
+        for the Decision Transformer, as in its paper and d3rlpy (a step on a
+        256 x 20-step batch costs ~4x as much CPU).
 
     Returns
     -------
@@ -110,6 +114,8 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
         raise InvalidInputError("steps and seconds must both be positive budgets")
     _quiet_d3rlpy()
     d3rlpy.seed(seed)
+    if batch_size is None:
+        batch_size = 64 if name == "dt" else 256
     algo = _config(name, dataset.is_discrete, batch_size).create(device="cpu:0")
     mdp = to_mdp_dataset(dataset)
     done = {"steps": 0}

@@ -55,7 +55,7 @@ NEURAL = {"bc": dict(top=1.0, steps=10_000, seconds=300), "dt": dict(top=1.0, st
 
 # The appendix's critic-guided trees: an IQL critic (d3rlpy) trained within this budget per dataset and seed
 # picks the best of N actions sampled around the tree's action. Quick mode: a token budget.
-IQL_BUDGET = dict(steps=50_000, seconds=900)
+IQL_BUDGET = dict(steps=5_000, seconds=3_600)  # the step cap binds (~10 steps/s here): same seed, same critic
 QUICK_IQL_BUDGET = dict(steps=200, seconds=60)
 GUIDED = dict(n_samples=10, std=0.2)
 # The paper's averages over the six non-expert locomotion datasets (D4RL), for context.
