@@ -10,20 +10,16 @@ Prints microseconds per call for: the fitted XGBRegressor's ``predict`` on one r
 
 import argparse
 import dataclasses
-import time
 
 import numpy as np
 
 from dtp_course.data import load_dataset
 from dtp_course.policies import RCDTP, RWDTP, rcdtp_features
+from dtp_course.speed import per_call_seconds
 
 
 def per_call_us(function, repeats):
-    function()  # warm-up (numba compiles on first call)
-    start = time.perf_counter()
-    for _ in range(repeats):
-        function()
-    return 1e6 * (time.perf_counter() - start) / repeats
+    return 1e6 * per_call_seconds(function, repeats=repeats)
 
 
 def main():

@@ -16,7 +16,6 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
 import csv
 import json
 import os
-import platform
 import time
 from pathlib import Path
 
@@ -28,6 +27,7 @@ from .data import load_dataset
 from .evaluate import evaluate
 from .policies import RCDTP, RWDTP
 from .returns import delay_rewards
+from .speed import machine
 
 ROBOTS = ("halfcheetah", "hopper", "walker2d")
 KINDS = ("medium", "medium-replay", "medium-expert", "expert")
@@ -164,7 +164,6 @@ def run_grid(cells, out, progress=True):
         done = {row["key"] for row in csv.DictReader(out.open())}
     todo = [cell for cell in cells if _key(cell) not in done]  # the key holds the full settings
     datasets = {}
-    machine = f"{platform.machine()} {os.cpu_count()} cores"
     for cell in tqdm(todo, desc=out.stem, unit="run", disable=not progress):
         settings = _settings(cell)
         if cell["dataset_id"] not in datasets:
@@ -175,7 +174,7 @@ def run_grid(cells, out, progress=True):
         row = {"key": _key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
                "settings": json.dumps(policy_settings(cell["algorithm"], **settings), sort_keys=True),
                **run_cell(dataset, cell["algorithm"], cell["seed"], pick(10, 2), **settings),
-               "quick_mode": quick_mode(), "machine": machine,
+               "quick_mode": quick_mode(), "machine": machine(),
                "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()), "date": time.strftime("%Y-%m-%d")}
         new_file = not out.exists()
         with out.open("a", newline="") as handle:
