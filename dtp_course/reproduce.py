@@ -25,6 +25,7 @@ from tqdm.auto import tqdm
 from .config import REPO_ROOT, pick, quick_mode
 from .data import load_dataset
 from .evaluate import evaluate
+from .fit_cache import dataset_fingerprint, fit_or_load, fit_path
 from .policies import RCDTP, RWDTP
 from .returns import delay_rewards
 from .speed import machine
@@ -115,16 +116,17 @@ def _cell_policy(dataset, algorithm, seed, **params):
         return policy, policy.fit_time_
     budget = {k: settings.pop(k) for k in ("steps", "seconds") if k in settings}
     if algorithm == "iql" or algorithm.endswith("+iql"):
-        critic = _fit_once((dataset.dataset_id, "iql", seed, json.dumps(budget, sort_keys=True)),
-                           lambda: train_baseline("iql", dataset, seed=seed, progress=False, **budget))
+        key = (dataset.dataset_id, "iql", dataset_fingerprint(dataset), seed, json.dumps(budget, sort_keys=True))
+        critic = _fit_once(key, lambda: train_baseline("iql", dataset, seed=seed, progress=False, **budget))
         if algorithm == "iql":
             return critic, critic.fit_time_
         guided = {k: settings.pop(k) for k in GUIDED}
         tree, _ = _cell_policy(dataset, algorithm[:-4], seed, **settings)
         return CriticGuided(tree, critic, seed=seed, **guided), tree.fit_time_ + critic.fit_time_
     base = "rcdtp" if algorithm == "rcdtp" else "rwdtp"
-    tree = _fit_once((dataset.dataset_id, base, seed, json.dumps(settings, sort_keys=True)),
-                     lambda: make_policy(algorithm, seed, **params).fit(dataset))
+    # The path names the data, the settings, and the seed only if the settings use it (fit_cache).
+    tree = _fit_once((dataset.dataset_id, str(fit_path(dataset, base, seed, settings))),
+                     lambda: fit_or_load(make_policy(algorithm, seed, **params), dataset, base, settings))
     return tree, tree.fit_time_
 
 

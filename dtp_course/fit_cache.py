@@ -1,0 +1,73 @@
+"""Fitted tree policies kept on disk, so the grids fit each one only once.
+
+Table 1, the delayed-reward grid, the IQL grid and extra evaluation seeds often
+need the same fit: the same trees on the same data. A fit is named by what
+determines it:
+
+* the data: a hash of the dataset's actions, rewards and episode starts (so a
+  regenerated dataset, or delayed rewards, is a new fit);
+* the policy (``"rwdtp"`` / ``"rcdtp"``) and every setting;
+* the seed, **only when the settings make XGBoost random** (row or column
+  subsampling). Without them XGBoost's ``hist`` method grows the same trees
+  whatever the seed, so seeds differ only in the evaluation episodes.
+
+Files go to ``data/models/`` (quick mode ``data/models-quick/``), beside the
+datasets and, like them, git-ignored.
+"""
+
+import hashlib
+import json
+import os
+
+import numpy as np
+
+from .config import datasets_root, quick_mode
+from .errors import CorruptFileError
+from .policies import load_policy
+
+RANDOM_XGB_PARAMS = ("subsample", "colsample_bytree", "colsample_bylevel", "colsample_bynode")
+
+
+def seed_matters(settings):
+    """True if these XGBoost settings make the fit depend on the seed."""
+    return any(float(settings.get(name, 1.0)) < 1.0 for name in RANDOM_XGB_PARAMS)
+
+
+def models_root():
+    """Folder of the cached fits (next to the dataset store)."""
+    return datasets_root().parent / ("models-quick" if quick_mode() else "models")
+
+
+def dataset_fingerprint(dataset):
+    """Hex digest of what a fit reads besides observations: actions, rewards, episode starts."""
+    digest = hashlib.sha1()
+    for array in (dataset.actions, dataset.rewards, dataset.episode_starts, np.asarray(dataset.observations.shape)):
+        digest.update(np.ascontiguousarray(array).tobytes())
+    return digest.hexdigest()[:16]
+
+
+def fit_path(dataset, algorithm, seed, settings):
+    """Where the fit of ``algorithm`` with ``settings`` on ``dataset`` is kept."""
+    name = {"data": dataset_fingerprint(dataset), "dataset_id": dataset.dataset_id, "algorithm": algorithm,
+            "settings": settings, "seed": seed if seed_matters(settings) else None}
+    digest = hashlib.sha1(json.dumps(name, sort_keys=True).encode()).hexdigest()[:16]
+    return models_root() / f"{dataset.dataset_id.replace('/', '_')}-{algorithm}-{digest}.policy.json"
+
+
+def fit_or_load(policy, dataset, algorithm, settings):
+    """``policy.fit(dataset)``, or the same fit read back from disk if one was kept.
+
+    ``fit_time_`` of a loaded policy is the time of the original fit.
+    """
+    path = fit_path(dataset, algorithm, policy.seed, settings)
+    if path.exists():
+        try:
+            return load_policy(path, env_id=dataset.env_id)
+        except CorruptFileError:
+            path.unlink()  # an interrupted write: fit again
+    policy.fit(dataset)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_suffix(f".{os.getpid()}.tmp")
+    policy.save(partial)
+    partial.replace(path)  # atomic: a reader never sees half a file
+    return policy
