@@ -241,15 +241,21 @@ class AdroitDemonstrator:
 
 
 class DoorDemonstrator(AdroitDemonstrator):
-    """Door: grip the lever, press it down rolling the palm with it, pull the door round its hinge.
+    """Door: hook the lever near its tip, press it down rolling the palm with it, pull, then haul outwards.
 
-    Phases: 0 reach above the grip point (13 cm along the lever from its
-    pivot), 1 descend, 2 close the hand, 3 press down (palm 5 cm lower each
-    step, then following the lever's arc) while the palm's orientation rolls
-    with the latch angle, until the latch passes 1.2 rad (the bolt clears
-    the frame post at about 1.15 rad), 4 pull the grip point round the hinge.
-    Measured: the latch turns and the door opens part way in some episodes,
-    but not to the 1.35 rad the env counts as success (data/cards/adroit.md).
+    Phases: 0 reach the grip point (18 cm along the lever from its pivot;
+    the lever ends at 20 cm, and gripping near the tip gives the press the
+    torque the latch's friction needs), 1 close the hand, 2 press: the palm
+    aims ahead along the lever's arc while the forearm (ARRz) rolls with the
+    latch, until the latch passes 1.3 rad (measured: the door swings freely
+    from about 1.3 rad; at 1.2 the bolt still drags), 3 pull the grip point,
+    slid to 14 cm along the lever, round the hinge (aim 0.25 rad ahead, the
+    palm yawing with the door), 4 from a hinge angle of 0.8 rad haul the
+    closed hand straight out from the door face (30 cm), so the fingertips
+    keep hooking the lever after the palm's reach runs out.
+    The arm's joint limits (ARRy -0.75, ARRz 2 rad, WRJ0) stop the pull at a
+    door angle of about 1.0-1.45 rad, around the env's 1.35 rad goal, so
+    this demonstrator succeeds in only some episodes (data/cards/adroit.md).
 
     Observation (39): qpos[1:28] (ARTz is left out), latch, hinge, palm,
     handle, palm - handle, door-open flag. ARTz is recovered from the palm
@@ -259,14 +265,19 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
-    grip_at = 0.13     # m from the lever's pivot (the handle site is at 0.15, the lever ends at 0.2)
-    max_roll = 1.8     # rad: the forearm roll (ARRz) reaches 2 rad
-    pull_turn_weight = 0.0
-    pull_lead = 0.3    # rad: how far round the hinge the pull aims ahead of the lever
+    grip_at = 0.18       # m from the lever's pivot while reaching and pressing
+    pull_grip_at = 0.14  # m from the pivot while pulling (the hand slid off the tip when it pulled at 0.18)
+    reach_tolerance = 0.04  # m: the reach ends this close to the grip point (the fingers meet the lever)
+    max_roll = 1.8       # rad: the forearm roll (ARRz) reaches 2 rad
+    press_lead = 0.6     # rad: the press aims this far ahead along the lever's arc
+    press_steps = 80     # steps of pressing before pulling anyway
+    latch_open = 1.3     # rad
+    pull_lead = 0.25     # rad: how far round the hinge the pull aims ahead of the lever
+    pull_turn_weight = 0.1
     pull_gain = 2.5
-    pull_step = 0.1    # m: longest palm step the pull asks for
-    press_steps = 80   # steps of pressing before pulling anyway
-    latch_open = 1.2  # rad: the bolt clears the frame post beyond about 1.15 rad
+    pull_step = 0.1      # m: longest palm step the pull asks for
+    haul_from = 0.8      # rad of door angle where the pull turns into the haul
+    haul_out = 0.3       # m: the haul aims this far out from the lever, along the door's outward normal
 
     def read(self, observation):
         kin = self.kinematics
@@ -281,37 +292,48 @@ class DoorDemonstrator(AdroitDemonstrator):
         if self.phase == 0 and self.phase_steps == 1:
             # The hinge is 0.31 m right of and 0.15 m behind the handle of the closed door (model geometry).
             self.hinge = s["handle"] + [0.31, 0.15, 0.0]
+            self.handle_height = s["handle"][2]
         grasp = self.lever_point(s, self.grip_at)
-        above = grasp + [0.0, 0.0, 0.08]
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.03 or self.phase_steps > 40):
+        if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < self.reach_tolerance or self.phase_steps > 40):
             self.next_phase()
-        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.015 or self.phase_steps > 20):
+        if self.phase == 1 and self.phase_steps > 6:
             self.next_phase()
-        if self.phase == 2 and self.phase_steps > 8:
+        if self.phase == 2 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
             self.next_phase()
-        if self.phase == 3 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
+        if self.phase == 3 and s["hinge"] > self.haul_from:
             self.next_phase()
         # The palm rolls with the lever (about the world y axis; the forearm's ARRz does it).
         roll = min(s["latch"], self.max_roll)
         axes = np.array([[np.cos(roll), 0, np.sin(roll)], [0, 1, 0], [-np.sin(roll), 0, np.cos(roll)]]) @ self.start_axes
         if self.phase == 0:
-            return above, self.open_pose, axes, 0.3
-        if self.phase in (1, 2):
-            return grasp, self.open_pose if self.phase == 1 else self.closed_pose, axes, 0.3
-        if self.phase == 3:  # press the lever down: aim the palm further round the lever's arc
+            return grasp, self.open_pose, axes, 0.3
+        if self.phase == 1:
+            return grasp, self.closed_pose, axes, 0.3
+        if self.phase == 2:  # press the lever down: first straight down, then aim further round the lever's arc
             if s["latch"] < 0.8:
                 return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose, axes, 0.3
-            return self.lever_point(dict(s, latch=s["latch"] + 0.3), self.grip_at), self.closed_pose, axes, 0.3
-        # Pull: lead the palm round the hinge (the door swings about +z).
-        grip = self.lever_point(s, self.grip_at)
-        radius = grip[:2] - self.hinge[:2]
-        turn = self.pull_lead
-        ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
-        return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
+            return self.lever_point(dict(s, latch=s["latch"] + self.press_lead), self.grip_at), self.closed_pose, axes, 0.3
+        # Pull and haul: the palm also yaws with the door (it swings about +z).
+        door = s["hinge"]
+        axes = np.array([[np.cos(door), -np.sin(door), 0], [np.sin(door), np.cos(door), 0], [0, 0, 1]]) @ axes
+        if self.phase == 3:  # lead the grip point round the hinge
+            grip = self.lever_point(s, self.pull_grip_at)
+            radius = grip[:2] - self.hinge[:2]
+            turn = self.pull_lead
+            ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
+            return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
+        # Haul: a point 0.42 m out from the hinge along the door, haul_out beyond the lever's 0.15 m standoff.
+        rotation = np.array([[np.cos(door), -np.sin(door)], [np.sin(door), np.cos(door)]])
+        out = self.hinge[:2] + rotation @ [-0.42, -0.15 - self.haul_out]
+        return np.r_[out, self.handle_height - 0.08], self.closed_pose, axes, 0.0
 
     def ik_settings(self):
-        if self.phase >= 4:  # the pull drags the door: longer palm steps
+        if self.phase >= 3:  # the pull drags the door: longer palm steps
             return dict(gain=self.pull_gain, max_step=self.pull_step)
+        if self.phase == 2:  # the latch's friction (5 N m) needs the integral term at once
+            return dict(gain=self.arm_gain, integral_gain=0.2)
+        if self.phase == 0:
+            return dict(gain=self.arm_gain, max_step=0.08)
         return dict(gain=self.arm_gain)
 
     def lever_point(self, s, distance):
