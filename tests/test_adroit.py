@@ -67,6 +67,20 @@ def test_relocate_demonstrator_moves_the_ball_to_the_target():
     assert result["mean_return"] > 500  # the ball sits within 5 cm of the target for many steps
 
 
+def test_door_demonstrator_opens_the_door_on_a_seed_it_solves():
+    """Env seed 3 is one of the episodes it solves (3 of 50 over seeds 0..49): latch turned, door past 1.35 rad."""
+    env = gym.make("AdroitHandDoor-v1")
+    demonstrator = adroit.DoorDemonstrator()
+    demonstrator.reset(np.random.default_rng(3))
+    observation, _ = env.reset(seed=3)
+    successes = []
+    for _ in range(adroit.TASKS["door"][1]):
+        observation, _, _, _, info = env.step(demonstrator(observation))
+        successes.append(info["success"])
+    assert observation[27] > 1.3  # the latch was pressed past the bolt
+    assert adroit.episode_success(successes, "door")
+
+
 @pytest.mark.parametrize("task", sorted(adroit.TASKS))
 def test_demonstrator_is_reproducible(task):
     env_id = adroit.TASKS[task][0]

@@ -395,29 +395,75 @@ class RelocateDemonstrator(AdroitDemonstrator):
 
 
 class HammerDemonstrator(AdroitDemonstrator):
-    """Hammer: reach above the handle, grasp, lift, swing the hammer towards the nail.
+    """Hammer: grasp the handle, lift, bring the head's flat face onto the nail and drive it along its axis.
 
-    Observation (46): qpos[:27], qvel[-6:], palm, hammer, hammer angles
-    (Euler), nail, nail impact. The arm has 2 joints (+ 2 wrist): position
-    only, no orientation task.
+    Phases: 0 reach the handle (palm 3 cm above it), 1 close the hand,
+    2 lift, 3 aim: the head's face (from the observed hammer pose) goes to
+    a point 5 cm in front of the nail head on the nail's axis, its normal
+    turned onto the axis, 4 drive: the face aims 3 cm beyond the nail head
+    (which moves as the nail goes in), so it keeps pushing against the
+    nail's 2.5 N friction.
+    The arm has two rotations (ARRx, ARRy) plus the wrist (WRJ1, WRJ0): its
+    palm never gets closer than 15 cm (in y) to the nail, so the hammer
+    itself must reach forward; the face is steered with inverse kinematics
+    on a point fixed to the palm body (``mujoco.mj_jac``) where the face is.
+
+    Observation (46): qpos[:27] (26 robot joints and the nail's slide),
+    qvel[-6:], palm, hammer position, hammer angles (Euler, as
+    ``gymnasium_robotics.utils.rotations``), nail head, nail impact.
     """
 
     env_id = "AdroitHandHammer-v1"
     arm_joints = ("ARRx", "ARRy", "WRJ1", "WRJ0")
     keep_orientation = False
+    face_in_hammer = np.array([-0.24, 0.0, -0.04])   # centre of the head's flat face, hammer body frame (m)
+    normal_in_hammer = np.array([0.0, 0.0, -1.0])    # its outward normal
+    aim_far = 0.08      # m in front of the nail head: first aim point, clear of the nail's head disc
+    aim_before = 0.04   # m in front of the nail head: second aim point
+    drive_beyond = 0.03  # m beyond the nail head while driving
+    aim_turn_weight = 0.0
+    strike_gain = 2.5
+    strike_step = 0.04
+    grasp_offset = np.array([-0.05, -0.04, 0.02])  # palm site relative to the handle's centre (m): near its head end
+    strike_posture = np.array([-0.08, -0.15, -0.47, -0.2])  # ARRx, ARRy, WRJ1, WRJ0 (rad): the face can reach the nail
+    posture_gain = 0.3
+    tight_flex = 1.3
+    drive_with_arm = True
+
+    def __init__(self, action_noise=0.0):
+        super().__init__(action_noise)
+        kin = self.kinematics
+        board = mujoco.mj_name2id(kin.model, mujoco.mjtObj.mjOBJ_BODY, "nail_board")
+        mujoco.mj_kinematics(kin.model, kin.data)
+        # The nail slides along -z of its board (joint axis 0 0 -1): driving it in is along this world direction.
+        self.nail_axis = -kin.data.xmat[board].reshape(3, 3)[:, 2].copy()
+        self.palm_body = kin.model.site_bodyid[kin.palm_site]
+        self.closed_pose = grasp_pose(kin, flex=1.3)  # 1.5 pinches the handle against the table instead
+        self.tight_pose = grasp_pose(kin, flex=self.tight_flex)  # once lifted: squeeze harder (servo force ~ target - q)
 
     def read(self, observation):
+        from gymnasium_robotics.utils.rotations import euler2mat
+
         q = np.zeros(self.kinematics.n_actuators)
         q[:] = observation[:self.kinematics.n_actuators]
-        return dict(q=q, palm=observation[33:36], hammer=observation[36:39], nail=observation[42:45])
+        rotation = euler2mat(observation[39:42])
+        hammer = observation[36:39]
+        return dict(q=q, palm=observation[33:36], hammer=hammer, nail=observation[42:45],
+                    face=hammer + rotation @ self.face_in_hammer, normal=rotation @ self.normal_in_hammer)
 
     def plan(self, s):
-        grasp = s["hammer"] + [0.0, 0.0, 0.03]
+        grasp = s["hammer"] + self.grasp_offset
         if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
             self.next_phase()
         if self.phase == 1 and self.phase_steps > 15:
             self.next_phase()
-        if self.phase == 2 and self.phase_steps > 30:
+        if self.phase == 2 and self.phase_steps > 20:
+            self.next_phase()
+        far = s["nail"] - self.aim_far * self.nail_axis
+        near = s["nail"] - self.aim_before * self.nail_axis
+        if self.phase == 3 and (np.linalg.norm(s["face"] - far) < 0.02 or self.phase_steps > 50):
+            self.next_phase()
+        if self.phase == 4 and (np.linalg.norm(s["face"] - near) < 0.015 or self.phase_steps > 25):
             self.next_phase()
         if self.phase == 0:
             return grasp, self.open_pose
@@ -425,7 +471,55 @@ class HammerDemonstrator(AdroitDemonstrator):
             return grasp, self.closed_pose
         if self.phase == 2:  # lift
             return s["palm"] + [0.0, 0.0, 0.03], self.closed_pose
-        return s["palm"] + (s["nail"] - s["hammer"]) + [0.0, 0.0, -0.05], self.closed_pose  # strike
+        if self.phase == 3:
+            return far, self.tight_pose
+        if self.phase == 4:
+            return near, self.tight_pose
+        return s["nail"] + self.drive_beyond * self.nail_axis, self.tight_pose
+
+    def __call__(self, observation):
+        observation = np.asarray(observation, dtype=np.float64)
+        state = self.read(observation)
+        if self.phase < 3:  # reach, grasp and lift steer the palm
+            return super().__call__(observation)
+        self.phase_steps += 1
+        target, hand_pose = self.plan(state)
+        targets = hand_pose.copy()
+        targets[self.kinematics.arm] = self.face_step(state, target)
+        action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
+        if self.action_noise > 0:
+            action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
+        return action.astype(np.float32)
+
+    def face_step(self, s, target, damping=0.05, damping_gain=3.0):
+        """Arm joint targets that move the hammer's face towards ``target`` with its normal on the nail axis.
+
+        Damped least squares as :meth:`HandKinematics.ik_step`, on the
+        Jacobian of the face's world point taken as fixed to the palm body.
+        """
+        kin = self.kinematics
+        kin.palm(s["q"])
+        jac_pos = np.zeros((3, kin.model.nv))
+        jac_rot = np.zeros((3, kin.model.nv))
+        mujoco.mj_jac(kin.model, kin.data, jac_pos, jac_rot, s["face"], self.palm_body)
+        error = target - s["face"]
+        norm = np.linalg.norm(error)
+        if norm > self.strike_step:
+            error *= self.strike_step / norm
+        turn = np.cross(s["normal"], self.nail_axis)
+        error = np.concatenate([error, self.aim_turn_weight * np.clip(turn, -0.3, 0.3)])
+        jac = np.vstack([jac_pos[:, kin.arm], self.aim_turn_weight * jac_rot[:, kin.arm]])
+        if self.phase >= 5 and self.drive_with_arm:  # the wrist servos are weak (10 N m/rad): hold them, push with the arm
+            jac[:, 2:] = 0.0
+        inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(len(error)))
+        q = s["q"][kin.arm]
+        null = np.eye(len(q)) - inverse @ jac
+        dq = inverse @ error + null @ (self.posture_gain * (self.strike_posture - q))
+        bias = np.clip(self.memory.get("bias", 0.0) + 0.05 * dq, -0.3, 0.3)
+        velocity = q - self.memory.get("q", q)
+        self.memory.update(bias=bias, q=q.copy())
+        return np.clip(q + self.strike_gain * dq + bias - damping_gain * velocity,
+                       kin.q_low[kin.arm], kin.q_high[kin.arm])
 
 
 class PenDemonstrator(AdroitDemonstrator):
