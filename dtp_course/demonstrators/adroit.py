@@ -429,6 +429,7 @@ class HammerDemonstrator(AdroitDemonstrator):
     posture_gain = 0.3
     tight_flex = 1.3
     drive_with_arm = True
+    drive_wrist_weight = 0.2
 
     def __init__(self, action_noise=0.0):
         super().__init__(action_noise)
@@ -510,7 +511,7 @@ class HammerDemonstrator(AdroitDemonstrator):
         error = np.concatenate([error, self.aim_turn_weight * np.clip(turn, -0.3, 0.3)])
         jac = np.vstack([jac_pos[:, kin.arm], self.aim_turn_weight * jac_rot[:, kin.arm]])
         if self.phase >= 5 and self.drive_with_arm:  # the wrist servos are weak (10 N m/rad): hold them, push with the arm
-            jac[:, 2:] = 0.0
+            jac[:, 2:] *= self.drive_wrist_weight
         inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(len(error)))
         q = s["q"][kin.arm]
         null = np.eye(len(q)) - inverse @ jac
