@@ -426,7 +426,8 @@ class HammerDemonstrator(AdroitDemonstrator):
     strike_step = 0.04
     grasp_offset = np.array([-0.05, -0.04, 0.02])  # palm site relative to the handle's centre (m): near its head end
     strike_posture = np.array([-0.08, -0.15, -0.47, -0.2])  # ARRx, ARRy, WRJ1, WRJ0 (rad): the face can reach the nail
-    posture_gain = 0.3
+    posture_gain = 1.0
+    posture_per_height = -1.0  # rad of ARRx per m of nail height above 0.2 m (the board's height is random)
     tight_flex = 1.3
     drive_with_arm = True
     drive_wrist_weight = 0.2
@@ -515,7 +516,8 @@ class HammerDemonstrator(AdroitDemonstrator):
         inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(len(error)))
         q = s["q"][kin.arm]
         null = np.eye(len(q)) - inverse @ jac
-        dq = inverse @ error + null @ (self.posture_gain * (self.strike_posture - q))
+        posture = self.strike_posture + [self.posture_per_height * (s["nail"][2] - 0.2), 0.0, 0.0, 0.0]
+        dq = inverse @ error + null @ (self.posture_gain * (posture - q))
         bias = np.clip(self.memory.get("bias", 0.0) + 0.05 * dq, -0.3, 0.3)
         velocity = q - self.memory.get("q", q)
         self.memory.update(bias=bias, q=q.copy())
