@@ -81,6 +81,21 @@ def test_door_demonstrator_opens_the_door_on_a_seed_it_solves():
     assert adroit.episode_success(successes, "door")
 
 
+def test_hammer_demonstrator_drives_the_nail_in():
+    """Env seed 3 has one of the lowest boards (nail head 0.113 m high), the case an earlier posture missed."""
+    env = gym.make("AdroitHandHammer-v1")
+    demonstrator = adroit.HammerDemonstrator()
+    demonstrator.reset(np.random.default_rng(3))
+    observation, _ = env.reset(seed=3)
+    nail_start = observation[42:45].copy()
+    successes = []
+    for _ in range(adroit.TASKS["hammer"][1]):
+        observation, _, _, _, info = env.step(demonstrator(observation))
+        successes.append(info["success"])
+    assert np.linalg.norm(observation[42:45] - nail_start) > 0.08  # driven most of its 9 cm
+    assert adroit.episode_success(successes, "hammer")
+
+
 @pytest.mark.parametrize("task", sorted(adroit.TASKS))
 def test_demonstrator_is_reproducible(task):
     env_id = adroit.TASKS[task][0]

@@ -395,18 +395,24 @@ class RelocateDemonstrator(AdroitDemonstrator):
 
 
 class HammerDemonstrator(AdroitDemonstrator):
-    """Hammer: grasp the handle, lift, bring the head's flat face onto the nail and drive it along its axis.
+    """Hammer: grasp the handle near the head, lift, bring the head's flat face onto the nail, push it in.
 
-    Phases: 0 reach the handle (palm 3 cm above it), 1 close the hand,
-    2 lift, 3 aim: the head's face (from the observed hammer pose) goes to
-    a point 5 cm in front of the nail head on the nail's axis, its normal
-    turned onto the axis, 4 drive: the face aims 3 cm beyond the nail head
+    Phases: 0 reach the handle (palm site 5 cm from its centre towards the
+    head, 4 cm behind and 2 cm above it: the curling fingers close round
+    it, and the grip sits near the hammer's centre of mass), 1 close the
+    hand, 2 lift, 3 and 4 aim: the head's face (computed from the observed
+    hammer pose) goes to points 8 cm, then 4 cm, in front of the nail head
+    on the nail's axis, 5 drive: the face aims 3 cm beyond the nail head
     (which moves as the nail goes in), so it keeps pushing against the
-    nail's 2.5 N friction.
-    The arm has two rotations (ARRx, ARRy) plus the wrist (WRJ1, WRJ0): its
-    palm never gets closer than 15 cm (in y) to the nail, so the hammer
-    itself must reach forward; the face is steered with inverse kinematics
-    on a point fixed to the palm body (``mujoco.mj_jac``) where the face is.
+    nail's 2.5 N friction until the nail is in (9 cm).
+    The arm has two rotations (ARRx, ARRy) plus the wrist (WRJ1, WRJ0): the
+    palm never gets within 15 cm (in y) of the nail, so the hammer itself
+    reaches forward. From phase 3 inverse kinematics steers the face, a
+    point taken as fixed to the palm body (``mujoco.mj_jac``), with a
+    preferred posture in the null space (wrist flexed and turned so the face
+    points along the nail; ARRx set by the nail's height) that keeps the
+    solution on the branch that reaches; the drive holds the weak wrist
+    servos (10 N m/rad) mostly still and pushes with the arm.
 
     Observation (46): qpos[:27] (26 robot joints and the nail's slide),
     qvel[-6:], palm, hammer position, hammer angles (Euler, as
@@ -416,21 +422,17 @@ class HammerDemonstrator(AdroitDemonstrator):
     env_id = "AdroitHandHammer-v1"
     arm_joints = ("ARRx", "ARRy", "WRJ1", "WRJ0")
     keep_orientation = False
-    face_in_hammer = np.array([-0.24, 0.0, -0.04])   # centre of the head's flat face, hammer body frame (m)
-    normal_in_hammer = np.array([0.0, 0.0, -1.0])    # its outward normal
-    aim_far = 0.08      # m in front of the nail head: first aim point, clear of the nail's head disc
-    aim_before = 0.04   # m in front of the nail head: second aim point
+    grasp_offset = np.array([-0.05, -0.04, 0.02])  # palm site relative to the handle's centre (m)
+    face_in_hammer = np.array([-0.24, 0.0, -0.04])  # centre of the head's flat face, hammer body frame (m)
+    aim_far = 0.08       # m in front of the nail head: first aim point
+    aim_near = 0.04      # m in front of the nail head: second aim point
     drive_beyond = 0.03  # m beyond the nail head while driving
-    aim_turn_weight = 0.0
     strike_gain = 2.5
-    strike_step = 0.04
-    grasp_offset = np.array([-0.05, -0.04, 0.02])  # palm site relative to the handle's centre (m): near its head end
-    strike_posture = np.array([-0.08, -0.15, -0.47, -0.2])  # ARRx, ARRy, WRJ1, WRJ0 (rad): the face can reach the nail
-    posture_gain = 1.0
+    strike_step = 0.04   # m: longest face step asked for
+    strike_posture = np.array([0.0, -0.15, -0.3, -0.4])  # ARRx, ARRy, WRJ1, WRJ0 (rad) for a nail 0.2 m high
     posture_per_height = -1.0  # rad of ARRx per m of nail height above 0.2 m (the board's height is random)
-    tight_flex = 1.3
-    drive_with_arm = True
-    drive_wrist_weight = 0.2
+    posture_gain = 1.0
+    drive_wrist_weight = 0.2  # the wrist's share of the drive (Jacobian columns scaled)
 
     def __init__(self, action_noise=0.0):
         super().__init__(action_noise)
@@ -441,28 +443,26 @@ class HammerDemonstrator(AdroitDemonstrator):
         self.nail_axis = -kin.data.xmat[board].reshape(3, 3)[:, 2].copy()
         self.palm_body = kin.model.site_bodyid[kin.palm_site]
         self.closed_pose = grasp_pose(kin, flex=1.3)  # 1.5 pinches the handle against the table instead
-        self.tight_pose = grasp_pose(kin, flex=self.tight_flex)  # once lifted: squeeze harder (servo force ~ target - q)
 
     def read(self, observation):
         from gymnasium_robotics.utils.rotations import euler2mat
 
         q = np.zeros(self.kinematics.n_actuators)
         q[:] = observation[:self.kinematics.n_actuators]
-        rotation = euler2mat(observation[39:42])
         hammer = observation[36:39]
         return dict(q=q, palm=observation[33:36], hammer=hammer, nail=observation[42:45],
-                    face=hammer + rotation @ self.face_in_hammer, normal=rotation @ self.normal_in_hammer)
+                    face=hammer + euler2mat(observation[39:42]) @ self.face_in_hammer)
 
     def plan(self, s):
         grasp = s["hammer"] + self.grasp_offset
+        far = s["nail"] - self.aim_far * self.nail_axis
+        near = s["nail"] - self.aim_near * self.nail_axis
         if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
             self.next_phase()
         if self.phase == 1 and self.phase_steps > 15:
             self.next_phase()
         if self.phase == 2 and self.phase_steps > 20:
             self.next_phase()
-        far = s["nail"] - self.aim_far * self.nail_axis
-        near = s["nail"] - self.aim_before * self.nail_axis
         if self.phase == 3 and (np.linalg.norm(s["face"] - far) < 0.02 or self.phase_steps > 50):
             self.next_phase()
         if self.phase == 4 and (np.linalg.norm(s["face"] - near) < 0.015 or self.phase_steps > 25):
@@ -473,52 +473,50 @@ class HammerDemonstrator(AdroitDemonstrator):
             return grasp, self.closed_pose
         if self.phase == 2:  # lift
             return s["palm"] + [0.0, 0.0, 0.03], self.closed_pose
+        # From here the target is the face's, not the palm's (see __call__).
         if self.phase == 3:
-            return far, self.tight_pose
+            return far, self.closed_pose
         if self.phase == 4:
-            return near, self.tight_pose
-        return s["nail"] + self.drive_beyond * self.nail_axis, self.tight_pose
+            return near, self.closed_pose
+        return s["nail"] + self.drive_beyond * self.nail_axis, self.closed_pose
 
     def __call__(self, observation):
         observation = np.asarray(observation, dtype=np.float64)
-        state = self.read(observation)
         if self.phase < 3:  # reach, grasp and lift steer the palm
             return super().__call__(observation)
+        state = self.read(observation)
         self.phase_steps += 1
-        target, hand_pose = self.plan(state)
+        face_target, hand_pose = self.plan(state)
         targets = hand_pose.copy()
-        targets[self.kinematics.arm] = self.face_step(state, target)
+        targets[self.kinematics.arm] = self.face_step(state, face_target)
         action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
         return action.astype(np.float32)
 
-    def face_step(self, s, target, damping=0.05, damping_gain=3.0):
-        """Arm joint targets that move the hammer's face towards ``target`` with its normal on the nail axis.
+    def face_step(self, s, face_target, damping=0.05, damping_gain=3.0, integral_gain=0.05):
+        """Arm and wrist joint targets (rad, shape (4,)) that move the hammer's face towards ``face_target``.
 
-        Damped least squares as :meth:`HandKinematics.ik_step`, on the
-        Jacobian of the face's world point taken as fixed to the palm body.
+        Damped least squares as in :meth:`HandKinematics.ik_step`, on the
+        Jacobian of the face's world point taken as fixed to the palm body,
+        plus a pull towards the strike posture in the Jacobian's null space.
         """
         kin = self.kinematics
         kin.palm(s["q"])
-        jac_pos = np.zeros((3, kin.model.nv))
-        jac_rot = np.zeros((3, kin.model.nv))
-        mujoco.mj_jac(kin.model, kin.data, jac_pos, jac_rot, s["face"], self.palm_body)
-        error = target - s["face"]
+        jac = np.zeros((3, kin.model.nv))
+        mujoco.mj_jac(kin.model, kin.data, jac, None, s["face"], self.palm_body)
+        jac = jac[:, kin.arm]
+        if self.phase >= 5:  # drive with the arm, the wrist only steering
+            jac[:, 2:] *= self.drive_wrist_weight
+        error = face_target - s["face"]
         norm = np.linalg.norm(error)
         if norm > self.strike_step:
             error *= self.strike_step / norm
-        turn = np.cross(s["normal"], self.nail_axis)
-        error = np.concatenate([error, self.aim_turn_weight * np.clip(turn, -0.3, 0.3)])
-        jac = np.vstack([jac_pos[:, kin.arm], self.aim_turn_weight * jac_rot[:, kin.arm]])
-        if self.phase >= 5 and self.drive_with_arm:  # the wrist servos are weak (10 N m/rad): hold them, push with the arm
-            jac[:, 2:] *= self.drive_wrist_weight
-        inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(len(error)))
+        inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(3))
         q = s["q"][kin.arm]
-        null = np.eye(len(q)) - inverse @ jac
         posture = self.strike_posture + [self.posture_per_height * (s["nail"][2] - 0.2), 0.0, 0.0, 0.0]
-        dq = inverse @ error + null @ (self.posture_gain * (posture - q))
-        bias = np.clip(self.memory.get("bias", 0.0) + 0.05 * dq, -0.3, 0.3)
+        dq = inverse @ error + (np.eye(len(q)) - inverse @ jac) @ (self.posture_gain * (posture - q))
+        bias = np.clip(self.memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
         velocity = q - self.memory.get("q", q)
         self.memory.update(bias=bias, q=q.copy())
         return np.clip(q + self.strike_gain * dq + bias - damping_gain * velocity,
