@@ -68,7 +68,7 @@ def test_relocate_demonstrator_moves_the_ball_to_the_target():
 
 
 def test_door_demonstrator_opens_the_door_on_a_seed_it_solves():
-    """Env seed 3 is one of the episodes it solves (3 of 50 over seeds 0..49): latch turned, door past 1.35 rad."""
+    """Env seed 3 is one of the 2 episodes in 50 (seeds 0..49) it solves: latch turned, door past 1.35 rad."""
     env = gym.make("AdroitHandDoor-v1")
     demonstrator = adroit.DoorDemonstrator()
     demonstrator.reset(np.random.default_rng(3))
