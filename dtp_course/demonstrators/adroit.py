@@ -8,8 +8,13 @@ those joint targets to actions (:meth:`HandKinematics.to_action`).
 * The **arm** (door: 4 base joints, relocate: 6, hammer: 2, pen: none) moves
   the palm with damped least-squares inverse kinematics: MuJoCo's Jacobian of
   the palm site ``S_grasp`` (``mujoco.mj_jacSite``) on a private copy of the
-  model, set to the joint angles read from the observation.
+  model, set to the joint angles read from the observation. The hammer's
+  inverse kinematics steers the hammer's face instead (``mujoco.mj_jac`` on
+  that point, held to the palm body).
 * The **fingers** follow grasp primitives: open, or closed around an object.
+
+Measured (50 seeded episodes, ``results/adroit_demonstrators.csv``): hammer
+50/50, relocate 45/50, door 2/50 (it opens the door part way), pen 0/50.
 
 Each demonstrator reads only its observation (everything it needs, the
 handle, the hammer, the nail, the ball, is in there) plus a few numbers it
