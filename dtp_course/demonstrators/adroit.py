@@ -8,8 +8,13 @@ those joint targets to actions (:meth:`HandKinematics.to_action`).
 * The **arm** (door: 4 base joints, relocate: 6, hammer: 2, pen: none) moves
   the palm with damped least-squares inverse kinematics: MuJoCo's Jacobian of
   the palm site ``S_grasp`` (``mujoco.mj_jacSite``) on a private copy of the
-  model, set to the joint angles read from the observation.
+  model, set to the joint angles read from the observation. The hammer's
+  inverse kinematics steers the hammer's face instead (``mujoco.mj_jac`` on
+  that point, held to the palm body).
 * The **fingers** follow grasp primitives: open, or closed around an object.
+
+Measured (50 seeded episodes, ``results/adroit_demonstrators.csv``): hammer
+50/50, relocate 45/50, door 2/50 (it opens the door part way), pen 0/50.
 
 Each demonstrator reads only its observation (everything it needs, the
 handle, the hammer, the nail, the ball, is in there) plus a few numbers it
@@ -241,15 +246,21 @@ class AdroitDemonstrator:
 
 
 class DoorDemonstrator(AdroitDemonstrator):
-    """Door: grip the lever, press it down rolling the palm with it, pull the door round its hinge.
+    """Door: hook the lever near its tip, press it down rolling the palm with it, pull, then haul outwards.
 
-    Phases: 0 reach above the grip point (13 cm along the lever from its
-    pivot), 1 descend, 2 close the hand, 3 press down (palm 5 cm lower each
-    step, then following the lever's arc) while the palm's orientation rolls
-    with the latch angle, until the latch passes 1.2 rad (the bolt clears
-    the frame post at about 1.15 rad), 4 pull the grip point round the hinge.
-    Measured: the latch turns and the door opens part way in some episodes,
-    but not to the 1.35 rad the env counts as success (data/cards/adroit.md).
+    Phases: 0 reach the grip point (18 cm along the lever from its pivot;
+    the lever ends at 20 cm, and gripping near the tip gives the press the
+    torque the latch's friction needs), 1 close the hand, 2 press: the palm
+    aims ahead along the lever's arc while the forearm (ARRz) rolls with the
+    latch, until the latch passes 1.3 rad (measured: the door swings freely
+    from about 1.3 rad; at 1.2 the bolt still drags), 3 pull the grip point,
+    slid to 14 cm along the lever, round the hinge (aim 0.25 rad ahead, the
+    palm yawing with the door), 4 from a hinge angle of 0.8 rad haul the
+    closed hand straight out from the door face (30 cm), so the fingertips
+    keep hooking the lever after the palm's reach runs out.
+    The arm's joint limits (ARRy -0.75, ARRz 2 rad, WRJ0) stop the pull at a
+    door angle of about 1.0-1.45 rad, around the env's 1.35 rad goal, so
+    this demonstrator succeeds in only some episodes (data/cards/adroit.md).
 
     Observation (39): qpos[1:28] (ARTz is left out), latch, hinge, palm,
     handle, palm - handle, door-open flag. ARTz is recovered from the palm
@@ -259,14 +270,19 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
-    grip_at = 0.13     # m from the lever's pivot (the handle site is at 0.15, the lever ends at 0.2)
-    max_roll = 1.8     # rad: the forearm roll (ARRz) reaches 2 rad
-    pull_turn_weight = 0.0
-    pull_lead = 0.3    # rad: how far round the hinge the pull aims ahead of the lever
+    grip_at = 0.18       # m from the lever's pivot while reaching and pressing
+    pull_grip_at = 0.14  # m from the pivot while pulling (the hand slid off the tip when it pulled at 0.18)
+    reach_tolerance = 0.04  # m: the reach ends this close to the grip point (the fingers meet the lever)
+    max_roll = 1.8       # rad: the forearm roll (ARRz) reaches 2 rad
+    press_lead = 0.6     # rad: the press aims this far ahead along the lever's arc
+    press_steps = 80     # steps of pressing before pulling anyway
+    latch_open = 1.3     # rad
+    pull_lead = 0.25     # rad: how far round the hinge the pull aims ahead of the lever
+    pull_turn_weight = 0.1
     pull_gain = 2.5
-    pull_step = 0.1    # m: longest palm step the pull asks for
-    press_steps = 80   # steps of pressing before pulling anyway
-    latch_open = 1.2  # rad: the bolt clears the frame post beyond about 1.15 rad
+    pull_step = 0.1      # m: longest palm step the pull asks for
+    haul_from = 0.8      # rad of door angle where the pull turns into the haul
+    haul_out = 0.3       # m: the haul aims this far out from the lever, along the door's outward normal
 
     def read(self, observation):
         kin = self.kinematics
@@ -281,37 +297,48 @@ class DoorDemonstrator(AdroitDemonstrator):
         if self.phase == 0 and self.phase_steps == 1:
             # The hinge is 0.31 m right of and 0.15 m behind the handle of the closed door (model geometry).
             self.hinge = s["handle"] + [0.31, 0.15, 0.0]
+            self.handle_height = s["handle"][2]
         grasp = self.lever_point(s, self.grip_at)
-        above = grasp + [0.0, 0.0, 0.08]
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.03 or self.phase_steps > 40):
+        if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < self.reach_tolerance or self.phase_steps > 40):
             self.next_phase()
-        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.015 or self.phase_steps > 20):
+        if self.phase == 1 and self.phase_steps > 6:
             self.next_phase()
-        if self.phase == 2 and self.phase_steps > 8:
+        if self.phase == 2 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
             self.next_phase()
-        if self.phase == 3 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
+        if self.phase == 3 and s["hinge"] > self.haul_from:
             self.next_phase()
         # The palm rolls with the lever (about the world y axis; the forearm's ARRz does it).
         roll = min(s["latch"], self.max_roll)
         axes = np.array([[np.cos(roll), 0, np.sin(roll)], [0, 1, 0], [-np.sin(roll), 0, np.cos(roll)]]) @ self.start_axes
         if self.phase == 0:
-            return above, self.open_pose, axes, 0.3
-        if self.phase in (1, 2):
-            return grasp, self.open_pose if self.phase == 1 else self.closed_pose, axes, 0.3
-        if self.phase == 3:  # press the lever down: aim the palm further round the lever's arc
+            return grasp, self.open_pose, axes, 0.3
+        if self.phase == 1:
+            return grasp, self.closed_pose, axes, 0.3
+        if self.phase == 2:  # press the lever down: first straight down, then aim further round the lever's arc
             if s["latch"] < 0.8:
                 return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose, axes, 0.3
-            return self.lever_point(dict(s, latch=s["latch"] + 0.3), self.grip_at), self.closed_pose, axes, 0.3
-        # Pull: lead the palm round the hinge (the door swings about +z).
-        grip = self.lever_point(s, self.grip_at)
-        radius = grip[:2] - self.hinge[:2]
-        turn = self.pull_lead
-        ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
-        return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
+            return self.lever_point(dict(s, latch=s["latch"] + self.press_lead), self.grip_at), self.closed_pose, axes, 0.3
+        # Pull and haul: the palm also yaws with the door (it swings about +z).
+        door = s["hinge"]
+        axes = np.array([[np.cos(door), -np.sin(door), 0], [np.sin(door), np.cos(door), 0], [0, 0, 1]]) @ axes
+        if self.phase == 3:  # lead the grip point round the hinge
+            grip = self.lever_point(s, self.pull_grip_at)
+            radius = grip[:2] - self.hinge[:2]
+            turn = self.pull_lead
+            ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
+            return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
+        # Haul: a point 0.42 m out from the hinge along the door, haul_out beyond the lever's 0.15 m standoff.
+        rotation = np.array([[np.cos(door), -np.sin(door)], [np.sin(door), np.cos(door)]])
+        out = self.hinge[:2] + rotation @ [-0.42, -0.15 - self.haul_out]
+        return np.r_[out, self.handle_height - 0.08], self.closed_pose, axes, 0.0
 
     def ik_settings(self):
-        if self.phase >= 4:  # the pull drags the door: longer palm steps
+        if self.phase >= 3:  # the pull drags the door: longer palm steps
             return dict(gain=self.pull_gain, max_step=self.pull_step)
+        if self.phase == 2:  # the latch's friction (5 N m) needs the integral term at once
+            return dict(gain=self.arm_gain, integral_gain=0.2)
+        if self.phase == 0:
+            return dict(gain=self.arm_gain, max_step=0.08)
         return dict(gain=self.arm_gain)
 
     def lever_point(self, s, distance):
@@ -373,29 +400,77 @@ class RelocateDemonstrator(AdroitDemonstrator):
 
 
 class HammerDemonstrator(AdroitDemonstrator):
-    """Hammer: reach above the handle, grasp, lift, swing the hammer towards the nail.
+    """Hammer: grasp the handle near the head, lift, bring the head's flat face onto the nail, push it in.
 
-    Observation (46): qpos[:27], qvel[-6:], palm, hammer, hammer angles
-    (Euler), nail, nail impact. The arm has 2 joints (+ 2 wrist): position
-    only, no orientation task.
+    Phases: 0 reach the handle (palm site 5 cm from its centre towards the
+    head, 4 cm behind and 2 cm above it: the curling fingers close round
+    it, and the grip sits near the hammer's centre of mass), 1 close the
+    hand, 2 lift, 3 and 4 aim: the head's face (computed from the observed
+    hammer pose) goes to points 8 cm, then 4 cm, in front of the nail head
+    on the nail's axis, 5 drive: the face aims 3 cm beyond the nail head
+    (which moves as the nail goes in), so it keeps pushing against the
+    nail's 2.5 N friction until the nail is in (9 cm).
+    The arm has two rotations (ARRx, ARRy) plus the wrist (WRJ1, WRJ0): the
+    palm never gets within 15 cm (in y) of the nail, so the hammer itself
+    reaches forward. From phase 3 inverse kinematics steers the face, a
+    point taken as fixed to the palm body (``mujoco.mj_jac``), with a
+    preferred posture in the null space (wrist flexed and turned so the face
+    points along the nail; ARRx set by the nail's height) that keeps the
+    solution on the branch that reaches; the drive holds the weak wrist
+    servos (10 N m/rad) mostly still and pushes with the arm.
+
+    Observation (46): qpos[:27] (26 robot joints and the nail's slide),
+    qvel[-6:], palm, hammer position, hammer angles (Euler, as
+    ``gymnasium_robotics.utils.rotations``), nail head, nail impact.
     """
 
     env_id = "AdroitHandHammer-v1"
     arm_joints = ("ARRx", "ARRy", "WRJ1", "WRJ0")
     keep_orientation = False
+    grasp_offset = np.array([-0.05, -0.04, 0.02])  # palm site relative to the handle's centre (m)
+    face_in_hammer = np.array([-0.24, 0.0, -0.04])  # centre of the head's flat face, hammer body frame (m)
+    aim_far = 0.08       # m in front of the nail head: first aim point
+    aim_near = 0.04      # m in front of the nail head: second aim point
+    drive_beyond = 0.03  # m beyond the nail head while driving
+    strike_gain = 2.5
+    strike_step = 0.04   # m: longest face step asked for
+    strike_posture = np.array([0.0, -0.15, -0.3, -0.4])  # ARRx, ARRy, WRJ1, WRJ0 (rad) for a nail 0.2 m high
+    posture_per_height = -1.0  # rad of ARRx per m of nail height above 0.2 m (the board's height is random)
+    posture_gain = 1.0
+    drive_wrist_weight = 0.2  # the wrist's share of the drive (Jacobian columns scaled)
+
+    def __init__(self, action_noise=0.0):
+        super().__init__(action_noise)
+        kin = self.kinematics
+        board = mujoco.mj_name2id(kin.model, mujoco.mjtObj.mjOBJ_BODY, "nail_board")
+        mujoco.mj_kinematics(kin.model, kin.data)
+        # The nail slides along -z of its board (joint axis 0 0 -1): driving it in is along this world direction.
+        self.nail_axis = -kin.data.xmat[board].reshape(3, 3)[:, 2].copy()
+        self.palm_body = kin.model.site_bodyid[kin.palm_site]
+        self.closed_pose = grasp_pose(kin, flex=1.3)  # 1.5 pinches the handle against the table instead
 
     def read(self, observation):
+        from gymnasium_robotics.utils.rotations import euler2mat
+
         q = np.zeros(self.kinematics.n_actuators)
         q[:] = observation[:self.kinematics.n_actuators]
-        return dict(q=q, palm=observation[33:36], hammer=observation[36:39], nail=observation[42:45])
+        hammer = observation[36:39]
+        return dict(q=q, palm=observation[33:36], hammer=hammer, nail=observation[42:45],
+                    face=hammer + euler2mat(observation[39:42]) @ self.face_in_hammer)
 
     def plan(self, s):
-        grasp = s["hammer"] + [0.0, 0.0, 0.03]
+        grasp = s["hammer"] + self.grasp_offset
+        far = s["nail"] - self.aim_far * self.nail_axis
+        near = s["nail"] - self.aim_near * self.nail_axis
         if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
             self.next_phase()
         if self.phase == 1 and self.phase_steps > 15:
             self.next_phase()
-        if self.phase == 2 and self.phase_steps > 30:
+        if self.phase == 2 and self.phase_steps > 20:
+            self.next_phase()
+        if self.phase == 3 and (np.linalg.norm(s["face"] - far) < 0.02 or self.phase_steps > 50):
+            self.next_phase()
+        if self.phase == 4 and (np.linalg.norm(s["face"] - near) < 0.015 or self.phase_steps > 25):
             self.next_phase()
         if self.phase == 0:
             return grasp, self.open_pose
@@ -403,7 +478,54 @@ class HammerDemonstrator(AdroitDemonstrator):
             return grasp, self.closed_pose
         if self.phase == 2:  # lift
             return s["palm"] + [0.0, 0.0, 0.03], self.closed_pose
-        return s["palm"] + (s["nail"] - s["hammer"]) + [0.0, 0.0, -0.05], self.closed_pose  # strike
+        # From here the target is the face's, not the palm's (see __call__).
+        if self.phase == 3:
+            return far, self.closed_pose
+        if self.phase == 4:
+            return near, self.closed_pose
+        return s["nail"] + self.drive_beyond * self.nail_axis, self.closed_pose
+
+    def __call__(self, observation):
+        observation = np.asarray(observation, dtype=np.float64)
+        if self.phase < 3:  # reach, grasp and lift steer the palm
+            return super().__call__(observation)
+        state = self.read(observation)
+        self.phase_steps += 1
+        face_target, hand_pose = self.plan(state)
+        targets = hand_pose.copy()
+        targets[self.kinematics.arm] = self.face_step(state, face_target)
+        action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
+        if self.action_noise > 0:
+            action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
+        return action.astype(np.float32)
+
+    def face_step(self, s, face_target, damping=0.05, damping_gain=3.0, integral_gain=0.05):
+        """Arm and wrist joint targets (rad, shape (4,)) that move the hammer's face towards ``face_target``.
+
+        Damped least squares as in :meth:`HandKinematics.ik_step`, on the
+        Jacobian of the face's world point taken as fixed to the palm body,
+        plus a pull towards the strike posture in the Jacobian's null space.
+        """
+        kin = self.kinematics
+        kin.palm(s["q"])
+        jac = np.zeros((3, kin.model.nv))
+        mujoco.mj_jac(kin.model, kin.data, jac, None, s["face"], self.palm_body)
+        jac = jac[:, kin.arm]
+        if self.phase >= 5:  # drive with the arm, the wrist only steering
+            jac[:, 2:] *= self.drive_wrist_weight
+        error = face_target - s["face"]
+        norm = np.linalg.norm(error)
+        if norm > self.strike_step:
+            error *= self.strike_step / norm
+        inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(3))
+        q = s["q"][kin.arm]
+        posture = self.strike_posture + [self.posture_per_height * (s["nail"][2] - 0.2), 0.0, 0.0, 0.0]
+        dq = inverse @ error + (np.eye(len(q)) - inverse @ jac) @ (self.posture_gain * (posture - q))
+        bias = np.clip(self.memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
+        velocity = q - self.memory.get("q", q)
+        self.memory.update(bias=bias, q=q.copy())
+        return np.clip(q + self.strike_gain * dq + bias - damping_gain * velocity,
+                       kin.q_low[kin.arm], kin.q_high[kin.arm])
 
 
 class PenDemonstrator(AdroitDemonstrator):
