@@ -1,0 +1,441 @@
+"""Scripted demonstrators for Franka Kitchen (microwave, kettle, light switch, slide cabinet, burners).
+
+``FrankaKitchen-v1`` (gymnasium-robotics) drives the 7-joint Panda arm and
+its two fingers with *position servos* (kp 870 on joints 1-4, 120 on 5-7,
+500 on the fingers, joint damping 100 / 10), but its action is a joint
+*velocity*: the env sets each servo's target to ``q_observed + 2 * a * dt``
+(a in [-1, 1], dt = 0.08 s: 40 substeps of 2 ms). So a scripted controller
+
+1. reads the joint angles and the kitchen's object joints from the flat
+   59-dim observation and copies them into a private MuJoCo model;
+2. decides where the end-effector site should go (a handle, a knob, the
+   kettle's grip) and takes one damped least-squares step on that site's
+   Jacobian (``mujoco.mj_jacSite``), position plus orientation;
+3. adds gravity feed-forward: a servo only pushes when it lags its target,
+   so the arm sags by ``g(q) / kp`` (``g`` from ``mujoco.mj_rne``) unless the
+   target is raised by that much;
+4. turns the joint target into the velocity action
+   ``a = (q_target + g / kp - q_observed) / (2 dt)``.
+
+Each subtask is a short phase machine (reach a point in front of the part,
+touch or grip it, drive it along its own joint, back off); a
+:class:`KitchenDemonstrator` chains subtasks in a given order. Only the
+observation is read (it holds every object's joint), plus a few numbers kept
+from earlier steps, so it is an ordinary ``action = demonstrator(observation)``
+callable with ``reset(rng)``; with the same generator it repeats itself.
+
+The data env ``dtp/FrankaKitchen-v0`` is ``FrankaKitchen-v1`` with
+``tasks_to_complete`` = the target set (microwave, kettle, light switch,
+slide cabinet), D4RL's 280 steps, and the flat 59-dim ``observation`` as its
+observation (as D4RL's kitchen stores it). Its reward is the env's own: one
+for each target task the step completes (each counts once per episode), and
+the episode terminates when all four are done.
+"""
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+__all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenDemonstrator", "make_env",
+           "completed_tasks", "measure_demonstrator", "OBSERVATION_NAMES"]
+
+ENV_ID = "dtp/FrankaKitchen-v0"
+EPISODE_STEPS = 280  # D4RL's kitchen evaluation length
+TARGET_TASKS = ("microwave", "kettle", "light switch", "slide cabinet")  # D4RL's target set, in D4RL's order
+ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet")
+DT = 0.08            # s per env step (frame_skip 40 x 2 ms)
+VELOCITY_SCALE = 2.0  # rad/s per unit of action
+
+# qpos addresses (= observation index - 9 for the objects) of the parts, and what "done" means here:
+# the env's rule, distance to OBS_ELEMENT_GOALS < 0.3 (BONUS_THRESH), read from gymnasium-robotics 1.4.2.
+_GOALS = {
+    "bottom burner": ([11, 12], [-0.88, -0.01]),
+    "top burner": ([15, 16], [-0.92, -0.01]),
+    "light switch": ([17, 18], [-0.69, -0.05]),
+    "slide cabinet": ([19], [0.37]),
+    "hinge cabinet": ([20, 21], [0.0, 1.45]),
+    "microwave": ([22], [-0.75]),
+    "kettle": ([23, 24, 25, 26, 27, 28, 29], [-0.23, 0.75, 1.62, 0.99, 0.0, 0.0, -0.06]),
+}
+BONUS_THRESH = 0.3
+
+OBSERVATION_NAMES = tuple(
+    [f"joint {i} angle" for i in range(1, 8)] + ["finger 1", "finger 2"]
+    + [f"joint {i} velocity" for i in range(1, 8)] + ["finger 1 velocity", "finger 2 velocity"]
+    + ["bottom right knob", "bottom right burner", "bottom left knob", "bottom left burner",
+       "top right knob", "top right burner", "top left knob", "top left burner", "light switch", "light",
+       "slide cabinet", "left hinge door", "right hinge door", "microwave door",
+       "kettle x", "kettle y", "kettle z", "kettle qw", "kettle qx", "kettle qy", "kettle qz"]
+    + [f"object velocity {i}" for i in range(20)])
+
+
+def object_qpos(observation):
+    """All 30 qpos of the model (robot 9, objects 21) from a flat observation (shape (59,))."""
+    observation = np.asarray(observation, dtype=np.float64)
+    return np.concatenate([observation[:9], observation[18:39]])
+
+
+def completed_tasks(observation, tasks=ALL_TASKS):
+    """The ``tasks`` whose parts are within the env's threshold of their goals in ``observation``."""
+    qpos = object_qpos(observation)
+    return [task for task in tasks
+            if np.linalg.norm(qpos[_GOALS[task][0]] - np.array(_GOALS[task][1])) < BONUS_THRESH]
+
+
+class FlatKitchen(gym.ObservationWrapper):
+    """``FrankaKitchen-v1`` seen through its flat 59-dim ``observation`` (D4RL's kitchen observation)."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.observation_space = env.observation_space["observation"]
+
+    def observation(self, observation):
+        return np.array(observation["observation"], dtype=np.float64)
+
+
+def make_env(tasks_to_complete=TARGET_TASKS, render_mode=None, **kwargs):
+    """The kitchen with ``tasks_to_complete`` and a flat observation (no time limit; ``gym.make(ENV_ID)`` adds it)."""
+    import gymnasium_robotics  # noqa: F401
+    from gymnasium_robotics.envs.franka_kitchen.kitchen_env import KitchenEnv
+
+    env = KitchenEnv(tasks_to_complete=list(tasks_to_complete), render_mode=render_mode, **kwargs)
+    return FlatKitchen(env)
+
+
+if ENV_ID not in gym.registry:
+    gym.register(ENV_ID, entry_point="dtp_course.demonstrators.kitchen:make_env", max_episode_steps=EPISODE_STEPS)
+
+
+# Gripper orientations (columns = the end-effector site's axes in the world; its z axis points out of the hand,
+# the fingers close along its y axis). FORWARD is the start pose's: pointing +y into the kitchen, fingers along x.
+FORWARD = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+DOWN = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+
+
+def turn_about_y(axes, angle):
+    """``axes`` (3 x 3) turned by ``angle`` (rad) about the world y axis."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]) @ axes
+
+
+class KitchenKinematics:
+    """A private copy of the kitchen model: end-effector pose, Jacobian, gravity, site positions."""
+
+    def __init__(self):
+        env = make_env()
+        self.model = env.unwrapped.model
+        env.close()
+        self.data = mujoco.MjData(self.model)
+        self.ee_site = self.site("end_effector")
+        self.kp = self.model.actuator_gainprm[:9, 0].copy()
+        self.q_low = self.model.jnt_range[:9, 0] + 0.01
+        self.q_high = self.model.jnt_range[:9, 1] - 0.01
+
+    def site(self, name):
+        return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
+
+    def set(self, qpos):
+        """Pose the private model at ``qpos`` (shape (30,)): kinematics and what the Jacobians need."""
+        self.data.qpos[:] = qpos
+        self.data.qvel[:] = 0.0
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+
+    def site_pos(self, name, qpos):
+        """World position (m) of site ``name`` at ``qpos``."""
+        self.set(qpos)
+        return self.data.site_xpos[self.site(name)].copy()
+
+    def ee(self, qpos):
+        """End-effector site position (m) and axes (3 x 3) at ``qpos``."""
+        self.set(qpos)
+        return self.data.site_xpos[self.ee_site].copy(), self.data.site_xmat[self.ee_site].reshape(3, 3).copy()
+
+    def ik_step(self, qpos, target, axes=None, turn_weight=0.5, damping=0.05, max_step=0.04, gain=1.5,
+                rest=None, rest_gain=0.05):
+        """Arm joint targets (rad, shape (7,)) one damped least-squares step towards ``target``.
+
+        ``dq = J^T (J J^T + damping^2 I)^-1 e`` on the end-effector site's
+        Jacobian (arm joints only); ``e`` is the position error (m, at most
+        ``max_step``) and, with ``axes``, the orientation error weighted by
+        ``turn_weight``. A pull towards the joint angles ``rest`` acts in the
+        null space (the arm has one spare degree of freedom).
+        """
+        self.set(qpos)
+        jac_pos = np.zeros((3, self.model.nv))
+        jac_rot = np.zeros((3, self.model.nv))
+        mujoco.mj_jacSite(self.model, self.data, jac_pos, jac_rot, self.ee_site)
+        error = np.asarray(target, dtype=float) - self.data.site_xpos[self.ee_site]
+        norm = np.linalg.norm(error)
+        if norm > max_step:
+            error *= max_step / norm
+        jac = jac_pos[:, :7]
+        if axes is not None:
+            now = self.data.site_xmat[self.ee_site].reshape(3, 3)
+            turn = 0.5 * sum(np.cross(now[:, i], axes[:, i]) for i in range(3))
+            error = np.concatenate([error, turn_weight * np.clip(turn, -0.3, 0.3)])
+            jac = np.vstack([jac, turn_weight * jac_rot[:, :7]])
+        q = qpos[:7]
+        low, high = self.q_low[:7], self.q_high[:7]
+        free = np.ones(7)
+        for _ in range(3):  # solve, then again without the joints that would push past a limit
+            jac_free = jac * free
+            inverse = jac_free.T @ np.linalg.inv(jac_free @ jac_free.T + damping**2 * np.eye(len(error)))
+            dq = inverse @ error
+            if rest is not None:
+                dq += (np.diag(free) - inverse @ jac_free) @ (rest_gain * (rest - q))
+            stuck = ((q <= low + 1e-3) & (dq < 0)) | ((q >= high - 1e-3) & (dq > 0))
+            if not (stuck & (free > 0)).any():
+                break
+            free[stuck] = 0.0
+        return np.clip(q + gain * dq, low, high)
+
+    def gravity(self, qpos):
+        """Joint forces (N m, shape (9,)) that hold the robot still against gravity at ``qpos``."""
+        self.set(qpos)
+        forces = np.zeros(self.model.nv)
+        mujoco.mj_rne(self.model, self.data, 0, forces)
+        return forces[:9]
+
+    def to_action(self, observation, joint_targets):
+        """Joint targets (shape (9,)) to the env's velocity action, with gravity feed-forward."""
+        q_observed = np.asarray(observation[:9], dtype=np.float64)
+        servo_target = joint_targets + self.gravity(object_qpos(observation)) / self.kp
+        return np.clip((servo_target - q_observed) / (VELOCITY_SCALE * DT), -1.0, 1.0)
+
+
+# ----------------------------------------------------------------------------- subtasks
+
+KETTLE_AXES = turn_about_y(FORWARD, np.pi / 2)  # pointing +y, fingers vertical (the kettle's handle bar runs along x)
+OPEN, CLOSED = 0.04, 0.0  # finger targets (m)
+
+
+class Part:
+    """A jointed part driven by the gripper: where to touch it and how far to push its joint.
+
+    Parameters
+    ----------
+    site : str
+        The part's site in the model (a handle, a lever, a knob).
+    joint : int
+        qpos address of the part's joint.
+    drive_to : float
+        Drive the joint until it passes this value (a little beyond the env's threshold).
+    contact : array of shape (3,)
+        End-effector position relative to the site while driving (m).
+    approach : array of shape (3,)
+        Where to come from, relative to the contact point (m).
+    push : array of shape (3,)
+        Extra offset of the drive's target (m): a lever is pushed beyond where its site goes.
+    grip : bool
+        Close the fingers on the part (handles) or push with closed fingers (levers).
+    twist : float
+        0 to move the part along its joint (the site follows its arc); otherwise the gripper turns about
+        the world y axis by ``twist`` x the joint angle (knobs).
+    lead : float
+        How far ahead along the joint the drive aims (joint units).
+    """
+
+    def __init__(self, site, joint, drive_to, contact, approach, grip, twist=0.0, lead=0.2, axes=FORWARD,
+                 drive_steps=60, push=(0.0, 0.0, 0.0)):
+        self.site, self.joint, self.drive_to = site, joint, drive_to
+        self.contact, self.approach = np.asarray(contact, float), np.asarray(approach, float)
+        self.push = np.asarray(push, float)
+        self.grip, self.twist, self.lead, self.axes, self.drive_steps = grip, twist, lead, axes, drive_steps
+
+    def passed(self, qpos):
+        start = 0.0
+        return (qpos[self.joint] - self.drive_to) * np.sign(self.drive_to - start) >= 0
+
+    def plan(self, kin, qpos, phase, steps, memory):
+        """(target, axes, finger target, phase done?) for ``phase`` of this part."""
+        site = kin.site_pos(self.site, qpos)
+        if phase == 0:
+            memory["site0"] = site
+        contact = memory["site0"] + self.contact
+        fingers = OPEN if self.grip else CLOSED
+        ee, _ = kin.ee(qpos)
+        if phase == 0:  # approach: in front of the part
+            target = contact + self.approach
+            return target, self.axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
+        if phase == 1:  # move in
+            return contact, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
+        if phase == 2:  # close the fingers
+            return contact, self.axes, CLOSED, steps >= (6 if self.grip else 0)
+        if phase == 3:  # drive the joint
+            sign = np.sign(self.drive_to)
+            ahead = qpos.copy()
+            ahead[self.joint] += sign * self.lead
+            if self.twist:
+                axes = turn_about_y(self.axes, self.twist * ahead[self.joint])
+                return contact, axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
+            target = kin.site_pos(self.site, ahead) + self.contact + self.push
+            return target, self.axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
+        if phase == 4:  # let go
+            axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else self.axes
+            return ee, axes, OPEN, steps >= (4 if self.grip else 0)
+        # back off the way we came
+        target = ee + (self.approach if steps == 1 else 0.0)
+        memory.setdefault("retreat", target)
+        return memory["retreat"], None, OPEN, np.linalg.norm(ee - memory["retreat"]) < 0.03 or steps > 15
+
+
+class Kettle:
+    """Grip the kettle's handle bar from the front, lift it, carry it to the top left burner, set it down."""
+
+    site, joint = "kettle_site", 23
+    lift = 0.08       # m above the burners while carrying
+    goal = np.array([-0.23, 0.75])  # the top left burner (the env's kettle goal x, y)
+
+    def plan(self, kin, qpos, phase, steps, memory):
+        handle = kin.site_pos(self.site, qpos)
+        ee, _ = kin.ee(qpos)
+        if phase == 0:
+            memory["handle0"] = handle
+            target = handle + [0.0, -0.12, 0.0]
+            return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.02 or steps > 40
+        if phase == 1:
+            target = handle + [0.0, 0.0, 0.0]
+            return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.01 or steps > 20
+        if phase == 2:
+            return handle, KETTLE_AXES, CLOSED, steps >= 8
+        start = memory["handle0"]
+        above_goal = np.array([self.goal[0], self.goal[1], start[2] + self.lift])
+        if phase == 3:  # lift
+            target = start + [0.0, 0.0, self.lift]
+            return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 20
+        if phase == 4:  # carry
+            return above_goal, KETTLE_AXES, CLOSED, np.linalg.norm(ee - above_goal) < 0.02 or steps > 50
+        if phase == 5:  # set down
+            target = above_goal - [0.0, 0.0, self.lift - 0.01]
+            return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.015 or steps > 20
+        if phase == 6:
+            return ee, KETTLE_AXES, OPEN, steps >= 5
+        target = memory.setdefault("retreat", ee + [0.0, -0.12, 0.03])
+        return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.03 or steps > 15
+
+
+SUBTASKS = {
+    # Microwave: grip the vertical handle bar, pull it round the door's hinge (the door opens towards the robot).
+    "microwave": Part("microhandle_site", 22, -0.6, contact=[0.0, 0.0, 0.0], approach=[0.0, -0.12, 0.0], grip=True,
+                      lead=0.25),
+    # Slide cabinet: grip its handle bar and slide it right.
+    "slide cabinet": Part("slide_site", 19, 0.25, contact=[0.0, 0.0, 0.0], approach=[0.0, -0.12, 0.0], grip=True,
+                          lead=0.08),
+    # Light switch: closed fingers to the right of the lever, push it left.
+    "light switch": Part("light_site", 17, -0.55, contact=[0.07, -0.02, 0.0], approach=[0.0, -0.1, 0.0],
+                         grip=False, lead=0.7, push=[-0.08, 0.0, 0.0]),
+    # Burner knobs: grip the knob, turn the wrist about the knob's (y) axis.
+    "bottom burner": Part("knob2_site", 11, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
+                          twist=1.0, lead=0.3),
+    "top burner": Part("knob4_site", 15, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
+                       twist=1.0, lead=0.3),
+    "kettle": Kettle(),
+}
+PHASES = {"kettle": 8}  # phases per subtask (Parts have 6)
+
+
+class KitchenDemonstrator:
+    """Do ``tasks`` one after the other with the scripted subtask controllers.
+
+    Parameters
+    ----------
+    tasks : sequence of str
+        Subtasks in order (keys of ``SUBTASKS``).
+    action_noise : float
+        Std of Gaussian noise added to the action (drawn from the generator given to :meth:`reset`).
+    speed : float
+        Longest end-effector step per env step (m); the arm moves at most ``speed / 0.08`` m/s.
+
+    After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run.
+    """
+
+    def __init__(self, tasks=TARGET_TASKS, action_noise=0.0, speed=0.05):
+        self.tasks = tuple(tasks)
+        self.action_noise = action_noise
+        self.speed = speed
+        unknown = [task for task in self.tasks if task not in SUBTASKS]
+        if unknown:
+            raise ValueError(f"unknown kitchen subtask(s) {unknown}; choose from {sorted(SUBTASKS)}")
+        self.kinematics = KitchenKinematics()
+        self.reset(np.random.default_rng(0))
+
+    def __repr__(self):
+        return f"KitchenDemonstrator(tasks={list(self.tasks)}, action_noise={self.action_noise})"
+
+    def reset(self, rng):
+        """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
+        self.rng = rng
+        self.task_index, self.phase, self.phase_steps, self.memory = 0, 0, 0, {}
+        self.rest = None
+        self.hold = None
+
+    @property
+    def tasks_done(self):
+        return list(self.tasks[:self.task_index])
+
+    def __call__(self, observation):
+        observation = np.asarray(observation, dtype=np.float64)
+        qpos = object_qpos(observation)
+        kin = self.kinematics
+        if self.rest is None:
+            self.rest = qpos[:7].copy()
+        self.phase_steps += 1
+        if self.task_index < len(self.tasks):
+            task = self.tasks[self.task_index]
+            target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
+            if done:
+                self.phase, self.phase_steps = self.phase + 1, 0
+                if self.phase >= PHASES.get(task, 6):
+                    self.task_index, self.phase, self.memory = self.task_index + 1, 0, {}
+            self.hold = None
+        else:  # all done: hold where we are
+            if self.hold is None:
+                self.hold = kin.ee(qpos)[0]
+            target, axes, fingers = self.hold, None, OPEN
+        joint_targets = np.empty(9)
+        joint_targets[:7] = kin.ik_step(qpos, target, axes=axes, max_step=self.speed, rest=self.rest)
+        joint_targets[7:] = fingers
+        action = kin.to_action(observation, joint_targets)
+        if self.action_noise > 0:
+            action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1.0, 1.0)
+        return action.astype(np.float32)
+
+
+def run_episode(demonstrator, seed, env=None, render=False, max_steps=EPISODE_STEPS, tasks_to_complete=None):
+    """One seeded episode; returns (tasks completed in order of completion, steps, frames)."""
+    own = env is None
+    if own:
+        env = gym.make(ENV_ID, render_mode="rgb_array" if render else None, max_episode_steps=max_steps,
+                       **({} if tasks_to_complete is None else {"tasks_to_complete": tasks_to_complete}))
+    demonstrator.reset(np.random.default_rng(seed))
+    observation, _ = env.reset(seed=seed)
+    done_order, frames, steps = [], [], 0
+    for steps in range(1, max_steps + 1):
+        observation, _, terminated, truncated, _ = env.step(demonstrator(observation))
+        for task in completed_tasks(observation):
+            if task not in done_order:
+                done_order.append(task)
+        if render:
+            frames.append(env.render())
+        if terminated or truncated:
+            break
+    if own:
+        env.close()
+    return done_order, steps, frames
+
+
+def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps=EPISODE_STEPS):
+    """Success rate of the chain ``tasks`` over seeded episodes: share of episodes completing all of them.
+
+    Returns
+    -------
+    dict with ``success_rate``, ``per_task`` (share of episodes completing each task) and ``mean_steps``.
+    """
+    demonstrator = KitchenDemonstrator(tasks, action_noise=action_noise)
+    env = gym.make(ENV_ID, max_episode_steps=max_steps, tasks_to_complete=list(ALL_TASKS))
+    results = [run_episode(demonstrator, seed + i, env=env, max_steps=max_steps) for i in range(episodes)]
+    env.close()
+    per_task = {task: float(np.mean([task in done for done, _, _ in results])) for task in tasks}
+    success = float(np.mean([all(task in done for task in tasks) for done, _, _ in results]))
+    return dict(success_rate=success, per_task=per_task, mean_steps=float(np.mean([s for _, s, _ in results])))
