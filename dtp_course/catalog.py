@@ -13,7 +13,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .demonstrators import EpsilonMixture, GaussianNoise, cartpole_expert, pendulum_expert
-from .demonstrators import adroit, locomotion, maze2d
+from .demonstrators import adroit, kitchen, locomotion, maze2d
 from .demonstrators.drone import DetunedHoverPD, HoverPD
 from .demonstrators.racecar import GapPursuit
 from .envs import HOVER_GOAL_ID, RACECAR_ID
@@ -51,6 +51,8 @@ class DatasetRecipe:
         Episodes behind each reference score, full and quick mode.
     reference_seed : int, optional
         Seed of the reference episodes (default ``seed + 1_000_000``).
+    references : (float, float), optional
+        Fixed ``(ref_min_score, ref_max_score)`` instead of measured ones (kitchen: 0 and 4 tasks, as D4RL).
     """
 
     dataset_id: str
@@ -65,6 +67,7 @@ class DatasetRecipe:
     build: Optional[Callable] = None
     reference_episodes: tuple = (REFERENCE_EPISODES, REFERENCE_EPISODES)
     reference_seed: Optional[int] = None
+    references: Optional[tuple] = None
 
 
 CARTPOLE_MEDIUM = DatasetRecipe(
@@ -218,6 +221,38 @@ def _adroit_recipes():
         )
 
 
+_KITCHEN_KINDS = {
+    "complete": "every demonstration does the four target tasks in D4RL's order (microwave, kettle, light switch, "
+                "slide cabinet) and finishes all four (failed rollouts are dropped)",
+    "partial": "half the demonstrations do the four target tasks in order, the others three of them plus the "
+               "bottom burner; some solve the target set, some do not",
+    "mixed": "every demonstration does three target tasks and the bottom burner in a random order; none solves "
+             "the whole target set",
+}
+
+
+def _kitchen_recipes():
+    for kind_index, (kind, what) in enumerate(_KITCHEN_KINDS.items()):
+        seed = 200_000 + 10_000 * kind_index
+        full, quick = kitchen.KIND_EPISODES[kind]
+        yield DatasetRecipe(
+            dataset_id=f"dtp/kitchen/{kind}-v0",
+            env_id=kitchen.ENV_ID,
+            expert=kitchen.KitchenDemonstrator(),
+            seed=seed,
+            description=f"{kitchen.ENV_ID} (FrankaKitchen-v1 with tasks_to_complete = microwave, kettle, light "
+                        f"switch, slide cabinet; flat 59-dim observation; {kitchen.EPISODE_STEPS} steps), {kind}: "
+                        f"{what}. Scripted controllers (dtp_course/demonstrators/kitchen.py: DLS inverse kinematics, "
+                        f"gravity feed-forward, phase machines) with Gaussian action noise std {kitchen.ACTION_NOISE}; "
+                        f"{full} episodes (quick mode {quick}), each ending 5 steps after its last subtask. Reward: the "
+                        "env's, one per completed target task. References 0 and 4 tasks (D4RL). Not D4RL's human "
+                        "teleoperation data; see data/cards/kitchen.md.",
+            observation_names=kitchen.OBSERVATION_NAMES,
+            build=partial(kitchen.make_episodes, kind),
+            references=(0.0, 4.0),
+        )
+
+
 RECIPES = {recipe.dataset_id: recipe
            for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_adroit_recipes(),
-                          *_maze2d_recipes(), RACECAR_TRAIN_TRACK, DRONE_HOVER)}
+                          *_maze2d_recipes(), RACECAR_TRAIN_TRACK, DRONE_HOVER, *_kitchen_recipes())}

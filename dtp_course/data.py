@@ -363,8 +363,11 @@ def make_dataset(dataset_id, overwrite=False, progress=True):
     # References use seeds the data episodes never saw.
     ref_seed = recipe.seed + 1_000_000 if recipe.reference_seed is None else recipe.reference_seed
     n_ref = pick(*recipe.reference_episodes)
-    ref_min = _reference(recipe.env_id, RandomPolicy(action_space), "random", n_ref, ref_seed)
-    ref_max = _reference(recipe.env_id, recipe.expert, repr(recipe.expert), n_ref, ref_seed)
+    if recipe.references is not None:  # fixed by definition (kitchen: 0 and 4 tasks)
+        ref_min, ref_max = recipe.references
+    else:
+        ref_min = _reference(recipe.env_id, RandomPolicy(action_space), "random", n_ref, ref_seed)
+        ref_max = _reference(recipe.env_id, recipe.expert, repr(recipe.expert), n_ref, ref_seed)
     return write_minari_dataset(
         root, dataset_id, episodes, recipe.env_id, ref_min, ref_max,
         description=recipe.description,

@@ -11,6 +11,7 @@ CSV are skipped, so a grid that takes hours can be stopped and resumed.
     dtp-course reproduce iql      [--seeds ...]         -> results/iql_guided.csv
     dtp-course reproduce maze2d   [--seeds ...]         -> results/maze2d.csv
     dtp-course reproduce adroit   [--seeds ...]         -> results/adroit.csv
+    dtp-course reproduce kitchen  [--seeds ...]         -> results/kitchen.csv
 """
 
 import csv
@@ -260,6 +261,34 @@ def adroit_cells(seeds, tasks=ADROIT_TASKS, algorithms=("rwdtp", "rcdtp")):
             for task in tasks for seed in seeds for algorithm in algorithms]
 
 
+KITCHEN_KINDS = ("complete", "partial", "mixed")
+# The paper's Franka Kitchen scores (D4RL's human data, not ours), RWDTP / RCDTP.
+PAPER_KITCHEN = {"complete": (50.0, 60.0), "partial": (45.0, 40.0), "mixed": (50.0, 45.0)}
+
+
+def kitchen_cells(seeds, kinds=KITCHEN_KINDS, algorithms=("rwdtp", "rcdtp")):
+    """dtp/kitchen/{complete,partial,mixed}-v0: both tree policies with the locomotion settings."""
+    return [{"dataset_id": f"dtp/kitchen/{kind}-v0", "algorithm": algorithm, "seed": seed}
+            for kind in kinds for seed in seeds for algorithm in algorithms]
+
+
+def kitchen_with_paper(frame):
+    """:func:`summarize` of a kitchen CSV with the paper's score (D4RL data) beside ours.
+
+    Returns
+    -------
+    DataFrame with columns data, algorithm, score, score_std, paper, fit_seconds, seeds.
+    """
+    table = summarize(frame)
+    table["data"] = table["dataset_id"].str.extract(r"dtp/kitchen/([a-z]+)-v0", expand=False)
+    column = {"rwdtp": 0, "rcdtp": 1}
+    table["paper"] = [PAPER_KITCHEN[d][column[a]] if d in PAPER_KITCHEN and a in column else np.nan
+                      for d, a in zip(table["data"], table["algorithm"])]
+    table["_order"] = [KITCHEN_KINDS.index(d) * 2 + (a == "rcdtp") for d, a in zip(table["data"], table["algorithm"])]
+    table = table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
+    return table[["data", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
@@ -268,6 +297,7 @@ GRIDS = {
     "iql": (iql_cells, "iql_guided.csv"),
     "maze2d": (maze2d_cells, "maze2d.csv"),
     "adroit": (adroit_cells, "adroit.csv"),
+    "kitchen": (kitchen_cells, "kitchen.csv"),
 }
 
 

@@ -26,7 +26,7 @@ callable with ``reset(rng)``; with the same generator it repeats itself.
 
 The data env ``dtp/FrankaKitchen-v0`` is ``FrankaKitchen-v1`` with
 ``tasks_to_complete`` = the target set (microwave, kettle, light switch,
-slide cabinet), D4RL's 280 steps, and the flat 59-dim ``observation`` as its
+slide cabinet), 400 steps (D4RL: 280), and the flat 59-dim ``observation`` as its
 observation (as D4RL's kitchen stores it). Its reward is the env's own: one
 for each target task the step completes (each counts once per episode), and
 the episode terminates when all four are done.
@@ -40,7 +40,7 @@ __all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenD
            "completed_tasks", "measure_demonstrator", "OBSERVATION_NAMES"]
 
 ENV_ID = "dtp/FrankaKitchen-v0"
-EPISODE_STEPS = 280  # D4RL's kitchen evaluation length
+EPISODE_STEPS = 400  # D4RL evaluates 280 steps; our scripted chain needs about 270-300 for the four targets
 TARGET_TASKS = ("microwave", "kettle", "light switch", "slide cabinet")  # D4RL's target set, in D4RL's order
 ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet")
 DT = 0.08            # s per env step (frame_skip 40 x 2 ms)
@@ -295,8 +295,8 @@ class Kettle:
             target = handle + [0.0, -0.12, 0.0]
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.02 or steps > 40
         if phase == 1:
-            target = handle + [0.0, 0.0, 0.0]
-            return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.01 or steps > 20
+            target = handle + [0.0, 0.0, 0.005]  # the fingers' midpoint sits 5 mm off the site
+            return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.012 or steps > 14
         if phase == 2:
             return handle, KETTLE_AXES, CLOSED, steps >= 8
         start = memory["handle0"]
@@ -305,10 +305,10 @@ class Kettle:
             target = start + [0.0, 0.0, self.lift]
             return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 20
         if phase == 4:  # carry
-            return above_goal, KETTLE_AXES, CLOSED, np.linalg.norm(ee - above_goal) < 0.02 or steps > 50
+            return above_goal, KETTLE_AXES, CLOSED, np.linalg.norm(ee - above_goal) < 0.02 or steps > 35
         if phase == 5:  # set down
             target = above_goal - [0.0, 0.0, self.lift - 0.01]
-            return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.015 or steps > 20
+            return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 10
         if phase == 6:
             return ee, KETTLE_AXES, OPEN, steps >= 5
         target = memory.setdefault("retreat", ee + [0.0, -0.12, 0.03])
@@ -327,9 +327,9 @@ SUBTASKS = {
                          grip=False, lead=0.7, push=[-0.08, 0.0, 0.0]),
     # Burner knobs: grip the knob, turn the wrist about the knob's (y) axis.
     "bottom burner": Part("knob2_site", 11, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
-                          twist=1.0, lead=0.3),
+                          twist=-1.0, lead=0.4),
     "top burner": Part("knob4_site", 15, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
-                       twist=1.0, lead=0.3),
+                       twist=-1.0, lead=0.4),
     "kettle": Kettle(),
 }
 PHASES = {"kettle": 8}  # phases per subtask (Parts have 6)
@@ -350,8 +350,14 @@ class KitchenDemonstrator:
     After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run.
     """
 
-    def __init__(self, tasks=TARGET_TASKS, action_noise=0.0, speed=0.05):
+    home_step = 0.15       # rad per step while homing between subtasks
+    home_tolerance = 0.35  # rad: close enough to the start pose to begin the next subtask
+    # Pairs of subtasks done one after the other without going home in between (both high, same grip).
+    no_homing = {("light switch", "slide cabinet"), ("slide cabinet", "light switch")}
+
+    def __init__(self, tasks=TARGET_TASKS, action_noise=0.0, speed=0.07):
         self.tasks = tuple(tasks)
+        self.finished_steps = 0
         self.action_noise = action_noise
         self.speed = speed
         unknown = [task for task in self.tasks if task not in SUBTASKS]
@@ -369,6 +375,8 @@ class KitchenDemonstrator:
         self.task_index, self.phase, self.phase_steps, self.memory = 0, 0, 0, {}
         self.rest = None
         self.hold = None
+        self.homing, self.homing_steps = False, 0
+        self.finished_steps = 0
 
     @property
     def tasks_done(self):
@@ -381,6 +389,16 @@ class KitchenDemonstrator:
         if self.rest is None:
             self.rest = qpos[:7].copy()
         self.phase_steps += 1
+        if self.homing:  # between subtasks: back to the start pose in joint space
+            self.homing_steps += 1
+            gap = self.rest - qpos[:7]
+            if np.abs(gap).max() < self.home_tolerance or self.homing_steps > 25:
+                self.homing = False
+            else:
+                joint_targets = np.empty(9)
+                joint_targets[:7] = qpos[:7] + np.clip(1.5 * gap, -self.home_step, self.home_step)
+                joint_targets[7:] = OPEN
+                return self._act(observation, joint_targets)
         if self.task_index < len(self.tasks):
             task = self.tasks[self.task_index]
             target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
@@ -388,15 +406,22 @@ class KitchenDemonstrator:
                 self.phase, self.phase_steps = self.phase + 1, 0
                 if self.phase >= PHASES.get(task, 6):
                     self.task_index, self.phase, self.memory = self.task_index + 1, 0, {}
+                    self.homing = (self.task_index < len(self.tasks)
+                                   and (task, self.tasks[self.task_index]) not in self.no_homing)
+                    self.homing_steps = 0
             self.hold = None
         else:  # all done: hold where we are
+            self.finished_steps += 1
             if self.hold is None:
                 self.hold = kin.ee(qpos)[0]
             target, axes, fingers = self.hold, None, OPEN
         joint_targets = np.empty(9)
         joint_targets[:7] = kin.ik_step(qpos, target, axes=axes, max_step=self.speed, rest=self.rest)
         joint_targets[7:] = fingers
-        action = kin.to_action(observation, joint_targets)
+        return self._act(observation, joint_targets)
+
+    def _act(self, observation, joint_targets):
+        action = self.kinematics.to_action(observation, joint_targets)
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1.0, 1.0)
         return action.astype(np.float32)
@@ -439,3 +464,84 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
     per_task = {task: float(np.mean([task in done for done, _, _ in results])) for task in tasks}
     success = float(np.mean([all(task in done for task in tasks) for done, _, _ in results]))
     return dict(success_rate=success, per_task=per_task, mean_steps=float(np.mean([s for _, s, _ in results])))
+
+
+# ----------------------------------------------------------------------------- datasets
+
+ACTION_NOISE = 0.03   # std of the Gaussian noise on the demonstrators' actions (action units, 2 rad/s each)
+OTHER_TASKS = ("bottom burner",)  # subtasks outside the target set whose controllers work (top burner does not)
+KIND_EPISODES = {"complete": (20, 2), "partial": (60, 4), "mixed": (60, 4)}  # episodes, full and quick mode
+
+
+def task_orders(kind, rng):
+    """The subtask order of one demonstration of dataset ``kind`` (D4RL's three definitions).
+
+    * complete: the four targets in D4RL's order.
+    * partial: half the demonstrations do the four targets, the others three targets and a burner.
+    * mixed: three targets and a burner, in a random order; never the whole target set.
+    """
+    if kind == "complete" or (kind == "partial" and rng.random() < 0.5):
+        return list(TARGET_TASKS)
+    targets = list(rng.permutation(TARGET_TASKS)[:3]) if kind == "mixed" else list(
+        np.array(TARGET_TASKS)[np.sort(rng.permutation(4)[:3])])
+    tasks = targets + [str(rng.choice(OTHER_TASKS))]
+    return [str(task) for task in (rng.permutation(tasks) if kind == "mixed" else tasks)]
+
+
+def record_episode(env, demonstrator, seed, index, rng, tail=5):
+    """One episode as a Minari ``EpisodeBuffer``; it ends ``tail`` steps after the demonstrator's last subtask.
+
+    Returns (buffer, target tasks completed).
+    """
+    from ..generate import episode_buffer
+
+    demonstrator.reset(rng)
+    observation, _ = env.reset(seed=seed)
+    observations, actions, rewards, completed = [observation], [], [], []
+    terminated = truncated = False
+    while not (terminated or truncated or demonstrator.finished_steps > tail):
+        action = demonstrator(observation)
+        observation, reward, terminated, truncated, info = env.step(action)
+        observations.append(observation)
+        actions.append(action)
+        rewards.append(reward)
+        completed = list(info["episode_task_completions"])
+    return episode_buffer(index, observations, actions, rewards, terminated, seed=seed), completed
+
+
+def make_episodes(kind, seed, progress=True):
+    """Episodes of ``dtp/kitchen/<kind>-v0`` (``kind`` in complete, partial, mixed); sizes follow quick mode.
+
+    complete keeps only episodes that finished all four targets (the others are rolled again with new
+    seeds); mixed drops any episode that happened to finish all four.
+    """
+    from tqdm.auto import tqdm
+
+    from ..config import pick
+
+    n_episodes = pick(*KIND_EPISODES[kind])
+    env = gym.make(ENV_ID)
+    rng = np.random.default_rng(seed)
+    episodes, attempt = [], 0
+    with tqdm(total=n_episodes, desc=f"making dtp/kitchen/{kind}-v0", disable=not progress) as bar:
+        while len(episodes) < n_episodes:
+            tasks = task_orders(kind, rng)
+            demonstrator = _demonstrator(tuple(tasks))
+            episode, completed = record_episode(env, demonstrator, seed + attempt, len(episodes), rng)
+            attempt += 1
+            all_targets = all(task in completed for task in TARGET_TASKS)
+            if (kind == "complete" and not all_targets) or (kind == "mixed" and all_targets):
+                continue
+            episodes.append(episode)
+            bar.update(1)
+    env.close()
+    return episodes
+
+
+_DEMONSTRATORS = {}
+
+
+def _demonstrator(tasks):
+    if tasks not in _DEMONSTRATORS:
+        _DEMONSTRATORS[tasks] = KitchenDemonstrator(tasks, action_noise=ACTION_NOISE)
+    return _DEMONSTRATORS[tasks]
