@@ -206,7 +206,8 @@ class KitchenKinematics:
 
 # ----------------------------------------------------------------------------- subtasks
 
-KETTLE_AXES = turn_about_y(FORWARD, np.pi / 2)  # pointing +y, fingers vertical (the kettle's handle bar runs along x)
+KETTLE_AXES = turn_about_y(FORWARD, -np.pi / 2)  # pointing +y, fingers vertical (the handle bar runs along x);
+# the turn is -90 degrees: joint 7 starts at 1.6 rad, and +90 would need 3.2 rad, past its 2.9 rad limit
 OPEN, CLOSED = 0.04, 0.0  # finger targets (m)
 
 
