@@ -311,8 +311,9 @@ class Kettle:
             target = above_goal - [0.0, 0.0, self.lift - 0.01]
             return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 10
         if phase == 6:
-            return ee, KETTLE_AXES, OPEN, steps >= 5
-        target = memory.setdefault("retreat", ee + [0.0, -0.12, 0.03])
+            return ee, KETTLE_AXES, OPEN, steps >= 6
+        # Straight back out of the handle: rising too would lift the kettle on the lower finger.
+        target = memory.setdefault("retreat", ee + [0.0, -0.15, 0.0])
         return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.03 or steps > 15
 
 
