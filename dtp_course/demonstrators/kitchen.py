@@ -211,6 +211,20 @@ KETTLE_AXES = turn_about_y(FORWARD, -np.pi / 2)  # pointing +y, fingers vertical
 OPEN, CLOSED = 0.04, 0.0  # finger targets (m)
 
 
+def gripped(qpos, memory):
+    """The fingers have closed on something (or on nothing) and stopped: phases end on what the state shows.
+
+    Phase ends that the observation can see (rather than timers) let a policy fitted to the data tell
+    "keep closing" from "start pulling" by looking at the fingers.
+    """
+    return qpos[7] + qpos[8] < 0.07 and memory.get("finger_speed", 1.0) < 0.02
+
+
+def released(qpos):
+    """The fingers are open again (m, both fingers together)."""
+    return qpos[7] + qpos[8] > 0.072
+
+
 class Part:
     """A jointed part driven by the gripper: where to touch it and how far to push its joint.
 
@@ -262,7 +276,7 @@ class Part:
         if phase == 1:  # move in
             return contact, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
         if phase == 2:  # close the fingers
-            return contact, self.axes, CLOSED, steps >= (6 if self.grip else 0)
+            return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
         if phase == 3:  # drive the joint
             sign = np.sign(self.drive_to)
             ahead = qpos.copy()
@@ -274,7 +288,7 @@ class Part:
             return target, self.axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
         if phase == 4:  # let go
             axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else self.axes
-            return ee, axes, OPEN, steps >= (4 if self.grip else 0)
+            return ee, axes, OPEN, not self.grip or released(qpos) or steps > 8
         # back off the way we came
         target = ee + (self.approach if steps == 1 else 0.0)
         memory.setdefault("retreat", target)
@@ -299,7 +313,7 @@ class Kettle:
             target = handle + [0.0, 0.0, 0.005]  # the fingers' midpoint sits 5 mm off the site
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.012 or steps > 14
         if phase == 2:
-            return handle, KETTLE_AXES, CLOSED, steps >= 8
+            return handle, KETTLE_AXES, CLOSED, gripped(qpos, memory) or steps > 10
         start = memory["handle0"]
         above_goal = np.array([self.goal[0], self.goal[1], start[2] + self.lift])
         if phase == 3:  # lift
@@ -311,7 +325,7 @@ class Kettle:
             target = above_goal - [0.0, 0.0, self.lift - 0.01]
             return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 10
         if phase == 6:
-            return ee, KETTLE_AXES, OPEN, steps >= 6
+            return ee, KETTLE_AXES, OPEN, released(qpos) or steps > 8
         # Straight back out of the handle: rising too would lift the kettle on the lower finger.
         target = memory.setdefault("retreat", ee + [0.0, -0.15, 0.0])
         return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.03 or steps > 15
@@ -403,6 +417,7 @@ class KitchenDemonstrator:
                 return self._act(observation, joint_targets)
         if self.task_index < len(self.tasks):
             task = self.tasks[self.task_index]
+            self.memory["finger_speed"] = float(np.abs(observation[16:18]).max())
             target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
             if done:
                 self.phase, self.phase_steps = self.phase + 1, 0
