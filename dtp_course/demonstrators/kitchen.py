@@ -439,6 +439,9 @@ class KitchenDemonstrator:
 
     def _act(self, observation, joint_targets):
         action = self.kinematics.to_action(observation, joint_targets)
+        # Fingers bang-bang: full speed open or closed (the env clips their targets to [0, 0.04] m), so the
+        # data show a clear open/close signal instead of small proportional actions.
+        action[7:] = np.where(joint_targets[7:] >= OPEN, 1.0, -1.0)
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1.0, 1.0)
         return action.astype(np.float32)
@@ -487,7 +490,7 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
 
 ACTION_NOISE = 0.03   # std of the Gaussian noise on the demonstrators' actions (action units, 2 rad/s each)
 OTHER_TASKS = ("bottom burner",)  # subtasks outside the target set whose controllers work (top burner does not)
-KIND_EPISODES = {"complete": (20, 2), "partial": (60, 4), "mixed": (60, 4)}  # episodes, full and quick mode
+KIND_EPISODES = {"complete": (40, 2), "partial": (60, 4), "mixed": (60, 4)}  # episodes, full and quick mode
 
 
 def task_orders(kind, rng):
