@@ -463,7 +463,7 @@ def run_episode(demonstrator, seed, env=None, render=False, max_steps=EPISODE_ST
                 done_order.append(task)
         if render:
             frames.append(env.render())
-        if terminated or truncated:
+        if terminated or truncated or demonstrator.finished_steps > 1:  # done, or nothing left to try
             break
     if own:
         env.close()
