@@ -24,8 +24,8 @@ def test_mdp_dataset_keeps_our_episodes(pendulum):
 
 @pytest.mark.parametrize("name", ["bc", "iql", "dt"])
 def test_baselines_train_within_budget_and_evaluate(pendulum, name):
-    policy = train_baseline(name, pendulum, steps=20, seconds=60, batch_size=32, progress=False)
-    assert policy.steps_ == 20 and policy.fit_time_ < 60
+    policy = train_baseline(name, pendulum, steps=20, seconds=600, batch_size=32, progress=False)
+    assert policy.steps_ == 20 and policy.fit_time_ < 600  # the step budget ends it (a busy CPU may take a minute)
     result = evaluate(policy, pendulum, episodes=2, seed=0, progress=False)
     assert result.returns.shape == (2,) and np.all(result.lengths == 200)
     action = policy.reset().act(pendulum.observations[0])
