@@ -1,5 +1,6 @@
 """Test fixtures. Quick mode and the offline hub are set in the repository's root ``conftest.py``."""
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
@@ -34,3 +35,23 @@ def line_dataset():
         obs, actions, rewards, starts, spaces.Box(-1.0, 1.0, (1,), np.float32),
         env_id="Toy-v0", dataset_id="test/line-v0", observation_names=["x"],
     )
+
+
+def _demonstrator_actions(demonstrator, env_id, seed, steps):
+    """Actions, shape (steps, act_dim), of ``demonstrator`` driving a fresh ``env_id`` from ``seed``."""
+    demonstrator.reset(np.random.default_rng(seed))
+    env = gym.make(env_id)
+    observation, _ = env.reset(seed=seed)
+    actions = []
+    for _ in range(steps):
+        action = demonstrator(observation)
+        observation, *_ = env.step(action)
+        actions.append(action)
+    env.close()
+    return np.array(actions)
+
+
+@pytest.fixture
+def demonstrator_actions():
+    """``demonstrator_actions(demonstrator, env_id, seed, steps)``: a seeded rollout's actions."""
+    return _demonstrator_actions

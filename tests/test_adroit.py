@@ -97,22 +97,12 @@ def test_hammer_demonstrator_drives_the_nail_in():
 
 
 @pytest.mark.parametrize("task", sorted(adroit.TASKS))
-def test_demonstrator_is_reproducible(task):
+def test_demonstrator_is_reproducible(task, demonstrator_actions):
     env_id = adroit.TASKS[task][0]
-    runs = []
-    for _ in range(2):
-        demonstrator = adroit.DEMONSTRATORS[task](action_noise=0.1)
-        demonstrator.reset(np.random.default_rng(7))
-        env = gym.make(env_id)
-        observation, _ = env.reset(seed=7)
-        actions = []
-        for _ in range(30):
-            action = demonstrator(observation)
-            observation, *_ = env.step(action)
-            actions.append(action)
-        runs.append(np.array(actions))
+    runs = [demonstrator_actions(adroit.DEMONSTRATORS[task](action_noise=0.1), env_id, seed=7, steps=30)
+            for _ in range(2)]
     np.testing.assert_array_equal(runs[0], runs[1])
-    assert runs[0].shape == (30, env.action_space.shape[0]) and np.abs(runs[0]).max() <= 1
+    assert runs[0].shape == (30, gym.make(env_id).action_space.shape[0]) and np.abs(runs[0]).max() <= 1
 
 
 @pytest.mark.parametrize("task", ["door", "pen"])

@@ -32,19 +32,9 @@ def test_gravity_feed_forward_holds_the_arm_where_zero_velocity_lets_it_sag():
     assert drift[True] < 0.02 < drift[False]  # rad: without it joint 3 sags by about 0.26 rad
 
 
-def test_demonstrator_repeats_itself_under_a_seed():
-    runs = []
-    for _ in range(2):
-        demonstrator = kitchen.KitchenDemonstrator(["microwave", "light switch"], action_noise=0.1)
-        demonstrator.reset(np.random.default_rng(7))
-        env = gym.make(kitchen.ENV_ID)
-        observation, _ = env.reset(seed=7)
-        actions = []
-        for _ in range(40):
-            action = demonstrator(observation)
-            observation, *_ = env.step(action)
-            actions.append(action)
-        runs.append(np.array(actions))
+def test_demonstrator_repeats_itself_under_a_seed(demonstrator_actions):
+    runs = [demonstrator_actions(kitchen.KitchenDemonstrator(["microwave", "light switch"], action_noise=0.1),
+                                 kitchen.ENV_ID, seed=7, steps=40) for _ in range(2)]
     np.testing.assert_array_equal(runs[0], runs[1])
     assert runs[0].shape == (40, 9) and np.abs(runs[0]).max() <= 1
 
