@@ -5,7 +5,9 @@ need the same fit: the same trees on the same data. A fit is named by what
 determines it:
 
 * the data: a hash of the dataset's actions, rewards and episode starts (so a
-  regenerated dataset, or delayed rewards, is a new fit);
+  regenerated dataset, or delayed rewards, is a new fit). RWDTP with p = 0
+  (behaviour cloning) weighs every sample 1, so its rewards are left out: the
+  delayed-reward grid's DTP-BC cells share one fit;
 * the policy (``"rwdtp"`` / ``"rcdtp"``) and every setting;
 * the seed, **only when the settings make XGBoost random** (row or column
   subsampling). Without them XGBoost's ``hist`` method grows the same trees
@@ -38,28 +40,35 @@ def models_root():
     return datasets_root().parent / ("models-quick" if quick_mode() else "models")
 
 
-def dataset_fingerprint(dataset):
+def rewards_matter(algorithm, settings):
+    """False for RWDTP with p = 0: every weight ``Rtilde ** 0`` is 1, whatever the rewards."""
+    return not (algorithm == "rwdtp" and float(settings.get("p", 1.0)) == 0.0)
+
+
+def dataset_fingerprint(dataset, with_rewards=True):
     """Hex digest of what a fit reads besides observations: actions, rewards, episode starts."""
     digest = hashlib.sha1()
-    for array in (dataset.actions, dataset.rewards, dataset.episode_starts, np.asarray(dataset.observations.shape)):
+    arrays = (dataset.actions, dataset.rewards if with_rewards else np.empty(0), dataset.episode_starts,
+              np.asarray(dataset.observations.shape))
+    for array in arrays:
         digest.update(np.ascontiguousarray(array).tobytes())
     return digest.hexdigest()[:16]
 
 
 def fit_path(dataset, algorithm, seed, settings):
-    """Where the fit of ``algorithm`` with ``settings`` on ``dataset`` is kept."""
-    name = {"data": dataset_fingerprint(dataset), "dataset_id": dataset.dataset_id, "algorithm": algorithm,
+    """Where the fit of ``algorithm`` (``"rwdtp"`` / ``"rcdtp"``) with ``settings`` on ``dataset`` is kept."""
+    name = {"data": dataset_fingerprint(dataset, with_rewards=rewards_matter(algorithm, settings)),
+            "dataset_id": dataset.dataset_id, "algorithm": algorithm,
             "settings": settings, "seed": seed if seed_matters(settings) else None}
     digest = hashlib.sha1(json.dumps(name, sort_keys=True).encode()).hexdigest()[:16]
     return models_root() / f"{dataset.dataset_id.replace('/', '_')}-{algorithm}-{digest}.policy.json"
 
 
-def fit_or_load(policy, dataset, algorithm, settings):
-    """``policy.fit(dataset)``, or the same fit read back from disk if one was kept.
+def fit_or_load(policy, dataset, path):
+    """``policy.fit(dataset)``, or the same fit read back from ``path`` (:func:`fit_path`) if one was kept.
 
     ``fit_time_`` of a loaded policy is the time of the original fit.
     """
-    path = fit_path(dataset, algorithm, policy.seed, settings)
     if path.exists():
         try:
             return load_policy(path, env_id=dataset.env_id)

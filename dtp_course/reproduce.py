@@ -126,8 +126,9 @@ def _cell_policy(dataset, algorithm, seed, **params):
         return CriticGuided(tree, critic, seed=seed, **guided), tree.fit_time_ + critic.fit_time_
     base = "rcdtp" if algorithm == "rcdtp" else "rwdtp"
     # The path names the data, the settings, and the seed only if the settings use it (fit_cache).
-    tree = _fit_once((dataset.dataset_id, str(fit_path(dataset, base, seed, settings))),
-                     lambda: fit_or_load(make_policy(algorithm, seed, **params), dataset, base, settings))
+    path = fit_path(dataset, base, seed, settings)
+    tree = _fit_once((dataset.dataset_id, str(path)), lambda: fit_or_load(make_policy(algorithm, seed, **params),
+                                                                           dataset, path))
     return tree, tree.fit_time_
 
 
