@@ -283,11 +283,8 @@ def kitchen_with_paper(frame):
     """
     table = summarize(frame)
     table["data"] = table["dataset_id"].str.extract(r"dtp/kitchen/([a-z]+)-v0", expand=False)
-    column = {"rwdtp": 0, "rcdtp": 1}
-    table["paper"] = [PAPER_KITCHEN[d][column[a]] if d in PAPER_KITCHEN and a in column else np.nan
-                      for d, a in zip(table["data"], table["algorithm"])]
-    table["_order"] = [KITCHEN_KINDS.index(d) * 2 + (a == "rcdtp") for d, a in zip(table["data"], table["algorithm"])]
-    table = table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
+    table = with_paper(table, lambda row: _tree_column(PAPER_KITCHEN.get(row["data"]), row["algorithm"]),
+                       order=lambda row: (_index(KITCHEN_KINDS, row["data"]), row["algorithm"] != "rwdtp"))
     return table[["data", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
 
 
@@ -310,25 +307,43 @@ def summarize(frame, by=("dataset_id", "algorithm")):
     return table.round(2).reset_index()
 
 
+def with_paper(table, paper, order):
+    """A :func:`summarize` table with a ``paper`` column, sorted.
+
+    ``paper(row)`` gives the paper's score for a row (a dict), NaN where the paper has none;
+    ``order(row)`` gives the sort key.
+    """
+    table = table.copy()
+    rows = table.to_dict("records")
+    table["paper"] = [paper(row) for row in rows]
+    table["_order"] = [order(row) for row in rows]
+    return table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
+
+
+def _tree_column(paper_pair, algorithm):
+    """The RWDTP or RCDTP entry of a (RWDTP, RCDTP) pair of the paper's scores; NaN for anything else."""
+    column = {"rwdtp": 0, "rcdtp": 1}
+    return paper_pair[column[algorithm]] if paper_pair is not None and algorithm in column else np.nan
+
+
+def _index(names, name):
+    return names.index(name) if name in names else len(names)
+
+
 def table1_with_paper(frame):
     """:func:`summarize` of a table1 CSV plus the paper's score for each cell.
 
     Returns
     -------
     DataFrame with columns robot, kind, dataset ("hopper medium"...), algorithm,
-    score, score_std, fit_seconds, seeds, paper.
+    score, score_std, paper, fit_seconds, seeds.
     """
     table = summarize(frame)
-    parts = table["dataset_id"].str.extract(r"dtp/(?P<robot>[a-z0-9]+)/(?P<kind>[a-z-]+)-v0")
-    table = table.join(parts)
+    table = table.join(table["dataset_id"].str.extract(r"dtp/(?P<robot>[a-z0-9]+)/(?P<kind>[a-z-]+)-v0"))
     table["dataset"] = table["robot"] + " " + table["kind"]
-    column = {"rwdtp": 0, "rcdtp": 1}
-    table["paper"] = [PAPER_TABLE1.get((robot, kind), (np.nan, np.nan))[column[algorithm]]
-                      if algorithm in column else np.nan
-                      for robot, kind, algorithm in zip(table["robot"], table["kind"], table["algorithm"])]
-    order = {(robot, kind): i for i, (robot, kind) in enumerate((r, k) for r in ROBOTS for k in KINDS)}
-    table["_order"] = [order.get((r, k), 99) for r, k in zip(table["robot"], table["kind"])]
-    table = table.sort_values(["_order", "algorithm"], ascending=[True, False]).drop(columns="_order")
+    table = with_paper(table, lambda row: _tree_column(PAPER_TABLE1.get((row["robot"], row["kind"])), row["algorithm"]),
+                       order=lambda row: (_index(ROBOTS, row["robot"]), _index(KINDS, row["kind"]),
+                                          row["algorithm"] != "rwdtp", row["algorithm"]))
     return table[["robot", "kind", "dataset", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
 
 
@@ -347,10 +362,8 @@ def maze2d_with_paper(frame):
     frame["maze"] = frame["dataset_id"].str.extract(r"dtp/maze2d/([a-z]+)-v0", expand=False)
     table = summarize(frame, by=("maze", "method"))
     mazes = ("umaze", "medium", "large")
-    table["paper"] = [PAPER_MAZE2D.get(m, (np.nan,) * 3)[mazes.index(z)] if m in PAPER_MAZE2D else np.nan
-                      for z, m in zip(table["maze"], table["method"])]
     methods = ("rwdtp", "rcdtp", "dtp-bc", "bc-10", "bc-50", "bc-100", "dt")
-    table["_order"] = [mazes.index(z) * 10 + (methods.index(m) if m in methods else 9)
-                       for z, m in zip(table["maze"], table["method"])]
-    table = table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
+    table = with_paper(table, lambda row: PAPER_MAZE2D[row["method"]][mazes.index(row["maze"])]
+                       if row["method"] in PAPER_MAZE2D and row["maze"] in mazes else np.nan,
+                       order=lambda row: (_index(mazes, row["maze"]), _index(methods, row["method"])))
     return table[["maze", "method", "score", "score_std", "paper", "fit_seconds", "seeds"]]
