@@ -51,6 +51,17 @@ PAPER_DELAYED = {"medium": (53.96, 49.78), "medium-replay": (78.89, 52.91),
 # hopper medium-expert, 1 seed: 36.2 at gamma 0.99 / p 1, 37.0 at 0.99 / 4, 66.3 at 1 / 1, 97.5 at 1 / 4).
 RWDTP_PARAMS = dict(gamma=1.0, p=4.0, n_estimators=100, max_depth=11)
 RCDTP_PARAMS = dict(n_estimators=1000, max_depth=6)
+# Table 1's RCDTP target return: the best episode return in the data, capped at the expert reference
+# (``target: "capped"`` in a cell). Uncapped, walker2d's target is one outlier episode (926, the expert's mean
+# is 682) and RCDTP, asked for more than its demonstrator ever delivers, falls: expert 77.2, medium-expert 62.0
+# (seed 0); capped, 95.4 and 98.9. Targets in between (seed 0, expert): 782 -> 78.0, 704 -> 76.4, 658 -> 97.0.
+# The cap changes only the expert and medium-expert targets: every other dataset's best return is below it.
+
+
+def capped_target(dataset):
+    """min(best episode return in ``dataset``, its expert reference return): RCDTP's Table 1 target."""
+    best = float(dataset.episode_returns().max())
+    return best if dataset.ref_max_score is None else min(best, float(dataset.ref_max_score))
 FAST_XGB = dict(max_bin=64)  # see benchmarks/fit_time.py and the README
 # d3rlpy baselines in a grid: share of episodes kept by return ("%BC") and the training budgets.
 NEURAL = {"bc": dict(top=1.0, steps=10_000, seconds=300), "dt": dict(top=1.0, steps=300, seconds=600)}
@@ -132,14 +143,17 @@ def _cell_policy(dataset, algorithm, seed, **params):
     return tree, tree.fit_time_
 
 
-def run_cell(dataset, algorithm, seed, episodes, **params):
+def run_cell(dataset, algorithm, seed, episodes, target_return=None, **params):
     """Fit one policy on ``dataset`` and evaluate it: one result row (dict).
 
     Neural baselines (``"bc"``, ``"dt"``) train with d3rlpy on the ``top``
     fraction of episodes by return, within ``steps`` and ``seconds``.
+    ``target_return`` is the start target of a return-conditioned policy
+    (default: the policy's own, the best return in the data).
     """
     policy, fit_seconds = _cell_policy(dataset, algorithm, seed, **params)
-    result = evaluate(policy, dataset, episodes=episodes, seed=10_000 + seed, progress=False)
+    result = evaluate(policy, dataset, episodes=episodes, seed=10_000 + seed, target_return=target_return,
+                      progress=False)
     return {"fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
             "episodes": episodes}
@@ -152,7 +166,8 @@ def run_grid(cells, out, progress=True):
     ----------
     cells : list of dict
         Each with ``dataset_id``, ``algorithm``, ``seed`` and optional
-        ``rewards`` ("original"/"delayed") and policy settings.
+        ``rewards`` ("original"/"delayed"), ``target`` ("capped": RCDTP starts
+        at :func:`capped_target`) and policy settings.
     out : path of the CSV.
 
     Returns
@@ -175,9 +190,10 @@ def run_grid(cells, out, progress=True):
         dataset = datasets[cell["dataset_id"]]
         if cell.get("rewards", "original") == "delayed":
             dataset = dataset.with_rewards(delay_rewards(dataset.rewards, dataset.episode_starts))
+        target = capped_target(dataset) if cell.get("target") == "capped" else None
         row = {"key": _key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
                "settings": json.dumps(policy_settings(cell["algorithm"], **settings), sort_keys=True),
-               **run_cell(dataset, cell["algorithm"], cell["seed"], pick(10, 2), **settings),
+               **run_cell(dataset, cell["algorithm"], cell["seed"], pick(10, 2), target_return=target, **settings),
                "quick_mode": quick_mode(), "machine": machine(),
                "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()), "date": time.strftime("%Y-%m-%d")}
         new_file = not out.exists()
@@ -191,7 +207,7 @@ def run_grid(cells, out, progress=True):
 
 def _settings(cell):
     """The policy settings a cell overrides (everything but what names the cell)."""
-    return {k: v for k, v in cell.items() if k not in ("dataset_id", "algorithm", "seed", "rewards")}
+    return {k: v for k, v in cell.items() if k not in ("dataset_id", "algorithm", "seed", "rewards", "target")}
 
 
 def _key(cell):
@@ -199,7 +215,9 @@ def _key(cell):
 
 
 def table1_cells(seeds, robots=ROBOTS, kinds=KINDS, algorithms=("rwdtp", "rcdtp")):
-    return [{"dataset_id": f"dtp/{robot}/{kind}-v0", "algorithm": algorithm, "seed": seed}
+    """The paper's Table 1: both policies on the twelve locomotion datasets (RCDTP with the capped target)."""
+    return [{"dataset_id": f"dtp/{robot}/{kind}-v0", "algorithm": algorithm, "seed": seed,
+             **({"target": "capped"} if algorithm == "rcdtp" else {})}
             for robot in robots for kind in kinds for seed in seeds for algorithm in algorithms]
 
 

@@ -74,3 +74,20 @@ def test_paper_table_is_joined_by_cell():
                           "seed": [0, 0], "score": [60.0, 70.0], "fit_seconds": [1.0, 2.0]})
     table = reproduce.table1_with_paper(frame).set_index("algorithm")
     assert table.loc["rwdtp", "paper"] == 55.01 and table.loc["rcdtp", "paper"] == 61.52
+
+
+def test_table1_rcdtp_starts_at_the_best_return_capped_at_the_expert(store, tmp_path, monkeypatch):
+    data = load_dataset(PENDULUM, progress=False)
+    best = float(data.episode_returns().max())
+    assert reproduce.capped_target(data) == min(best, data.ref_max_score)
+    assert reproduce.capped_target(data.with_rewards(data.rewards * 0 + 1e3)) == data.ref_max_score
+    assert {c.get("target") for c in reproduce.table1_cells([0]) if c["algorithm"] == "rcdtp"} == {"capped"}
+
+    targets = []
+    monkeypatch.setattr(reproduce, "evaluate", lambda policy, dataset, target_return=None, **kw: targets.append(
+        target_return) or SimpleNamespace(mean_return=0.0, returns=[0.0], mean_score=0.0))
+    cells = [{"dataset_id": PENDULUM, "algorithm": "rcdtp", "seed": 0, "n_estimators": 5, "max_depth": 3, **extra}
+             for extra in ({}, {"target": "capped"})]
+    frame = reproduce.run_grid(cells, tmp_path / "grid.csv", progress=False)
+    assert targets == [None, reproduce.capped_target(data)] and len(frame) == 2
+    assert "target" not in frame["settings"][1]  # the target is not a fit setting: both cells share one fit
