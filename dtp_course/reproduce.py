@@ -222,7 +222,9 @@ def table1_cells(seeds, robots=ROBOTS, kinds=KINDS, algorithms=("rwdtp", "rcdtp"
 
 
 def delayed_cells(seeds, kinds=KINDS, algorithms=("dtp-bc", "rwdtp", "rcdtp")):
-    return [{"dataset_id": f"dtp/hopper/{kind}-v0", "algorithm": algorithm, "seed": seed, "rewards": rewards}
+    """The paper's delayed-reward test on the four hopper datasets (RCDTP starts as in Table 1)."""
+    return [{"dataset_id": f"dtp/hopper/{kind}-v0", "algorithm": algorithm, "seed": seed, "rewards": rewards,
+             **({"target": "capped"} if algorithm == "rcdtp" else {})}
             for kind in kinds for algorithm in algorithms
             for rewards in ("original", "delayed") for seed in seeds]
 
