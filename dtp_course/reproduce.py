@@ -229,7 +229,8 @@ def delayed_cells(seeds, kinds=KINDS, algorithms=("dtp-bc", "rwdtp", "rcdtp")):
             for rewards in ("original", "delayed") for seed in seeds]
 
 
-def p_sweep_cells(seeds, ps=(0, 0.5, 1, 2, 3, 4, 5), kinds=KINDS):
+def p_sweep_cells(seeds, ps=(0, 1, 2, 4, 5), kinds=KINDS):
+    """RWDTP on the four walker2d datasets against the return power p (p = 4 is Table 1's fit)."""
     return [{"dataset_id": f"dtp/walker2d/{kind}-v0", "algorithm": "rwdtp", "seed": seed, "p": float(p)}
             for kind in kinds for p in ps for seed in seeds]
 
