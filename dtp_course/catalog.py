@@ -243,7 +243,9 @@ def _kitchen_recipes():
             description=f"{kitchen.ENV_ID} (FrankaKitchen-v1 with tasks_to_complete = microwave, kettle, light "
                         f"switch, slide cabinet; flat 59-dim observation; {kitchen.EPISODE_STEPS} steps), {kind}: "
                         f"{what}. Scripted controllers (dtp_course/demonstrators/kitchen.py: DLS inverse kinematics, "
-                        f"gravity feed-forward, phase machines) with Gaussian action noise std {kitchen.ACTION_NOISE}; "
+                        f"gravity feed-forward, phase machines), recorded DART-style: the arm runs with AR(1) action "
+                        f"perturbations (std U{kitchen.PERTURBATION_STD} per episode, correlation "
+                        f"{kitchen.PERTURBATION_CORRELATION}) and the data hold the clean corrective action; "
                         f"{full} episodes (quick mode {quick}), each ending 5 steps after its last subtask. Reward: the "
                         "env's, one per completed target task. References 0 and 4 tasks (D4RL). Not D4RL's human "
                         "teleoperation data; see data/cards/kitchen.md.",

@@ -220,6 +220,14 @@ def gripped(qpos, memory):
     return qpos[7] + qpos[8] < 0.07 and memory.get("finger_speed", 1.0) < 0.02
 
 
+def slipped(qpos):
+    """The fingers have closed on nothing while holding a handle (m, both fingers together)."""
+    return qpos[7] + qpos[8] < 0.015
+
+
+AGAIN = "again"  # a phase's "done" value that sends its subtask back to phase 0
+
+
 def released(qpos):
     """The fingers are open again (m, both fingers together)."""
     return qpos[7] + qpos[8] > 0.072
@@ -270,14 +278,17 @@ class Part:
         contact = memory["site0"] + self.contact
         fingers = OPEN if self.grip else CLOSED
         ee, _ = kin.ee(qpos)
+        axes, approach = self.axes, self.approach
         if phase == 0:  # approach: in front of the part
-            target = contact + self.approach
-            return target, self.axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
+            target = contact + approach
+            return target, axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
         if phase == 1:  # move in
-            return contact, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
+            return contact, axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
         if phase == 2:  # close the fingers
-            return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
+            return contact, axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
         if phase == 3:  # drive the joint
+            if self.grip and slipped(qpos):  # the handle slipped out: start again from where the part is now
+                return contact, axes, OPEN, AGAIN
             sign = np.sign(self.drive_to)
             ahead = qpos.copy()
             ahead[self.joint] += sign * self.lead
@@ -285,9 +296,9 @@ class Part:
                 axes = turn_about_y(self.axes, self.twist * ahead[self.joint])
                 return contact, axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
             target = kin.site_pos(self.site, ahead) + self.contact + self.push
-            return target, self.axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
+            return target, axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
         if phase == 4:  # let go
-            axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else self.axes
+            axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else axes
             return ee, axes, OPEN, not self.grip or released(qpos) or steps > 8
         # back off the way we came
         target = ee + (self.approach if steps == 1 else 0.0)
@@ -314,6 +325,8 @@ class Kettle:
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.012 or steps > 14
         if phase == 2:
             return handle, KETTLE_AXES, CLOSED, gripped(qpos, memory) or steps > 10
+        if phase in (3, 4, 5) and slipped(qpos):  # nothing in the hand: start again from where the kettle is
+            return handle, KETTLE_AXES, OPEN, AGAIN
         start = memory["handle0"]
         above_goal = np.array([self.goal[0], self.goal[1], start[2] + self.lift])
         if phase == 3:  # lift
@@ -419,7 +432,9 @@ class KitchenDemonstrator:
             task = self.tasks[self.task_index]
             self.memory["finger_speed"] = float(np.abs(observation[16:18]).max())
             target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
-            if done:
+            if done is AGAIN:
+                self.phase, self.phase_steps, self.memory = 0, 0, {}
+            elif done:
                 self.phase, self.phase_steps = self.phase + 1, 0
                 if self.phase >= PHASES.get(task, 6):
                     self.task_index, self.phase, self.memory = self.task_index + 1, 0, {}
@@ -488,9 +503,23 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
 
 # ----------------------------------------------------------------------------- datasets
 
-ACTION_NOISE = 0.03   # std of the Gaussian noise on the demonstrators' actions (action units, 2 rad/s each)
+# DART-style data (Laskey et al. 2017): the arm is driven with perturbed actions, but the *clean* action the
+# demonstrator gives for the state actually reached is recorded, so the data show how to come back to the path.
+PERTURBATION_STD = (0.0, 0.15)  # per-episode std of the perturbation, drawn uniformly in this range (action units)
+PERTURBATION_CORRELATION = 0.7  # AR(1) coefficient from step to step: drifts last a few steps, like a policy's bias
 OTHER_TASKS = ("bottom burner",)  # subtasks outside the target set whose controllers work (top burner does not)
-KIND_EPISODES = {"complete": (40, 2), "partial": (60, 4), "mixed": (60, 4)}  # episodes, full and quick mode
+KIND_EPISODES = {"complete": (100, 2), "partial": (120, 4), "mixed": (120, 4)}  # episodes, full and quick mode
+
+
+def perturbation_step(noise, rng, std, correlation=PERTURBATION_CORRELATION):
+    """Next value of the AR(1) perturbation on the 7 arm joints (action units, shape (9,); fingers get none).
+
+    ``noise_t = c noise_{t-1} + sqrt(1 - c^2) N(0, std^2)``: stationary std ``std``, drifts of about
+    ``1 / (1 - c)`` steps.
+    """
+    fresh = np.zeros(9)
+    fresh[:7] = rng.normal(0.0, std, 7)
+    return correlation * noise + np.sqrt(1.0 - correlation**2) * fresh
 
 
 def task_orders(kind, rng):
@@ -509,19 +538,25 @@ def task_orders(kind, rng):
 
 
 def record_episode(env, demonstrator, seed, index, rng, tail=5):
-    """One episode as a Minari ``EpisodeBuffer``; it ends ``tail`` steps after the demonstrator's last subtask.
+    """One DART episode as a Minari ``EpisodeBuffer``; it ends ``tail`` steps after the demonstrator's last subtask.
+
+    The env steps with ``clean + perturbation`` (see :func:`perturbation_step`; std drawn per episode from
+    ``PERTURBATION_STD``), the buffer stores the demonstrator's clean action for each observation.
 
     Returns (buffer, target tasks completed).
     """
     from ..generate import episode_buffer
 
     demonstrator.reset(rng)
+    std = rng.uniform(*PERTURBATION_STD)
+    noise = np.zeros(9)
     observation, _ = env.reset(seed=seed)
     observations, actions, rewards, completed = [observation], [], [], []
     terminated = truncated = False
     while not (terminated or truncated or demonstrator.finished_steps > tail):
         action = demonstrator(observation)
-        observation, reward, terminated, truncated, info = env.step(action)
+        noise = perturbation_step(noise, rng, std)
+        observation, reward, terminated, truncated, info = env.step(np.clip(action + noise, -1.0, 1.0))
         observations.append(observation)
         actions.append(action)
         rewards.append(reward)
@@ -563,5 +598,5 @@ _DEMONSTRATORS = {}
 
 def _demonstrator(tasks):
     if tasks not in _DEMONSTRATORS:
-        _DEMONSTRATORS[tasks] = KitchenDemonstrator(tasks, action_noise=ACTION_NOISE)
+        _DEMONSTRATORS[tasks] = KitchenDemonstrator(tasks)  # clean: record_episode perturbs
     return _DEMONSTRATORS[tasks]
