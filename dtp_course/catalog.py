@@ -241,7 +241,7 @@ def _kitchen_recipes():
             expert=kitchen.KitchenDemonstrator(),
             seed=seed,
             description=f"{kitchen.ENV_ID} (FrankaKitchen-v1 with tasks_to_complete = microwave, kettle, light "
-                        f"switch, slide cabinet; flat 59-dim observation; {kitchen.EPISODE_STEPS} steps), {kind}: "
+                        f"switch, slide cabinet; observation: the 30 joint positions, robot 9 and objects 21, no velocities; {kitchen.EPISODE_STEPS} steps), {kind}: "
                         f"{what}. Scripted controllers (dtp_course/demonstrators/kitchen.py: DLS inverse kinematics, "
                         f"gravity feed-forward, phase machines), recorded DART-style: the arm runs with AR(1) action "
                         f"perturbations (std U{kitchen.PERTURBATION_STD} per episode, correlation "

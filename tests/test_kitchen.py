@@ -9,10 +9,10 @@ from dtp_course.data import load_dataset
 from dtp_course.demonstrators import kitchen
 
 
-def test_env_has_the_flat_d4rl_observation_and_the_target_set():
+def test_env_observes_joint_positions_only_and_has_the_target_set():
     env = gym.make(kitchen.ENV_ID)
     observation, _ = env.reset(seed=0)
-    assert observation.shape == (59,) and env.action_space.shape == (9,)
+    assert observation.shape == (30,) and env.action_space.shape == (9,)
     assert set(env.unwrapped.tasks_to_complete) == set(kitchen.TARGET_TASKS)
     assert env.spec.max_episode_steps == kitchen.EPISODE_STEPS
     assert kitchen.completed_tasks(observation) == []
@@ -46,6 +46,39 @@ def test_subtask_controller_completes_its_subtask_in_a_short_episode(task, steps
     assert task in done, f"{task} not completed in {steps} steps (completed: {done})"
 
 
+def test_microwave_controller_grips_again_after_the_handle_is_torn_out():
+    """Open the fingers for a few steps mid-pull (the handle slips out); the controller must re-grip and finish."""
+    demonstrator = kitchen.KitchenDemonstrator(["microwave"])
+    demonstrator.reset(np.random.default_rng(3))
+    env = gym.make(kitchen.ENV_ID, tasks_to_complete=list(kitchen.ALL_TASKS))
+    observation, _ = env.reset(seed=3)
+    torn, done = 0, False
+    for _ in range(250):
+        action = demonstrator(observation)
+        if demonstrator.phase == 3 and observation[22] < -0.1 and torn < 6:  # door joint, pulling
+            action[7:], torn = 1.0, torn + 1  # fingers wide open: the handle leaves the hand
+        observation, *_ = env.step(action)
+        done = "microwave" in kitchen.completed_tasks(observation)
+        if done:
+            break
+    assert torn == 6 and demonstrator.restarts >= 1, "the slip was not seen"
+    assert done, f"microwave not completed after the slip (door at {observation[22]:.2f} rad)"
+
+
+def test_dart_episode_stores_the_clean_action_of_each_visited_state():
+    env = gym.make(kitchen.ENV_ID)
+    episode, _ = kitchen.record_episode(env, kitchen.KitchenDemonstrator(["light switch"]), seed=5, index=0,
+                                        rng=np.random.default_rng(5))
+    replay = kitchen.KitchenDemonstrator(["light switch"])
+    replay.reset(np.random.default_rng(0))
+    clean = np.array([replay(observation) for observation in episode.observations[:-1]])
+    np.testing.assert_array_equal(clean, episode.actions)  # same state, same clean action
+    kin = replay.kinematics
+    executed = (episode.observations[1:, :9] - episode.observations[:-1, :9]) / (kitchen.VELOCITY_SCALE * kitchen.DT)
+    assert np.abs(executed[:, :7] - episode.actions[:, :7]).mean() > 0.01  # the arm was pushed off its path
+    assert kin is not None
+
+
 def test_unknown_subtask_names_the_known_ones():
     with pytest.raises(ValueError, match="choose from"):
         kitchen.KitchenDemonstrator(["dishes"])
@@ -74,7 +107,7 @@ def test_quick_datasets_complete_has_only_full_demos_and_mixed_none(store, monke
     monkeypatch.setitem(kitchen.KIND_EPISODES, "mixed", (60, 2))
     complete = load_dataset("dtp/kitchen/complete-v0", progress=False)
     mixed = load_dataset("dtp/kitchen/mixed-v0", progress=False)
-    assert complete.observations.shape[1] == 59 and complete.actions.shape[1] == 9
+    assert complete.observations.shape[1] == 30 and complete.actions.shape[1] == 9
     assert (complete.ref_min_score, complete.ref_max_score) == (0.0, 4.0)
     assert np.all(complete.episode_returns() == 4) and complete.terminations.sum() == complete.n_episodes
     assert mixed.n_episodes == 2 and np.all(mixed.episode_returns() < 4)

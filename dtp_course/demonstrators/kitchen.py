@@ -6,8 +6,8 @@ its two fingers with *position servos* (kp 870 on joints 1-4, 120 on 5-7,
 *velocity*: the env sets each servo's target to ``q_observed + 2 * a * dt``
 (a in [-1, 1], dt = 0.08 s: 40 substeps of 2 ms). So a scripted controller
 
-1. reads the joint angles and the kitchen's object joints from the flat
-   59-dim observation and copies them into a private MuJoCo model;
+1. reads the joint angles and the kitchen's object joints from the 30-dim
+   observation and copies them into a private MuJoCo model;
 2. decides where the end-effector site should go (a handle, a knob, the
    kettle's grip) and takes one damped least-squares step on that site's
    Jacobian (``mujoco.mj_jacSite``), position plus orientation;
@@ -26,8 +26,11 @@ callable with ``reset(rng)``; with the same generator it repeats itself.
 
 The data env ``dtp/FrankaKitchen-v0`` is ``FrankaKitchen-v1`` with
 ``tasks_to_complete`` = the target set (microwave, kettle, light switch,
-slide cabinet), 400 steps (D4RL: 280), and the flat 59-dim ``observation`` as its
-observation (as D4RL's kitchen stores it). Its reward is the env's own: one
+slide cabinet), 400 steps (D4RL: 280), and as its observation the 30 joint positions of
+the env's flat ``observation`` (robot 9, objects 21), without the 29 velocities. D4RL's kitchen observation
+holds the same 30 positions (plus a constant 30-dim goal) and no velocities either. With the velocities in the
+observation, tree policies fitted to these data stall: a slow arm shows small velocities, and in the data small
+velocities go with small actions (RWDTP on *complete*: score 5 with them, 50 without, same data otherwise). Its reward is the env's own: one
 for each target task the step completes (each counts once per episode), and
 the episode terminates when all four are done.
 """
@@ -61,18 +64,16 @@ BONUS_THRESH = 0.3
 
 OBSERVATION_NAMES = tuple(
     [f"joint {i} angle" for i in range(1, 8)] + ["finger 1", "finger 2"]
-    + [f"joint {i} velocity" for i in range(1, 8)] + ["finger 1 velocity", "finger 2 velocity"]
     + ["bottom right knob", "bottom right burner", "bottom left knob", "bottom left burner",
        "top right knob", "top right burner", "top left knob", "top left burner", "light switch", "light",
        "slide cabinet", "left hinge door", "right hinge door", "microwave door",
-       "kettle x", "kettle y", "kettle z", "kettle qw", "kettle qx", "kettle qy", "kettle qz"]
-    + [f"object velocity {i}" for i in range(20)])
+       "kettle x", "kettle y", "kettle z", "kettle qw", "kettle qx", "kettle qy", "kettle qz"])
+POSITIONS = np.r_[0:9, 18:39]  # the joint positions within FrankaKitchen-v1's flat 59-dim observation
 
 
 def object_qpos(observation):
-    """All 30 qpos of the model (robot 9, objects 21) from a flat observation (shape (59,))."""
-    observation = np.asarray(observation, dtype=np.float64)
-    return np.concatenate([observation[:9], observation[18:39]])
+    """All 30 qpos of the model (robot 9, objects 21) from an observation (shape (30,)): they are the same."""
+    return np.asarray(observation, dtype=np.float64)[:30]
 
 
 def completed_tasks(observation, tasks=ALL_TASKS):
@@ -83,14 +84,15 @@ def completed_tasks(observation, tasks=ALL_TASKS):
 
 
 class FlatKitchen(gym.ObservationWrapper):
-    """``FrankaKitchen-v1`` seen through its flat 59-dim ``observation`` (D4RL's kitchen observation)."""
+    """``FrankaKitchen-v1`` seen through the 30 joint positions of its flat ``observation`` (shape (30,))."""
 
     def __init__(self, env):
         super().__init__(env)
-        self.observation_space = env.observation_space["observation"]
+        flat = env.observation_space["observation"]
+        self.observation_space = gym.spaces.Box(flat.low[POSITIONS], flat.high[POSITIONS], dtype=np.float64)
 
     def observation(self, observation):
-        return np.array(observation["observation"], dtype=np.float64)
+        return np.array(observation["observation"][POSITIONS], dtype=np.float64)
 
 
 def make_env(tasks_to_complete=TARGET_TASKS, render_mode=None, **kwargs):
@@ -376,7 +378,8 @@ class KitchenDemonstrator:
     speed : float
         Longest end-effector step per env step (m); the arm moves at most ``speed / 0.08`` m/s.
 
-    After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run.
+    After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run;
+    ``restarts`` counts the subtasks started again because a gripped handle slipped out of the fingers.
     """
 
     home_step = 0.15       # rad per step while homing between subtasks
@@ -406,6 +409,8 @@ class KitchenDemonstrator:
         self.hold = None
         self.homing, self.homing_steps = False, 0
         self.finished_steps = 0
+        self.restarts = 0  # subtasks started again after a slip, this episode
+        self.fingers_before = np.full(2, np.nan)  # finger openings (m) one step ago: their speed is not observed
 
     @property
     def tasks_done(self):
@@ -417,6 +422,8 @@ class KitchenDemonstrator:
         kin = self.kinematics
         if self.rest is None:
             self.rest = qpos[:7].copy()
+        finger_speed = float(np.abs(qpos[7:9] - self.fingers_before).max()) / DT  # m/s; NaN on the first step
+        self.fingers_before = qpos[7:9].copy()
         self.phase_steps += 1
         if self.homing:  # between subtasks: back to the start pose in joint space
             self.homing_steps += 1
@@ -430,10 +437,11 @@ class KitchenDemonstrator:
                 return self._act(observation, joint_targets)
         if self.task_index < len(self.tasks):
             task = self.tasks[self.task_index]
-            self.memory["finger_speed"] = float(np.abs(observation[16:18]).max())
+            self.memory["finger_speed"] = finger_speed
             target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
             if done is AGAIN:
                 self.phase, self.phase_steps, self.memory = 0, 0, {}
+                self.restarts += 1
             elif done:
                 self.phase, self.phase_steps = self.phase + 1, 0
                 if self.phase >= PHASES.get(task, 6):
@@ -508,7 +516,7 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
 PERTURBATION_STD = (0.0, 0.15)  # per-episode std of the perturbation, drawn uniformly in this range (action units)
 PERTURBATION_CORRELATION = 0.7  # AR(1) coefficient from step to step: drifts last a few steps, like a policy's bias
 OTHER_TASKS = ("bottom burner",)  # subtasks outside the target set whose controllers work (top burner does not)
-KIND_EPISODES = {"complete": (100, 2), "partial": (120, 4), "mixed": (120, 4)}  # episodes, full and quick mode
+KIND_EPISODES = {"complete": (100, 2), "partial": (100, 4), "mixed": (100, 4)}  # episodes, full and quick mode
 
 
 def perturbation_step(noise, rng, std, correlation=PERTURBATION_CORRELATION):
