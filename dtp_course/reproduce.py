@@ -267,9 +267,17 @@ KITCHEN_KINDS = ("complete", "partial", "mixed")
 PAPER_KITCHEN = {"complete": (50.0, 60.0), "partial": (45.0, 40.0), "mixed": (50.0, 45.0)}
 
 
+# RWDTP on the kitchen: p = 1, not the locomotion p = 4. With one reward per task and gamma = 1, R_t counts the
+# tasks still ahead, so p = 4 weighs the last task's steps (1/4)^4 = 1/256; XGBoost's min_child_weight = 1 then
+# wants 256 of them per leaf, and the trees barely fit the light switch and slide cabinet (measured on complete:
+# mean |training error| 0.3 there against 0.002 on the microwave).
+KITCHEN_SETTINGS = {"rwdtp": {"p": 1.0}, "rcdtp": {}}
+
+
 def kitchen_cells(seeds, kinds=KITCHEN_KINDS, algorithms=("rwdtp", "rcdtp")):
-    """dtp/kitchen/{complete,partial,mixed}-v0: both tree policies with the locomotion settings."""
-    return [{"dataset_id": f"dtp/kitchen/{kind}-v0", "algorithm": algorithm, "seed": seed}
+    """dtp/kitchen/{complete,partial,mixed}-v0: both tree policies, the paper's K and D, RWDTP with p = 1."""
+    return [{"dataset_id": f"dtp/kitchen/{kind}-v0", "algorithm": algorithm, "seed": seed,
+             **KITCHEN_SETTINGS[algorithm]}
             for kind in kinds for seed in seeds for algorithm in algorithms]
 
 
