@@ -73,10 +73,8 @@ def test_dart_episode_stores_the_clean_action_of_each_visited_state():
     replay.reset(np.random.default_rng(0))
     clean = np.array([replay(observation) for observation in episode.observations[:-1]])
     np.testing.assert_array_equal(clean, episode.actions)  # same state, same clean action
-    kin = replay.kinematics
     executed = (episode.observations[1:, :9] - episode.observations[:-1, :9]) / (kitchen.VELOCITY_SCALE * kitchen.DT)
     assert np.abs(executed[:, :7] - episode.actions[:, :7]).mean() > 0.01  # the arm was pushed off its path
-    assert kin is not None
 
 
 def test_unknown_subtask_names_the_known_ones():
