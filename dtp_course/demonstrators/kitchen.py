@@ -26,11 +26,13 @@ callable with ``reset(rng)``; with the same generator it repeats itself.
 
 The data env ``dtp/FrankaKitchen-v0`` is ``FrankaKitchen-v1`` with
 ``tasks_to_complete`` = the target set (microwave, kettle, light switch,
-slide cabinet), 400 steps (D4RL: 280), and as its observation the 30 joint positions of
-the env's flat ``observation`` (robot 9, objects 21), without the 29 velocities. D4RL's kitchen observation
-holds the same 30 positions (plus a constant 30-dim goal) and no velocities either. With the velocities in the
-observation, tree policies fitted to these data stall: a slow arm shows small velocities, and in the data small
-velocities go with small actions (RWDTP on *complete*: score 5 with them, 50 without, same data otherwise). Its reward is the env's own: one
+slide cabinet), 400 steps (D4RL: 280), and as its observation the 30 joint
+positions of the env's flat ``observation`` (robot 9, objects 21), without its
+29 velocities. D4RL's kitchen observation holds the same 30 positions (plus a
+constant 30-dim goal) and no velocities either. With the velocities, tree
+policies fitted to these data stall: a slow arm shows small velocities, and in
+the data small velocities go with small actions (RWDTP on *complete*: score 5
+with them, 50 without, same data otherwise). Its reward is the env's own: one
 for each target task the step completes (each counts once per episode), and
 the episode terminates when all four are done.
 """
@@ -280,17 +282,16 @@ class Part:
         contact = memory["site0"] + self.contact
         fingers = OPEN if self.grip else CLOSED
         ee, _ = kin.ee(qpos)
-        axes, approach = self.axes, self.approach
         if phase == 0:  # approach: in front of the part
-            target = contact + approach
-            return target, axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
+            target = contact + self.approach
+            return target, self.axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
         if phase == 1:  # move in
-            return contact, axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
+            return contact, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
         if phase == 2:  # close the fingers
-            return contact, axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
+            return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
         if phase == 3:  # drive the joint
             if self.grip and slipped(qpos):  # the handle slipped out: start again from where the part is now
-                return contact, axes, OPEN, AGAIN
+                return contact, self.axes, OPEN, AGAIN
             sign = np.sign(self.drive_to)
             ahead = qpos.copy()
             ahead[self.joint] += sign * self.lead
@@ -298,9 +299,9 @@ class Part:
                 axes = turn_about_y(self.axes, self.twist * ahead[self.joint])
                 return contact, axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
             target = kin.site_pos(self.site, ahead) + self.contact + self.push
-            return target, axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
+            return target, self.axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
         if phase == 4:  # let go
-            axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else axes
+            axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else self.axes
             return ee, axes, OPEN, not self.grip or released(qpos) or steps > 8
         # back off the way we came
         target = ee + (self.approach if steps == 1 else 0.0)
