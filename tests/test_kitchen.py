@@ -110,3 +110,13 @@ def test_quick_datasets_complete_has_only_full_demos_and_mixed_none(store, monke
     assert np.all(complete.episode_returns() == 4) and complete.terminations.sum() == complete.n_episodes
     assert mixed.n_episodes == 2 and np.all(mixed.episode_returns() < 4)
     assert np.all(complete.normalized_score(complete.episode_returns()) == 100.0)
+
+
+def test_kitchen_grid_fits_rwdtp_with_p_1_and_rcdtp_with_the_papers_settings():
+    from dtp_course import reproduce
+
+    cells = reproduce.kitchen_cells([0], kinds=("complete",))
+    settings = {cell["algorithm"]: reproduce.policy_settings(cell["algorithm"], **reproduce._settings(cell))
+                for cell in cells}
+    assert settings["rwdtp"]["p"] == 1.0 and settings["rwdtp"]["n_estimators"] == 100
+    assert settings["rcdtp"]["n_estimators"] == 1000 and settings["rcdtp"]["max_depth"] == 6
