@@ -73,6 +73,9 @@ def test_dart_episode_stores_the_clean_action_of_each_visited_state():
     replay.reset(np.random.default_rng(0))
     clean = np.array([replay(observation) for observation in episode.observations[:-1]])
     np.testing.assert_array_equal(clean, episode.actions)  # same state, same clean action
+    again, _ = kitchen.record_episode(env, kitchen.KitchenDemonstrator(["light switch"]), seed=5, index=0,
+                                      rng=np.random.default_rng(5))
+    np.testing.assert_array_equal(again.observations, episode.observations)  # same seed, same episode
     executed = (episode.observations[1:, :9] - episode.observations[:-1, :9]) / (kitchen.VELOCITY_SCALE * kitchen.DT)
     assert np.abs(executed[:, :7] - episode.actions[:, :7]).mean() > 0.01  # the arm was pushed off its path
 
