@@ -269,8 +269,8 @@ PAPER_KITCHEN = {"complete": (50.0, 60.0), "partial": (45.0, 40.0), "mixed": (50
 
 # RWDTP on the kitchen: p = 1, not the locomotion p = 4. With one reward per task and gamma = 1, R_t counts the
 # tasks still ahead, so p = 4 weighs the last task's steps (1/4)^4 = 1/256; XGBoost's min_child_weight = 1 then
-# wants 256 of them per leaf, and the trees barely fit the light switch and slide cabinet (measured on complete:
-# mean |training error| 0.3 there against 0.002 on the microwave).
+# wants 256 of them per leaf, and the trees barely fit the light switch and slide cabinet (measured on complete,
+# p = 4: mean |training error| 0.3 there against 0.002 on the microwave). The score on complete did not change.
 KITCHEN_SETTINGS = {"rwdtp": {"p": 1.0}, "rcdtp": {}}
 
 
