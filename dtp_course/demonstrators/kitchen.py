@@ -6,8 +6,8 @@ its two fingers with *position servos* (kp 870 on joints 1-4, 120 on 5-7,
 *velocity*: the env sets each servo's target to ``q_observed + 2 * a * dt``
 (a in [-1, 1], dt = 0.08 s: 40 substeps of 2 ms). So a scripted controller
 
-1. reads the joint angles and the kitchen's object joints from the flat
-   59-dim observation and copies them into a private MuJoCo model;
+1. reads the joint angles and the kitchen's object joints from the 30-dim
+   observation and copies them into a private MuJoCo model;
 2. decides where the end-effector site should go (a handle, a knob, the
    kettle's grip) and takes one damped least-squares step on that site's
    Jacobian (``mujoco.mj_jacSite``), position plus orientation;
@@ -26,8 +26,13 @@ callable with ``reset(rng)``; with the same generator it repeats itself.
 
 The data env ``dtp/FrankaKitchen-v0`` is ``FrankaKitchen-v1`` with
 ``tasks_to_complete`` = the target set (microwave, kettle, light switch,
-slide cabinet), 400 steps (D4RL: 280), and the flat 59-dim ``observation`` as its
-observation (as D4RL's kitchen stores it). Its reward is the env's own: one
+slide cabinet), 400 steps (D4RL: 280), and as its observation the 30 joint
+positions of the env's flat ``observation`` (robot 9, objects 21), without its
+29 velocities. D4RL's kitchen observation holds the same 30 positions (plus a
+constant 30-dim goal) and no velocities either. With the velocities, tree
+policies fitted to these data stall: a slow arm shows small velocities, and in
+the data small velocities go with small actions (RWDTP on *complete*: score 5
+with them, 50 without, same data otherwise). Its reward is the env's own: one
 for each target task the step completes (each counts once per episode), and
 the episode terminates when all four are done.
 """
@@ -61,18 +66,16 @@ BONUS_THRESH = 0.3
 
 OBSERVATION_NAMES = tuple(
     [f"joint {i} angle" for i in range(1, 8)] + ["finger 1", "finger 2"]
-    + [f"joint {i} velocity" for i in range(1, 8)] + ["finger 1 velocity", "finger 2 velocity"]
     + ["bottom right knob", "bottom right burner", "bottom left knob", "bottom left burner",
        "top right knob", "top right burner", "top left knob", "top left burner", "light switch", "light",
        "slide cabinet", "left hinge door", "right hinge door", "microwave door",
-       "kettle x", "kettle y", "kettle z", "kettle qw", "kettle qx", "kettle qy", "kettle qz"]
-    + [f"object velocity {i}" for i in range(20)])
+       "kettle x", "kettle y", "kettle z", "kettle qw", "kettle qx", "kettle qy", "kettle qz"])
+POSITIONS = np.r_[0:9, 18:39]  # the joint positions within FrankaKitchen-v1's flat 59-dim observation
 
 
 def object_qpos(observation):
-    """All 30 qpos of the model (robot 9, objects 21) from a flat observation (shape (59,))."""
-    observation = np.asarray(observation, dtype=np.float64)
-    return np.concatenate([observation[:9], observation[18:39]])
+    """All 30 qpos of the model (robot 9, objects 21) from an observation (shape (30,)): they are the same."""
+    return np.asarray(observation, dtype=np.float64)[:30]
 
 
 def completed_tasks(observation, tasks=ALL_TASKS):
@@ -83,14 +86,15 @@ def completed_tasks(observation, tasks=ALL_TASKS):
 
 
 class FlatKitchen(gym.ObservationWrapper):
-    """``FrankaKitchen-v1`` seen through its flat 59-dim ``observation`` (D4RL's kitchen observation)."""
+    """``FrankaKitchen-v1`` seen through the 30 joint positions of its flat ``observation`` (shape (30,))."""
 
     def __init__(self, env):
         super().__init__(env)
-        self.observation_space = env.observation_space["observation"]
+        flat = env.observation_space["observation"]
+        self.observation_space = gym.spaces.Box(flat.low[POSITIONS], flat.high[POSITIONS], dtype=np.float64)
 
     def observation(self, observation):
-        return np.array(observation["observation"], dtype=np.float64)
+        return np.array(observation["observation"][POSITIONS], dtype=np.float64)
 
 
 def make_env(tasks_to_complete=TARGET_TASKS, render_mode=None, **kwargs):
@@ -220,6 +224,14 @@ def gripped(qpos, memory):
     return qpos[7] + qpos[8] < 0.07 and memory.get("finger_speed", 1.0) < 0.02
 
 
+def slipped(qpos):
+    """The fingers have closed on nothing while holding a handle (m, both fingers together)."""
+    return qpos[7] + qpos[8] < 0.015
+
+
+AGAIN = "again"  # a phase's "done" value that sends its subtask back to phase 0
+
+
 def released(qpos):
     """The fingers are open again (m, both fingers together)."""
     return qpos[7] + qpos[8] > 0.072
@@ -278,6 +290,8 @@ class Part:
         if phase == 2:  # close the fingers
             return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
         if phase == 3:  # drive the joint
+            if self.grip and slipped(qpos):  # the handle slipped out: start again from where the part is now
+                return contact, self.axes, OPEN, AGAIN
             sign = np.sign(self.drive_to)
             ahead = qpos.copy()
             ahead[self.joint] += sign * self.lead
@@ -314,6 +328,8 @@ class Kettle:
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.012 or steps > 14
         if phase == 2:
             return handle, KETTLE_AXES, CLOSED, gripped(qpos, memory) or steps > 10
+        if phase in (3, 4, 5) and slipped(qpos):  # nothing in the hand: start again from where the kettle is
+            return handle, KETTLE_AXES, OPEN, AGAIN
         start = memory["handle0"]
         above_goal = np.array([self.goal[0], self.goal[1], start[2] + self.lift])
         if phase == 3:  # lift
@@ -363,7 +379,8 @@ class KitchenDemonstrator:
     speed : float
         Longest end-effector step per env step (m); the arm moves at most ``speed / 0.08`` m/s.
 
-    After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run.
+    After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run;
+    ``restarts`` counts the subtasks started again because a gripped handle slipped out of the fingers.
     """
 
     home_step = 0.15       # rad per step while homing between subtasks
@@ -393,6 +410,8 @@ class KitchenDemonstrator:
         self.hold = None
         self.homing, self.homing_steps = False, 0
         self.finished_steps = 0
+        self.restarts = 0  # subtasks started again after a slip, this episode
+        self.fingers_before = np.full(2, np.nan)  # finger openings (m) one step ago: their speed is not observed
 
     @property
     def tasks_done(self):
@@ -404,6 +423,8 @@ class KitchenDemonstrator:
         kin = self.kinematics
         if self.rest is None:
             self.rest = qpos[:7].copy()
+        finger_speed = float(np.abs(qpos[7:9] - self.fingers_before).max()) / DT  # m/s; NaN on the first step
+        self.fingers_before = qpos[7:9].copy()
         self.phase_steps += 1
         if self.homing:  # between subtasks: back to the start pose in joint space
             self.homing_steps += 1
@@ -417,9 +438,12 @@ class KitchenDemonstrator:
                 return self._act(observation, joint_targets)
         if self.task_index < len(self.tasks):
             task = self.tasks[self.task_index]
-            self.memory["finger_speed"] = float(np.abs(observation[16:18]).max())
+            self.memory["finger_speed"] = finger_speed
             target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
-            if done:
+            if done is AGAIN:
+                self.phase, self.phase_steps, self.memory = 0, 0, {}
+                self.restarts += 1
+            elif done:
                 self.phase, self.phase_steps = self.phase + 1, 0
                 if self.phase >= PHASES.get(task, 6):
                     self.task_index, self.phase, self.memory = self.task_index + 1, 0, {}
@@ -488,9 +512,23 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
 
 # ----------------------------------------------------------------------------- datasets
 
-ACTION_NOISE = 0.03   # std of the Gaussian noise on the demonstrators' actions (action units, 2 rad/s each)
+# DART-style data (Laskey et al. 2017): the arm is driven with perturbed actions, but the *clean* action the
+# demonstrator gives for the state actually reached is recorded, so the data show how to come back to the path.
+PERTURBATION_STD = (0.0, 0.15)  # per-episode std of the perturbation, drawn uniformly in this range (action units)
+PERTURBATION_CORRELATION = 0.7  # AR(1) coefficient from step to step: drifts last a few steps, like a policy's bias
 OTHER_TASKS = ("bottom burner",)  # subtasks outside the target set whose controllers work (top burner does not)
-KIND_EPISODES = {"complete": (40, 2), "partial": (60, 4), "mixed": (60, 4)}  # episodes, full and quick mode
+KIND_EPISODES = {"complete": (100, 2), "partial": (100, 4), "mixed": (100, 4)}  # episodes, full and quick mode
+
+
+def perturbation_step(noise, rng, std, correlation=PERTURBATION_CORRELATION):
+    """Next value of the AR(1) perturbation on the 7 arm joints (action units, shape (9,); fingers get none).
+
+    ``noise_t = c noise_{t-1} + sqrt(1 - c^2) N(0, std^2)``: stationary std ``std``, drifts of about
+    ``1 / (1 - c)`` steps.
+    """
+    fresh = np.zeros(9)
+    fresh[:7] = rng.normal(0.0, std, 7)
+    return correlation * noise + np.sqrt(1.0 - correlation**2) * fresh
 
 
 def task_orders(kind, rng):
@@ -509,19 +547,25 @@ def task_orders(kind, rng):
 
 
 def record_episode(env, demonstrator, seed, index, rng, tail=5):
-    """One episode as a Minari ``EpisodeBuffer``; it ends ``tail`` steps after the demonstrator's last subtask.
+    """One DART episode as a Minari ``EpisodeBuffer``; it ends ``tail`` steps after the demonstrator's last subtask.
+
+    The env steps with ``clean + perturbation`` (see :func:`perturbation_step`; std drawn per episode from
+    ``PERTURBATION_STD``), the buffer stores the demonstrator's clean action for each observation.
 
     Returns (buffer, target tasks completed).
     """
     from ..generate import episode_buffer
 
     demonstrator.reset(rng)
+    std = rng.uniform(*PERTURBATION_STD)
+    noise = np.zeros(9)
     observation, _ = env.reset(seed=seed)
     observations, actions, rewards, completed = [observation], [], [], []
     terminated = truncated = False
     while not (terminated or truncated or demonstrator.finished_steps > tail):
         action = demonstrator(observation)
-        observation, reward, terminated, truncated, info = env.step(action)
+        noise = perturbation_step(noise, rng, std)
+        observation, reward, terminated, truncated, info = env.step(np.clip(action + noise, -1.0, 1.0))
         observations.append(observation)
         actions.append(action)
         rewards.append(reward)
@@ -563,5 +607,5 @@ _DEMONSTRATORS = {}
 
 def _demonstrator(tasks):
     if tasks not in _DEMONSTRATORS:
-        _DEMONSTRATORS[tasks] = KitchenDemonstrator(tasks, action_noise=ACTION_NOISE)
+        _DEMONSTRATORS[tasks] = KitchenDemonstrator(tasks)  # clean: record_episode perturbs
     return _DEMONSTRATORS[tasks]
