@@ -143,6 +143,14 @@ def _cell_policy(dataset, algorithm, seed, **params):
     return tree, tree.fit_time_
 
 
+def evaluation_seed(seed, episodes):
+    """First episode seed of a cell's evaluation: seeds 0, 1, ... get disjoint blocks of ``episodes`` episodes.
+
+    ``evaluate`` resets episode ``i`` with ``seed + i``, so consecutive start seeds would share all but one episode.
+    """
+    return 10_000 + episodes * seed
+
+
 def run_cell(dataset, algorithm, seed, episodes, target_return=None, **params):
     """Fit one policy on ``dataset`` and evaluate it: one result row (dict).
 
@@ -152,8 +160,8 @@ def run_cell(dataset, algorithm, seed, episodes, target_return=None, **params):
     (default: the policy's own, the best return in the data).
     """
     policy, fit_seconds = _cell_policy(dataset, algorithm, seed, **params)
-    result = evaluate(policy, dataset, episodes=episodes, seed=10_000 + seed, target_return=target_return,
-                      progress=False)
+    result = evaluate(policy, dataset, episodes=episodes, seed=evaluation_seed(seed, episodes),
+                      target_return=target_return, progress=False)
     return {"fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
             "episodes": episodes}

@@ -91,3 +91,11 @@ def test_table1_rcdtp_starts_at_the_best_return_capped_at_the_expert(store, tmp_
     frame = reproduce.run_grid(cells, tmp_path / "grid.csv", progress=False)
     assert targets == [None, reproduce.capped_target(data)] and len(frame) == 2
     assert "target" not in frame["settings"][1]  # the target is not a fit setting: both cells share one fit
+
+
+def test_the_seeds_of_a_cell_evaluate_different_episodes():
+    episodes = 10
+    blocks = [set(range(reproduce.evaluation_seed(s, episodes), reproduce.evaluation_seed(s, episodes) + episodes))
+              for s in range(5)]
+    assert all(not (a & b) for i, a in enumerate(blocks) for b in blocks[i + 1:])
+    assert reproduce.evaluation_seed(0, episodes) == 10_000  # seed 0 rows stay as they were
