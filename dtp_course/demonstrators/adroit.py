@@ -14,7 +14,7 @@ those joint targets to actions (:meth:`HandKinematics.to_action`).
 * The **fingers** follow grasp primitives: open, or closed around an object.
 
 Measured (50 seeded episodes, ``results/adroit_demonstrators.csv``): hammer
-50/50, relocate 45/50, door 2/50 (it opens the door part way), pen 0/50.
+50/50, relocate 48/50, door 2/50 (it opens the door part way), pen 0/50.
 
 Each demonstrator reads only its observation (everything it needs, the
 handle, the hammer, the nail, the ball, is in there) plus a few numbers it
@@ -361,6 +361,12 @@ class RelocateDemonstrator(AdroitDemonstrator):
     0.45 rad tilt (ARRx), the carry keeps the orientation it grasped with.
     The ball is grasped 3.5 cm ahead of the palm site, so the curling
     fingers close round it rather than in front of it.
+    The arm's servo target is the plain proportional step ``q + 2.5 dq``
+    (no integral bias, no velocity brake; :meth:`ik_settings`): relocate's
+    observation has no velocities, and a tree policy fitted to the data sees
+    only the observation, so the action should be a function of it. Measured
+    (env seeds 0..49, no noise): 48/50 successes, return 1692 ± 577; with the
+    PID's hidden state 45/50, 1297 ± 632.
     """
 
     env_id = "AdroitHandRelocate-v1"
@@ -397,6 +403,10 @@ class RelocateDemonstrator(AdroitDemonstrator):
         if self.phase == 2:
             return grasp, self.closed_pose, self.grasp_axes, 0.5
         return s["palm"] + (s["target"] - s["ball"]), self.closed_pose, self.grasp_axes, 0.5
+
+    def ik_settings(self):
+        """Proportional IK only: no hidden integral or previous-q state (see the class docstring)."""
+        return dict(gain=self.arm_gain, integral_gain=0.0, damping_gain=0.0)
 
 
 class HammerDemonstrator(AdroitDemonstrator):
