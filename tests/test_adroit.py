@@ -62,9 +62,23 @@ def test_success_needs_the_goal_held_for_d4rl_steps():
 
 
 def test_relocate_demonstrator_moves_the_ball_to_the_target():
-    result = adroit.measure_demonstrator("relocate", episodes=5, seed=0)  # 45/50 over seeds 0..49
+    result = adroit.measure_demonstrator("relocate", episodes=5, seed=0)  # 48/50 over seeds 0..49
     assert result["success_rate"] == 1.0
     assert result["mean_return"] > 500  # the ball sits within 5 cm of the target for many steps
+
+
+def test_relocate_demonstrator_action_is_a_function_of_observation_and_phase():
+    """No servo memory: wiping the IK's integral and previous-q state mid-episode leaves the action unchanged."""
+    env = gym.make("AdroitHandRelocate-v1")
+    demonstrator = adroit.RelocateDemonstrator()
+    demonstrator.reset(np.random.default_rng(0))
+    observation, _ = env.reset(seed=1)
+    for _ in range(30):  # into the reach, where the old PID had built up bias and velocity
+        observation, *_ = env.step(demonstrator(observation))
+    phase, phase_steps = demonstrator.phase, demonstrator.phase_steps
+    with_memory = demonstrator(observation)
+    demonstrator.phase, demonstrator.phase_steps, demonstrator.memory = phase, phase_steps, {}
+    np.testing.assert_array_equal(demonstrator(observation), with_memory)
 
 
 def test_door_demonstrator_opens_the_door_on_a_seed_it_solves():
