@@ -253,20 +253,29 @@ def maze2d_cells(seeds, mazes=("umaze", "medium", "large"), bc_fractions=(0.1, 0
 
 
 ADROIT_TASKS = ("door", "hammer", "relocate", "pen")
-# Adroit RWDTP: the paper's K = 50, and p = 0 (so the Adroit RWDTP cells are DTP-BC). Chosen on relocate (the
-# demonstrator without hidden servo state, dtp/relocate/expert-v0 of 2026-12-13), seed 0, normalized score over
-# 50 evaluation episodes (env seeds 20000..20049; ± one standard error) and, in brackets, the grid's 10 episodes:
-# p = 4, K = 50 -> 27.6 ± 6.6 (47.7); p = 1, K = 50 -> 32.2 ± 7.0 (48.4); p = 1, K = 100 -> 45.2 ± 7.7 (49.2);
-# p = 1, gamma = 0.99, K = 100 -> 37.0 ± 7.0 (75.4); p = 0, K = 50 -> 56.6 ± 7.9 (54.0); p = 0, K = 100 -> 57.4 ± 7.7
-# (65.1). The return weighting costs up to 30 points here (relocate's returns grow with how long the ball sits at
-# the target, so a few episodes carry the weight); K = 100 is no better than 50 at p = 0.
+# Adroit RWDTP: the paper's K = 50; p = 0 (DTP-BC) except on hammer, where p = 4. Chosen with one training seed
+# (the fits are deterministic), normalized score over 50 evaluation episodes (env seeds 20000..20049, ± one
+# standard error) and, in brackets, the grid's 10 episodes.
+# relocate (the demonstrator without hidden servo state, dtp/relocate/expert-v0 of 2026-12-13):
+#   p = 4, K = 50 -> 27.6 ± 6.6 (47.7); p = 1, K = 50 -> 32.2 ± 7.0 (48.4); p = 1, K = 100 -> 45.2 ± 7.7 (49.2);
+#   p = 1, gamma = 0.99, K = 100 -> 37.0 ± 7.0 (75.4); p = 0, K = 50 -> 56.6 ± 7.9 (54.0); p = 0, K = 100 -> 57.4 ± 7.7
+#   (65.1): the return weighting costs up to 30 points (relocate's returns grow with how long the ball sits at the
+#   target, so a few episodes carry the weight); K = 100 is no better than 50 at p = 0.
+# hammer: p = 4 -> 101.0 ± 2.0 (105.6); p = 0 -> 86.7 ± 5.4 (95.1). door (grid's 10 episodes): p = 4 -> 60.8,
+#   p = 0 -> 88.5 (90.4 ± 4.1 over evaluation seeds 0..4). No single p met the bar on both door and hammer.
 ADROIT_RWDTP = dict(p=0.0, n_estimators=50)
+ADROIT_RWDTP_P = {"hammer": 4.0}  # per-task p where the measurements above say so
+
+
+def adroit_rwdtp_settings(task):
+    """RWDTP settings of an Adroit task: :data:`ADROIT_RWDTP` with the task's p from :data:`ADROIT_RWDTP_P`."""
+    return {**ADROIT_RWDTP, **({"p": ADROIT_RWDTP_P[task]} if task in ADROIT_RWDTP_P else {})}
 
 
 def adroit_cells(seeds, tasks=ADROIT_TASKS, algorithms=("rwdtp", "rcdtp")):
-    """Adroit expert-v0: RWDTP with :data:`ADROIT_RWDTP`, RCDTP with its defaults (K = 1000, depth 6)."""
+    """Adroit expert-v0: RWDTP with :func:`adroit_rwdtp_settings`, RCDTP with its defaults (K = 1000, depth 6)."""
     return [{"dataset_id": f"dtp/{task}/expert-v0", "algorithm": algorithm, "seed": seed,
-             **(ADROIT_RWDTP if algorithm == "rwdtp" else {})}
+             **(adroit_rwdtp_settings(task) if algorithm == "rwdtp" else {})}
             for task in tasks for seed in seeds for algorithm in algorithms]
 
 
