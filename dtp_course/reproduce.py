@@ -51,17 +51,6 @@ PAPER_DELAYED = {"medium": (53.96, 49.78), "medium-replay": (78.89, 52.91),
 # hopper medium-expert, 1 seed: 36.2 at gamma 0.99 / p 1, 37.0 at 0.99 / 4, 66.3 at 1 / 1, 97.5 at 1 / 4).
 RWDTP_PARAMS = dict(gamma=1.0, p=4.0, n_estimators=100, max_depth=11)
 RCDTP_PARAMS = dict(n_estimators=1000, max_depth=6)
-# Table 1's RCDTP target return: the best episode return in the data, capped at the expert reference
-# (``target: "capped"`` in a cell). Uncapped, walker2d's target is one outlier episode (926, the expert's mean
-# is 682) and RCDTP, asked for more than its demonstrator ever delivers, falls: expert 77.2, medium-expert 62.0
-# (seed 0); capped, 95.4 and 98.9. Targets in between (seed 0, expert): 782 -> 78.0, 704 -> 76.4, 658 -> 97.0.
-# The cap changes only the expert and medium-expert targets: every other dataset's best return is below it.
-
-
-def capped_target(dataset):
-    """min(best episode return in ``dataset``, its expert reference return): RCDTP's Table 1 target."""
-    best = float(dataset.episode_returns().max())
-    return best if dataset.ref_max_score is None else min(best, float(dataset.ref_max_score))
 FAST_XGB = dict(max_bin=64)  # see benchmarks/fit_time.py and the README
 # d3rlpy baselines in a grid: share of episodes kept by return ("%BC") and the training budgets.
 NEURAL = {"bc": dict(top=1.0, steps=10_000, seconds=300), "dt": dict(top=1.0, steps=300, seconds=600)}
@@ -73,6 +62,20 @@ QUICK_IQL_BUDGET = dict(steps=200, seconds=60)
 GUIDED = dict(n_samples=10, std=0.2)
 # The paper's averages over the six non-expert locomotion datasets (D4RL), for context.
 PAPER_IQL_AVERAGES = {"rwdtp": 60.28, "rcdtp": 63.59, "rwdtp+iql": 72.99, "rcdtp+iql": 73.37, "iql": 67.47}
+
+
+# Table 1's RCDTP target return: the best episode return in the data, capped at the expert reference
+# (``target: "capped"`` in a cell). Uncapped, walker2d's target is one outlier episode (926, the expert's mean
+# is 682) and RCDTP, asked for more than its demonstrator ever delivers, falls: expert 77.2, medium-expert 62.0
+# (seed 0); capped, 98.4 and 99.2 (five seeds). Seed 0, expert, other targets: 782 -> 78.0, 704 -> 76.4,
+# 658 -> 97.0. On halfcheetah, where more return is just more speed, the cap costs ~10 points (109.4 -> 100.6).
+# The cap changes only the expert and medium-expert targets: every other dataset's best return is below it.
+
+
+def capped_target(dataset):
+    """min(best episode return in ``dataset``, its expert reference return): RCDTP's Table 1 target."""
+    best = float(dataset.episode_returns().max())
+    return best if dataset.ref_max_score is None else min(best, float(dataset.ref_max_score))
 
 
 def results_dir():
@@ -292,7 +295,7 @@ ADROIT_TASKS = ("door", "hammer", "relocate", "pen")
 #   (65.1): the return weighting costs up to 30 points (relocate's returns grow with how long the ball sits at the
 #   target, so a few episodes carry the weight); K = 100 is no better than 50 at p = 0.
 # hammer: p = 4 -> 101.0 ± 2.0 (105.6); p = 0 -> 86.7 ± 5.4 (95.1). door (grid's 10 episodes): p = 4 -> 60.8,
-#   p = 0 -> 88.5 (90.4 ± 4.1 over evaluation seeds 0..4). No single p met the bar on both door and hammer.
+#   p = 0 -> 88.5 (87.7 ± 24.8 over evaluation seeds 0..4). No single p met the bar on both door and hammer.
 ADROIT_RWDTP = dict(p=0.0, n_estimators=50)
 ADROIT_RWDTP_P = {"hammer": 4.0}  # per-task p where the measurements above say so
 
