@@ -305,10 +305,15 @@ def adroit_rwdtp_settings(task):
     return {**ADROIT_RWDTP, **({"p": ADROIT_RWDTP_P[task]} if task in ADROIT_RWDTP_P else {})}
 
 
+# Adroit RCDTP starts at the capped target too, as in Table 1. With the data's action noise many episodes beat the
+# noiseless demonstrator: relocate's best return is 3408 against a reference of 1677. Seed 0, 50 episodes
+# (300-episode relocate data): target 3408 -> 45.2 ± 9.1, capped 1677 -> 77.6 ± 7.4.
+
+
 def adroit_cells(seeds, tasks=ADROIT_TASKS, algorithms=("rwdtp", "rcdtp")):
-    """Adroit expert-v0: RWDTP with :func:`adroit_rwdtp_settings`, RCDTP with its defaults (K = 1000, depth 6)."""
+    """Adroit expert-v0: RWDTP with :func:`adroit_rwdtp_settings`; RCDTP K = 1000, depth 6, capped target."""
     return [{"dataset_id": f"dtp/{task}/expert-v0", "algorithm": algorithm, "seed": seed,
-             **(adroit_rwdtp_settings(task) if algorithm == "rwdtp" else {})}
+             **(adroit_rwdtp_settings(task) if algorithm == "rwdtp" else {"target": "capped"})}
             for task in tasks for seed in seeds for algorithm in algorithms]
 
 
@@ -340,7 +345,7 @@ def kitchen_with_paper(frame):
     """
     table = summarize(frame)
     table["data"] = table["dataset_id"].str.extract(r"dtp/kitchen/([a-z]+)-v0", expand=False)
-    table = with_paper(table, lambda row: _tree_column(PAPER_KITCHEN.get(row["data"]), row["algorithm"]),
+    table = with_paper(table, lambda row: paper_tree_score(PAPER_KITCHEN.get(row["data"]), row["algorithm"]),
                        order=lambda row: (_index(KITCHEN_KINDS, row["data"]), row["algorithm"] != "rwdtp"))
     return table[["data", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
 
@@ -377,7 +382,7 @@ def with_paper(table, paper, order):
     return table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
 
 
-def _tree_column(paper_pair, algorithm):
+def paper_tree_score(paper_pair, algorithm):
     """The RWDTP or RCDTP entry of a (RWDTP, RCDTP) pair of the paper's scores; NaN for anything else."""
     column = {"rwdtp": 0, "rcdtp": 1}
     return paper_pair[column[algorithm]] if paper_pair is not None and algorithm in column else np.nan
@@ -398,7 +403,8 @@ def table1_with_paper(frame):
     table = summarize(frame)
     table = table.join(table["dataset_id"].str.extract(r"dtp/(?P<robot>[a-z0-9]+)/(?P<kind>[a-z-]+)-v0"))
     table["dataset"] = table["robot"] + " " + table["kind"]
-    table = with_paper(table, lambda row: _tree_column(PAPER_TABLE1.get((row["robot"], row["kind"])), row["algorithm"]),
+    table = with_paper(table,
+                       lambda row: paper_tree_score(PAPER_TABLE1.get((row["robot"], row["kind"])), row["algorithm"]),
                        order=lambda row: (_index(ROBOTS, row["robot"]), _index(KINDS, row["kind"]),
                                           row["algorithm"] != "rwdtp", row["algorithm"]))
     return table[["robot", "kind", "dataset", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]

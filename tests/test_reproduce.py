@@ -81,7 +81,8 @@ def test_table1_rcdtp_starts_at_the_best_return_capped_at_the_expert(store, tmp_
     best = float(data.episode_returns().max())
     assert reproduce.capped_target(data) == min(best, data.ref_max_score)
     assert reproduce.capped_target(data.with_rewards(data.rewards * 0 + 1e3)) == data.ref_max_score
-    assert {c.get("target") for c in reproduce.table1_cells([0]) if c["algorithm"] == "rcdtp"} == {"capped"}
+    for grid in (reproduce.table1_cells, reproduce.adroit_cells):
+        assert {c.get("target") for c in grid([0]) if c["algorithm"] == "rcdtp"} == {"capped"}
 
     targets = []
     monkeypatch.setattr(reproduce, "evaluate", lambda policy, dataset, target_return=None, **kw: targets.append(
