@@ -375,6 +375,9 @@ class RCDTP(_TreePolicy):
         ----------
         target_return : float, or ndarray of shape (n_envs,) for side-by-side
             episodes. Default: ``max_return_``, the best return in the data.
+            On expert data that best return can be a lucky outlier the policy
+            cannot repeat; the grids in ``reproduce`` pass ``capped_target``
+            (capped at the dataset's expert reference) instead.
         """
         self._check_fitted()
         target = self.max_return_ if target_return is None else target_return
