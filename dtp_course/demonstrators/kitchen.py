@@ -261,14 +261,18 @@ class Part:
         the world y axis by ``twist`` x the joint angle (knobs).
     lead : float
         How far ahead along the joint the drive aims (joint units).
+    move_in_step : float or None
+        Longest end-effector step while moving in from the approach point (m per env step); None: the
+        demonstrator's ``speed``. A fast move-in swings the hand sideways by a few cm before it settles.
     """
 
     def __init__(self, site, joint, drive_to, contact, approach, grip, twist=0.0, lead=0.2, axes=FORWARD,
-                 drive_steps=60, push=(0.0, 0.0, 0.0)):
+                 drive_steps=60, push=(0.0, 0.0, 0.0), move_in_step=None):
         self.site, self.joint, self.drive_to = site, joint, drive_to
         self.contact, self.approach = np.asarray(contact, float), np.asarray(approach, float)
         self.push = np.asarray(push, float)
         self.grip, self.twist, self.lead, self.axes, self.drive_steps = grip, twist, lead, axes, drive_steps
+        self.move_in_step = move_in_step
 
     def passed(self, qpos):
         start = 0.0
@@ -286,7 +290,10 @@ class Part:
             target = contact + self.approach
             return target, self.axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
         if phase == 1:  # move in
-            return contact, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
+            target = contact
+            if self.move_in_step is not None and np.linalg.norm(contact - ee) > self.move_in_step:
+                target = ee + (contact - ee) * self.move_in_step / np.linalg.norm(contact - ee)
+            return target, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
         if phase == 2:  # close the fingers
             return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
         if phase == 3:  # drive the joint
@@ -360,8 +367,11 @@ SUBTASKS = {
     # Burner knobs: grip the knob, turn the wrist about the knob's (y) axis.
     "bottom burner": Part("knob2_site", 11, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
                           twist=-1.0, lead=0.4),
+    # Top burner: the same, but move in at 2 cm per step. At full speed the hand swung 4-5 cm to the left on the
+    # way in (the right finger touched the light switch lever 12 cm left of the knob, the left one landed on the
+    # knob): 0 of 20 turned it.
     "top burner": Part("knob4_site", 15, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
-                       twist=-1.0, lead=0.4),
+                       twist=-1.0, lead=0.4, move_in_step=0.02),
     "kettle": Kettle(),
 }
 PHASES = {"kettle": 8}  # phases per subtask (Parts have 6)
