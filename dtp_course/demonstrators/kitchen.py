@@ -47,7 +47,7 @@ __all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenD
 ENV_ID = "dtp/FrankaKitchen-v0"
 EPISODE_STEPS = 400  # D4RL evaluates 280 steps; our scripted chain needs about 270-300 for the four targets
 TARGET_TASKS = ("microwave", "kettle", "light switch", "slide cabinet")  # D4RL's target set, in D4RL's order
-ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet")
+ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet", "hinge cabinet")
 DT = 0.08            # s per env step (frame_skip 40 x 2 ms)
 VELOCITY_SCALE = 2.0  # rad/s per unit of action
 
@@ -373,6 +373,11 @@ SUBTASKS = {
     "top burner": Part("knob4_site", 15, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
                        twist=-1.0, lead=0.4, move_in_step=0.02),
     "kettle": Kettle(),
+    # Hinge cabinet: grip the right door's vertical handle bar and pull it round the door's hinge (it opens towards
+    # the robot), like the microwave; move in at 2 cm per step (at full speed: 20/20, but every episode's first
+    # grip slipped and was made again).
+    "hinge cabinet": Part("hinge_site2", 21, 1.25, contact=[0.0, 0.0, 0.0], approach=[0.0, -0.12, 0.0], grip=True,
+                          lead=0.25, move_in_step=0.02),
 }
 PHASES = {"kettle": 8}  # phases per subtask (Parts have 6)
 
