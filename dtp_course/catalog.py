@@ -226,10 +226,10 @@ def _adroit_recipes():
 _KITCHEN_KINDS = {
     "complete": "every demonstration does the four target tasks in D4RL's order (microwave, kettle, light switch, "
                 "slide cabinet) and finishes all four (failed rollouts are dropped)",
-    "partial": "half the demonstrations do the four target tasks in order, the others three of them plus the "
-               "bottom burner; some solve the target set, some do not",
-    "mixed": "every demonstration does three target tasks and the bottom burner in a random order; none solves "
-             "the whole target set",
+    "partial": "half the demonstrations do the four target tasks in order, the others three of them plus one of "
+               "the bottom burner, top burner and hinge cabinet; some solve the target set, some do not",
+    "mixed": "every demonstration does three target tasks and one of the bottom burner, top burner and hinge "
+             "cabinet in a random order; none solves the whole target set",
 }
 
 

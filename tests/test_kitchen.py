@@ -39,7 +39,8 @@ def test_demonstrator_repeats_itself_under_a_seed(demonstrator_actions):
     assert runs[0].shape == (40, 9) and np.abs(runs[0]).max() <= 1
 
 
-@pytest.mark.parametrize("task, steps", [("light switch", 60), ("microwave", 80)])
+@pytest.mark.parametrize("task, steps", [("light switch", 60), ("microwave", 80), ("top burner", 60),
+                                         ("hinge cabinet", 90)])
 def test_subtask_controller_completes_its_subtask_in_a_short_episode(task, steps):
     done, used, _ = kitchen.run_episode(kitchen.KitchenDemonstrator([task]), seed=3, max_steps=steps,
                                         tasks_to_complete=list(kitchen.ALL_TASKS))
@@ -95,6 +96,9 @@ def test_task_orders_follow_d4rl_definitions():
     assert any(order == target for order in partial) and any(order != target for order in partial)
     assert not any(set(target) <= set(order) for order in mixed)
     assert all(len(order) == 4 for order in partial + mixed)
+    others = [task for order in partial + mixed for task in order if task not in target]
+    assert set(others) == set(kitchen.OTHER_TASKS)  # every working non-target controller shows up
+    assert all(sum(task not in target for task in order) == 1 for order in mixed)
 
 
 def test_kitchen_recipes_declare_the_d4rl_references():

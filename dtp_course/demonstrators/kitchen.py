@@ -531,7 +531,7 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
 # demonstrator gives for the state actually reached is recorded, so the data show how to come back to the path.
 PERTURBATION_STD = (0.0, 0.15)  # per-episode std of the perturbation, drawn uniformly in this range (action units)
 PERTURBATION_CORRELATION = 0.7  # AR(1) coefficient from step to step: drifts last a few steps, like a policy's bias
-OTHER_TASKS = ("bottom burner",)  # subtasks outside the target set whose controllers work (top burner does not)
+OTHER_TASKS = ("bottom burner", "top burner", "hinge cabinet")  # subtasks outside the target set (all that work)
 KIND_EPISODES = {"complete": (100, 2), "partial": (100, 4), "mixed": (100, 4)}  # episodes, full and quick mode
 
 
@@ -550,8 +550,8 @@ def task_orders(kind, rng):
     """The subtask order of one demonstration of dataset ``kind`` (D4RL's three definitions).
 
     * complete: the four targets in D4RL's order.
-    * partial: half the demonstrations do the four targets, the others three targets and a burner.
-    * mixed: three targets and a burner, in a random order; never the whole target set.
+    * partial: half the demonstrations do the four targets, the others three targets and one of ``OTHER_TASKS``.
+    * mixed: three targets and one of ``OTHER_TASKS``, in a random order; never the whole target set.
     """
     if kind == "complete" or (kind == "partial" and rng.random() < 0.5):
         return list(TARGET_TASKS)
