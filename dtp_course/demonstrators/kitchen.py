@@ -1,4 +1,4 @@
-"""Scripted demonstrators for Franka Kitchen (microwave, kettle, light switch, slide cabinet, burners).
+"""Scripted demonstrators for Franka Kitchen (microwave, kettle, light switch, slide cabinet, burners, hinge cabinet).
 
 ``FrankaKitchen-v1`` (gymnasium-robotics) drives the 7-joint Panda arm and
 its two fingers with *position servos* (kp 870 on joints 1-4, 120 on 5-7,
