@@ -367,7 +367,7 @@ SUBTASKS = {
     # Burner knobs: grip the knob, turn the wrist about the knob's (y) axis.
     "bottom burner": Part("knob2_site", 11, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
                           twist=-1.0, lead=0.4),
-    # Top burner: the same, but move in at 2 cm per step. At full speed the hand swung 4-5 cm to the left on the
+    # Top burner: the same, but move in at 2 cm per step. At full speed the hand swung 4-6 cm to the left on the
     # way in (the right finger touched the light switch lever 12 cm left of the knob, the left one landed on the
     # knob): 0 of 20 turned it.
     "top burner": Part("knob4_site", 15, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
