@@ -1,4 +1,4 @@
-"""Scripted demonstrators for Franka Kitchen (microwave, kettle, light switch, slide cabinet, burners).
+"""Scripted demonstrators for Franka Kitchen (microwave, kettle, light switch, slide cabinet, burners, hinge cabinet).
 
 ``FrankaKitchen-v1`` (gymnasium-robotics) drives the 7-joint Panda arm and
 its two fingers with *position servos* (kp 870 on joints 1-4, 120 on 5-7,
@@ -47,7 +47,7 @@ __all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenD
 ENV_ID = "dtp/FrankaKitchen-v0"
 EPISODE_STEPS = 400  # D4RL evaluates 280 steps; our scripted chain needs about 270-300 for the four targets
 TARGET_TASKS = ("microwave", "kettle", "light switch", "slide cabinet")  # D4RL's target set, in D4RL's order
-ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet")
+ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet", "hinge cabinet")
 DT = 0.08            # s per env step (frame_skip 40 x 2 ms)
 VELOCITY_SCALE = 2.0  # rad/s per unit of action
 
@@ -261,14 +261,18 @@ class Part:
         the world y axis by ``twist`` x the joint angle (knobs).
     lead : float
         How far ahead along the joint the drive aims (joint units).
+    move_in_step : float or None
+        Longest end-effector step while moving in from the approach point (m per env step); None: the
+        demonstrator's ``speed``. A fast move-in swings the hand sideways by a few cm before it settles.
     """
 
     def __init__(self, site, joint, drive_to, contact, approach, grip, twist=0.0, lead=0.2, axes=FORWARD,
-                 drive_steps=60, push=(0.0, 0.0, 0.0)):
+                 drive_steps=60, push=(0.0, 0.0, 0.0), move_in_step=None):
         self.site, self.joint, self.drive_to = site, joint, drive_to
         self.contact, self.approach = np.asarray(contact, float), np.asarray(approach, float)
         self.push = np.asarray(push, float)
         self.grip, self.twist, self.lead, self.axes, self.drive_steps = grip, twist, lead, axes, drive_steps
+        self.move_in_step = move_in_step
 
     def passed(self, qpos):
         start = 0.0
@@ -286,7 +290,10 @@ class Part:
             target = contact + self.approach
             return target, self.axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
         if phase == 1:  # move in
-            return contact, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
+            target = contact
+            if self.move_in_step is not None and np.linalg.norm(contact - ee) > self.move_in_step:
+                target = ee + (contact - ee) * self.move_in_step / np.linalg.norm(contact - ee)
+            return target, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
         if phase == 2:  # close the fingers
             return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
         if phase == 3:  # drive the joint
@@ -360,9 +367,17 @@ SUBTASKS = {
     # Burner knobs: grip the knob, turn the wrist about the knob's (y) axis.
     "bottom burner": Part("knob2_site", 11, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
                           twist=-1.0, lead=0.4),
+    # Top burner: the same, but move in at 2 cm per step. At full speed the hand swung 4-6 cm to the left on the
+    # way in (the right finger touched the light switch lever 12 cm left of the knob, the left one landed on the
+    # knob): 0 of 20 turned it.
     "top burner": Part("knob4_site", 15, -0.75, contact=[0.0, -0.03, 0.0], approach=[0.0, -0.1, 0.0], grip=True,
-                       twist=-1.0, lead=0.4),
+                       twist=-1.0, lead=0.4, move_in_step=0.02),
     "kettle": Kettle(),
+    # Hinge cabinet: grip the right door's vertical handle bar and pull it round the door's hinge (it opens towards
+    # the robot), like the microwave; move in at 2 cm per step (at full speed: 20/20, but every episode's first
+    # grip slipped and was made again).
+    "hinge cabinet": Part("hinge_site2", 21, 1.25, contact=[0.0, 0.0, 0.0], approach=[0.0, -0.12, 0.0], grip=True,
+                          lead=0.25, move_in_step=0.02),
 }
 PHASES = {"kettle": 8}  # phases per subtask (Parts have 6)
 
@@ -516,7 +531,7 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
 # demonstrator gives for the state actually reached is recorded, so the data show how to come back to the path.
 PERTURBATION_STD = (0.0, 0.15)  # per-episode std of the perturbation, drawn uniformly in this range (action units)
 PERTURBATION_CORRELATION = 0.7  # AR(1) coefficient from step to step: drifts last a few steps, like a policy's bias
-OTHER_TASKS = ("bottom burner",)  # subtasks outside the target set whose controllers work (top burner does not)
+OTHER_TASKS = ("bottom burner", "top burner", "hinge cabinet")  # subtasks outside the target set (all that work)
 KIND_EPISODES = {"complete": (100, 2), "partial": (100, 4), "mixed": (100, 4)}  # episodes, full and quick mode
 
 
@@ -535,8 +550,8 @@ def task_orders(kind, rng):
     """The subtask order of one demonstration of dataset ``kind`` (D4RL's three definitions).
 
     * complete: the four targets in D4RL's order.
-    * partial: half the demonstrations do the four targets, the others three targets and a burner.
-    * mixed: three targets and a burner, in a random order; never the whole target set.
+    * partial: half the demonstrations do the four targets, the others three targets and one of ``OTHER_TASKS``.
+    * mixed: three targets and one of ``OTHER_TASKS``, in a random order; never the whole target set.
     """
     if kind == "complete" or (kind == "partial" and rng.random() < 0.5):
         return list(TARGET_TASKS)
