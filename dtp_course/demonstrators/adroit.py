@@ -94,7 +94,7 @@ class HandKinematics:
 
     def ik_step(self, qpos_robot, palm_now, palm_target, memory, palm_axes=None, turn_weight=0.3,
                 damping=0.05, max_step=0.05, gain=2.5, integral_gain=0.05, damping_gain=3.0, rest_gain=0.02,
-                integral_zone=0.06):
+                integral_zone=0.06, limits=None):
         """Arm joint targets that move the palm from ``palm_now`` towards ``palm_target``.
 
         Damped least squares on the palm site's Jacobian ``J`` (arm joints),
@@ -108,6 +108,8 @@ class HandKinematics:
         ``integral_zone`` (m) of its target and works off gravity's sag, the
         last term brakes the heavy, underdamped arm. ``memory`` (a dict, empty
         at the start of an episode) keeps the bias and the previous ``q``.
+        ``limits`` (low, high), if given, replaces the joint limits the
+        targets are clipped to (the joints at a limit are still dropped).
 
         Returns
         -------
@@ -143,6 +145,8 @@ class HandKinematics:
         bias = np.clip(memory.get("bias", 0.0) + near * integral_gain * dq, -0.3, 0.3)
         velocity = q - memory.get("q", q)
         memory.update(bias=bias, q=q.copy())
+        if limits is not None:
+            low, high = limits
         return np.clip(q + gain * dq + bias - damping_gain * velocity, low, high)
 
     def palm_axes(self, qpos_robot):
@@ -246,7 +250,7 @@ class AdroitDemonstrator:
 
 
 class DoorDemonstrator(AdroitDemonstrator):
-    """Door: hook the lever near its tip, press it down rolling the palm with it, pull, then haul outwards.
+    """Door: press the lever down, pull the door ajar, go round its free edge and push it open from inside.
 
     Phases: 0 reach the grip point (18 cm along the lever from its pivot;
     the lever ends at 20 cm, and gripping near the tip gives the press the
@@ -255,12 +259,25 @@ class DoorDemonstrator(AdroitDemonstrator):
     latch, until the latch passes 1.3 rad (measured: the door swings freely
     from about 1.3 rad; at 1.2 the bolt still drags), 3 pull the grip point,
     slid to 14 cm along the lever, round the hinge (aim 0.25 rad ahead, the
-    palm yawing with the door), 4 from a hinge angle of 0.8 rad haul the
-    closed hand straight out from the door face (30 cm), so the fingertips
-    keep hooking the lever after the palm's reach runs out.
-    The arm's joint limits (ARRy -0.75, ARRz 2 rad, WRJ0) stop the pull at a
-    door angle of about 1.0-1.45 rad, around the env's 1.35 rad goal, so
-    this demonstrator succeeds in only some episodes (data/cards/adroit.md).
+    palm yawing with the door) until the door is 0.25 rad open. Then the
+    hand lets go and goes round the door's free edge, on waypoints fixed to
+    the swinging door (door frame: x along the door from the hinge, y out of
+    its outer face): 4 back out to 27 cm in front of the door (clear of the
+    lever), 5 out past the free edge (70 cm from the hinge), 6 in behind the
+    door (10 cm behind its plane), 7 push: the palm aims at a point 50 cm
+    from the hinge, 9 cm behind the door and 0.3 rad ahead of it, so the
+    back of the hand sweeps the door's inner face open. The push flings the
+    door (up to 5 rad/s) against its 1.57 rad stop, where its hinge friction
+    holds it.
+    Why not pull it open by the lever: the lever stands 15 cm out from the
+    door face, and at a door angle of 1.35 rad that point is 2-12 cm beyond
+    the arm's reach for doors placed to the right (the arm's yaw ARRy ends
+    at 0.75 rad); the pull stalled at 0.7-1.45 rad (2/50 successes). The
+    door's inner face near the free edge is within reach at every angle.
+    Time is the constraint (the door must be past 1.35 rad by step 175), so
+    the moves round the door use a larger gain and step and drive the arm's
+    slide (ARTz, the slowest joint) with its full control range (servo
+    targets up to 1.25 m, past its 0.5 m joint limit: more force).
 
     Observation (39): qpos[1:28] (ARTz is left out), latch, hinge, palm,
     handle, palm - handle, door-open flag. ARTz is recovered from the palm
@@ -281,8 +298,28 @@ class DoorDemonstrator(AdroitDemonstrator):
     pull_turn_weight = 0.1
     pull_gain = 2.5
     pull_step = 0.1      # m: longest palm step the pull asks for
-    haul_from = 0.8      # rad of door angle where the pull turns into the haul
-    haul_out = 0.3       # m: the haul aims this far out from the lever, along the door's outward normal
+    release_at = 0.25    # rad of door angle: the hand lets go of the lever and goes round the door
+    # Waypoints round the door, (m along the door from the hinge, m out of its outer face), in the door's frame;
+    # each phase ends when the palm has passed the given coordinate (or after round_steps).
+    back_out = (-0.45, -0.27)  # ends in front of y = -0.22 (the lever is at -0.15 to -0.17)
+    past_edge = (-0.70, -0.22)  # ends beyond x = -0.60 (the free edge's outer surface is at -0.56)
+    behind = (-0.65, 0.10)      # ends behind y = 0.02 (the door's inner face is at 0.05)
+    push_point = (-0.50, 0.09)  # pushed round the hinge push_lead ahead of the door
+    back_out_done, past_edge_done, behind_done = -0.22, -0.60, 0.02  # m (door frame y, x, y)
+    round_steps = 30     # longest a move round the door may take (steps)
+    push_lead = 0.3      # rad
+    round_height = -0.08  # m: palm height round the door, relative to the closed lever's handle site
+    round_gain = 4.0
+    round_step = 0.2     # m: longest palm step asked for round the door
+    round_turn_weight = 0.1  # the palm keeps the orientation it let go with
+
+    def __init__(self, action_noise=0.0):
+        super().__init__(action_noise)
+        kin = self.kinematics
+        low, high = kin.q_low[kin.arm].copy(), kin.q_high[kin.arm].copy()
+        slide = kin.joint("ARTz")
+        low[0], high[0] = kin.model.actuator_ctrlrange[slide] / kin.ctrl_per_rad[slide]  # -0.75, 1.25 m
+        self.round_limits = (low, high)
 
     def read(self, observation):
         kin = self.kinematics
@@ -293,20 +330,34 @@ class DoorDemonstrator(AdroitDemonstrator):
         q[0] = np.dot(palm - base_palm, kin.data.xaxis[0])
         return dict(q=q, palm=palm, handle=observation[32:35], latch=observation[27], hinge=observation[28])
 
+    def door_point(self, point, angle):
+        """World position of ``point`` (m, door frame: along the door from the hinge, out of its face), door at ``angle``."""
+        rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+        return np.r_[self.hinge[:2] + rotation @ np.asarray(point), self.handle_height + self.round_height]
+
     def plan(self, s):
         if self.phase == 0 and self.phase_steps == 1:
             # The hinge is 0.31 m right of and 0.15 m behind the handle of the closed door (model geometry).
             self.hinge = s["handle"] + [0.31, 0.15, 0.0]
             self.handle_height = s["handle"][2]
         grasp = self.lever_point(s, self.grip_at)
+        door = s["hinge"]
         if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < self.reach_tolerance or self.phase_steps > 40):
             self.next_phase()
         if self.phase == 1 and self.phase_steps > 6:
             self.next_phase()
         if self.phase == 2 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
             self.next_phase()
-        if self.phase == 3 and s["hinge"] > self.haul_from:
+        if self.phase == 3 and door > self.release_at:
             self.next_phase()
+            self.release_axes = self.kinematics.palm_axes(s["q"])
+            self.memory.clear()  # the press's integral bias would fight the moves round the door
+        if 4 <= self.phase <= 6:
+            rotation = np.array([[np.cos(door), np.sin(door)], [-np.sin(door), np.cos(door)]])
+            x, y = rotation @ (s["palm"][:2] - self.hinge[:2])  # the palm in the door's frame
+            passed = {4: y < self.back_out_done, 5: x < self.past_edge_done, 6: y > self.behind_done}[self.phase]
+            if passed or self.phase_steps > self.round_steps:
+                self.next_phase()
         # The palm rolls with the lever (about the world y axis; the forearm's ARRz does it).
         roll = min(s["latch"], self.max_roll)
         axes = np.array([[np.cos(roll), 0, np.sin(roll)], [0, 1, 0], [-np.sin(roll), 0, np.cos(roll)]]) @ self.start_axes
@@ -318,22 +369,23 @@ class DoorDemonstrator(AdroitDemonstrator):
             if s["latch"] < 0.8:
                 return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose, axes, 0.3
             return self.lever_point(dict(s, latch=s["latch"] + self.press_lead), self.grip_at), self.closed_pose, axes, 0.3
-        # Pull and haul: the palm also yaws with the door (it swings about +z).
-        door = s["hinge"]
-        axes = np.array([[np.cos(door), -np.sin(door), 0], [np.sin(door), np.cos(door), 0], [0, 0, 1]]) @ axes
-        if self.phase == 3:  # lead the grip point round the hinge
+        if self.phase == 3:  # lead the grip point round the hinge, the palm also yawing with the door (about +z)
+            axes = np.array([[np.cos(door), -np.sin(door), 0], [np.sin(door), np.cos(door), 0], [0, 0, 1]]) @ axes
             grip = self.lever_point(s, self.pull_grip_at)
             radius = grip[:2] - self.hinge[:2]
             turn = self.pull_lead
             ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
             return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
-        # Haul: a point 0.42 m out from the hinge along the door, haul_out beyond the lever's 0.15 m standoff.
-        rotation = np.array([[np.cos(door), -np.sin(door)], [np.sin(door), np.cos(door)]])
-        out = self.hinge[:2] + rotation @ [-0.42, -0.15 - self.haul_out]
-        return np.r_[out, self.handle_height - 0.08], self.closed_pose, axes, 0.0
+        if self.phase <= 6:
+            waypoint = {4: self.back_out, 5: self.past_edge, 6: self.behind}[self.phase]
+            return self.door_point(waypoint, door), self.open_pose, self.release_axes, self.round_turn_weight
+        return (self.door_point(self.push_point, door + self.push_lead), self.open_pose, self.release_axes,
+                self.round_turn_weight)
 
     def ik_settings(self):
-        if self.phase >= 3:  # the pull drags the door: longer palm steps
+        if self.phase >= 4:  # round the door and push: fast moves, the slide driven with its full control range
+            return dict(gain=self.round_gain, max_step=self.round_step, limits=self.round_limits)
+        if self.phase == 3:  # the pull drags the door: longer palm steps
             return dict(gain=self.pull_gain, max_step=self.pull_step)
         if self.phase == 2:  # the latch's friction (5 N m) needs the integral term at once
             return dict(gain=self.arm_gain, integral_gain=0.2)
