@@ -262,7 +262,8 @@ class DoorDemonstrator(AdroitDemonstrator):
     palm yawing with the door) until the door is 0.25 rad open. Then the
     hand lets go and goes round the door's free edge, on waypoints fixed to
     the swinging door (door frame: x along the door from the hinge, y out of
-    its outer face): 4 back out to 27 cm in front of the door (clear of the
+    its outer face; at the height the hand let go at, so it does not lift
+    the lever): 4 back out to 27 cm in front of the door (clear of the
     lever), 5 out past the free edge (70 cm from the hinge), 6 in behind the
     door (10 cm behind its plane), 7 push: the palm aims at a point 50 cm
     from the hinge, 9 cm behind the door and 0.3 rad ahead of it, so the
@@ -287,12 +288,18 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
-    grip_at = 0.18       # m from the lever's pivot while reaching and pressing
+    grip_at = 0.145      # m from the lever's pivot while reaching and pressing (0.14-0.155 measured: 44-48/50; 0.18 put the low doors' press into the table)
     pull_grip_at = 0.14  # m from the pivot while pulling (the hand slid off the tip when it pulled at 0.18)
     reach_tolerance = 0.04  # m: the reach ends this close to the grip point (the fingers meet the lever)
+    reach_step = 0.08    # m: longest palm step the reach asks for
+    reach_slow_within = 0.12  # m: farther from the grip point than this the reach goes faster
+    reach_fast_gain = 4.0
+    reach_fast_step = 0.2
     max_roll = 1.8       # rad: the forearm roll (ARRz) reaches 2 rad
     press_lead = 0.6     # rad: the press aims this far ahead along the lever's arc
     press_steps = 80     # steps of pressing before pulling anyway
+    press_floor = 0.08   # m: lowest palm height the press aims at (the little finger hit the table below ~0.05)
+    press_grip_min = 0.1  # m from the pivot: nearest the press aim slides towards it
     latch_open = 1.3     # rad
     pull_lead = 0.25     # rad: how far round the hinge the pull aims ahead of the lever
     pull_turn_weight = 0.1
@@ -308,7 +315,6 @@ class DoorDemonstrator(AdroitDemonstrator):
     back_out_done, past_edge_done, behind_done = -0.22, -0.60, 0.02  # m (door frame y, x, y)
     round_steps = 30     # longest a move round the door may take (steps)
     push_lead = 0.3      # rad
-    round_height = -0.08  # m: palm height round the door, relative to the closed lever's handle site
     round_gain = 4.0
     round_step = 0.2     # m: longest palm step asked for round the door
     round_turn_weight = 0.1  # the palm keeps the orientation it let go with
@@ -333,7 +339,7 @@ class DoorDemonstrator(AdroitDemonstrator):
     def door_point(self, point, angle):
         """World position of ``point`` (m, door frame: along the door from the hinge, out of its face), door at ``angle``."""
         rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
-        return np.r_[self.hinge[:2] + rotation @ np.asarray(point), self.handle_height + self.round_height]
+        return np.r_[self.hinge[:2] + rotation @ np.asarray(point), self.round_height]
 
     def plan(self, s):
         if self.phase == 0 and self.phase_steps == 1:
@@ -341,6 +347,7 @@ class DoorDemonstrator(AdroitDemonstrator):
             self.hinge = s["handle"] + [0.31, 0.15, 0.0]
             self.handle_height = s["handle"][2]
         grasp = self.lever_point(s, self.grip_at)
+        self.reach_distance = np.linalg.norm(s["palm"] - grasp)
         door = s["hinge"]
         if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < self.reach_tolerance or self.phase_steps > 40):
             self.next_phase()
@@ -351,6 +358,7 @@ class DoorDemonstrator(AdroitDemonstrator):
         if self.phase == 3 and door > self.release_at:
             self.next_phase()
             self.release_axes = self.kinematics.palm_axes(s["q"])
+            self.round_height = s["palm"][2]  # the moves round the door keep the height the hand let go at
             self.memory.clear()  # the press's integral bias would fight the moves round the door
         if 4 <= self.phase <= 6:
             rotation = np.array([[np.cos(door), np.sin(door)], [-np.sin(door), np.cos(door)]])
@@ -368,7 +376,11 @@ class DoorDemonstrator(AdroitDemonstrator):
         if self.phase == 2:  # press the lever down: first straight down, then aim further round the lever's arc
             if s["latch"] < 0.8:
                 return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose, axes, 0.3
-            return self.lever_point(dict(s, latch=s["latch"] + self.press_lead), self.grip_at), self.closed_pose, axes, 0.3
+            # Aim ahead round the arc, nearer the pivot if the grip point would take the hand into the table.
+            ahead = s["latch"] + self.press_lead
+            reach = (self.handle_height - self.press_floor) / max(np.sin(ahead), 1e-3)
+            distance = np.clip(reach, self.press_grip_min, self.grip_at)
+            return self.lever_point(dict(s, latch=ahead), distance), self.closed_pose, axes, 0.3
         if self.phase == 3:  # lead the grip point round the hinge, the palm also yawing with the door (about +z)
             axes = np.array([[np.cos(door), -np.sin(door), 0], [np.sin(door), np.cos(door), 0], [0, 0, 1]]) @ axes
             grip = self.lever_point(s, self.pull_grip_at)
@@ -390,7 +402,9 @@ class DoorDemonstrator(AdroitDemonstrator):
         if self.phase == 2:  # the latch's friction (5 N m) needs the integral term at once
             return dict(gain=self.arm_gain, integral_gain=0.2)
         if self.phase == 0:
-            return dict(gain=self.arm_gain, max_step=0.08)
+            if self.reach_distance > self.reach_slow_within:
+                return dict(gain=self.reach_fast_gain, max_step=self.reach_fast_step)
+            return dict(gain=self.arm_gain, max_step=self.reach_step)
         return dict(gain=self.arm_gain)
 
     def lever_point(self, s, distance):
