@@ -82,7 +82,7 @@ def test_relocate_demonstrator_action_is_a_function_of_observation_and_phase():
 
 
 def test_door_demonstrator_opens_the_door_on_a_seed_it_solves():
-    """Env seed 3 is one of the 2 episodes in 50 (seeds 0..49) it solves: latch turned, door past 1.35 rad."""
+    """Env seed 3 (one of the 48 episodes in 50, seeds 0..49, it solves): latch turned, door past 1.35 rad."""
     env = gym.make("AdroitHandDoor-v1")
     demonstrator = adroit.DoorDemonstrator()
     demonstrator.reset(np.random.default_rng(3))

@@ -14,7 +14,8 @@ those joint targets to actions (:meth:`HandKinematics.to_action`).
 * The **fingers** follow grasp primitives: open, or closed around an object.
 
 Measured (50 seeded episodes, ``results/adroit_demonstrators.csv``): hammer
-50/50, relocate 48/50, door 2/50 (it opens the door part way), pen 0/50.
+50/50, relocate 48/50, door 48/50 (it goes round the door and pushes it open
+from inside), pen 0/50.
 
 Each demonstrator reads only its observation (everything it needs, the
 handle, the hammer, the nail, the ball, is in there) plus a few numbers it
@@ -252,18 +253,20 @@ class AdroitDemonstrator:
 class DoorDemonstrator(AdroitDemonstrator):
     """Door: press the lever down, pull the door ajar, go round its free edge and push it open from inside.
 
-    Phases: 0 reach the grip point (18 cm along the lever from its pivot;
-    the lever ends at 20 cm, and gripping near the tip gives the press the
-    torque the latch's friction needs), 1 close the hand, 2 press: the palm
-    aims ahead along the lever's arc while the forearm (ARRz) rolls with the
-    latch, until the latch passes 1.3 rad (measured: the door swings freely
-    from about 1.3 rad; at 1.2 the bolt still drags), 3 pull the grip point,
+    Phases: 0 reach the grip point (14.5 cm along the lever from its pivot;
+    the lever ends at 20 cm: the press needs torque against the latch's
+    friction, but gripped at 18 cm the press of low doors ran the hand into
+    the table; fast until 12 cm from it), 1 close the hand, 2 press: the palm
+    aims ahead along the lever's arc (never below 8 cm above the table)
+    while the forearm (ARRz) rolls with the latch, until the latch passes
+    1.3 rad (measured: the door swings freely from about 1.3 rad; at 1.2 the
+    bolt still drags), 3 pull the grip point,
     slid to 14 cm along the lever, round the hinge (aim 0.25 rad ahead, the
     palm yawing with the door) until the door is 0.25 rad open. Then the
     hand lets go and goes round the door's free edge, on waypoints fixed to
-    the swinging door (door frame: x along the door from the hinge, y out of
-    its outer face; at the height the hand let go at, so it does not lift
-    the lever): 4 back out to 27 cm in front of the door (clear of the
+    the swinging door (door frame: origin at the hinge, x along the closed
+    door's x, so the door lies at x < 0, y out of its outer face; at the
+    height the hand let go at, so it does not lift the lever): 4 back out to 27 cm in front of the door (clear of the
     lever), 5 out past the free edge (70 cm from the hinge), 6 in behind the
     door (10 cm behind its plane), 7 push: the palm aims at a point 50 cm
     from the hinge, 9 cm behind the door and 0.3 rad ahead of it, so the
@@ -288,7 +291,7 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
-    grip_at = 0.145      # m from the lever's pivot while reaching and pressing (0.14-0.155 measured: 44-48/50; 0.18 put the low doors' press into the table)
+    grip_at = 0.145      # m from the lever's pivot while reaching and pressing (0.14-0.155: 44-48/50 successes)
     pull_grip_at = 0.14  # m from the pivot while pulling (the hand slid off the tip when it pulled at 0.18)
     reach_tolerance = 0.04  # m: the reach ends this close to the grip point (the fingers meet the lever)
     reach_step = 0.08    # m: longest palm step the reach asks for
@@ -306,7 +309,7 @@ class DoorDemonstrator(AdroitDemonstrator):
     pull_gain = 2.5
     pull_step = 0.1      # m: longest palm step the pull asks for
     release_at = 0.25    # rad of door angle: the hand lets go of the lever and goes round the door
-    # Waypoints round the door, (m along the door from the hinge, m out of its outer face), in the door's frame;
+    # Waypoints round the door, (x, y) in m in the door's frame (x < 0 along the door, y out of its outer face);
     # each phase ends when the palm has passed the given coordinate (or after round_steps).
     back_out = (-0.45, -0.27)  # ends in front of y = -0.22 (the lever is at -0.15 to -0.17)
     past_edge = (-0.70, -0.22)  # ends beyond x = -0.60 (the free edge's outer surface is at -0.56)
@@ -337,7 +340,7 @@ class DoorDemonstrator(AdroitDemonstrator):
         return dict(q=q, palm=palm, handle=observation[32:35], latch=observation[27], hinge=observation[28])
 
     def door_point(self, point, angle):
-        """World position of ``point`` (m, door frame: along the door from the hinge, out of its face), door at ``angle``."""
+        """World position of ``point`` (m, door frame, see the class docstring) with the door at ``angle`` (rad)."""
         rotation = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
         return np.r_[self.hinge[:2] + rotation @ np.asarray(point), self.round_height]
 
