@@ -261,7 +261,7 @@ class DoorDemonstrator(AdroitDemonstrator):
     while the forearm (ARRz) rolls with the latch, until the latch passes
     1.3 rad (measured: the door swings freely from about 1.3 rad; at 1.2 the
     bolt still drags), 3 pull the grip point,
-    slid to 14 cm along the lever, round the hinge (aim 0.25 rad ahead, the
+    slid to 12 cm along the lever, round the hinge (aim 0.25 rad ahead, the
     palm yawing with the door) until the door is 0.25 rad open. Then the
     hand lets go and goes round the door's free edge, on waypoints fixed to
     the swinging door (door frame: origin at the hinge, x along the closed
@@ -292,7 +292,7 @@ class DoorDemonstrator(AdroitDemonstrator):
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
     grip_at = 0.145      # m from the lever's pivot while reaching and pressing (0.14-0.155: 44-48/50 successes)
-    pull_grip_at = 0.14  # m from the pivot while pulling (the hand slid off the tip when it pulled at 0.18)
+    pull_grip_at = 0.12  # m from the pivot while pulling (at 0.14 the grip slipped in 6 of 20 noisy episodes)
     reach_tolerance = 0.04  # m: the reach ends this close to the grip point (the fingers meet the lever)
     reach_step = 0.08    # m: longest palm step the reach asks for
     reach_slow_within = 0.12  # m: farther from the grip point than this the reach goes faster
