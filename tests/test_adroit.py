@@ -81,12 +81,14 @@ def test_relocate_demonstrator_action_is_a_function_of_observation_and_phase():
     np.testing.assert_array_equal(demonstrator(observation), with_memory)
 
 
-def test_door_demonstrator_opens_the_door_on_a_seed_it_solves():
-    """Env seed 3 (one of the 48 episodes in 50, seeds 0..49, it solves): latch turned, door past 1.35 rad."""
+@pytest.mark.parametrize("seed", [0, 3])
+def test_door_demonstrator_opens_the_door(seed):
+    """Latch turned, door past 1.35 rad for 25 steps. It solves 48 of env seeds 0..49; the lever pull of
+    2026-12-12 solved 2 (seed 3 among them; on seed 0 it stopped at 0.97 rad)."""
     env = gym.make("AdroitHandDoor-v1")
     demonstrator = adroit.DoorDemonstrator()
-    demonstrator.reset(np.random.default_rng(3))
-    observation, _ = env.reset(seed=3)
+    demonstrator.reset(np.random.default_rng(seed))
+    observation, _ = env.reset(seed=seed)
     successes = []
     for _ in range(adroit.TASKS["door"][1]):
         observation, _, _, _, info = env.step(demonstrator(observation))
