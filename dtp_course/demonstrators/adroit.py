@@ -266,8 +266,9 @@ class DoorDemonstrator(AdroitDemonstrator):
     hand lets go and goes round the door's free edge, on waypoints fixed to
     the swinging door (door frame: origin at the hinge, x along the closed
     door's x, so the door lies at x < 0, y out of its outer face; at the
-    height the hand let go at, so it does not lift the lever): 4 back out to 27 cm in front of the door (clear of the
-    lever), 5 out past the free edge (70 cm from the hinge), 6 in behind the
+    height the hand let go at, so it does not lift the lever): 4 back out
+    to 27 cm in front of the door (clear of the lever), 5 out past the free
+    edge (70 cm from the hinge), 6 in behind the
     door (10 cm behind its plane), 7 push: the palm aims at a point 50 cm
     from the hinge, 9 cm behind the door and 0.3 rad ahead of it, so the
     back of the hand sweeps the door's inner face open. The push flings the
@@ -352,7 +353,7 @@ class DoorDemonstrator(AdroitDemonstrator):
         grasp = self.lever_point(s, self.grip_at)
         self.reach_distance = np.linalg.norm(s["palm"] - grasp)
         door = s["hinge"]
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < self.reach_tolerance or self.phase_steps > 40):
+        if self.phase == 0 and (self.reach_distance < self.reach_tolerance or self.phase_steps > 40):
             self.next_phase()
         if self.phase == 1 and self.phase_steps > 6:
             self.next_phase()
