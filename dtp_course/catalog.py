@@ -210,9 +210,10 @@ def _adroit_recipes():
             env_id=env_id,
             expert=demonstrator(),
             make_behaviour=lambda space, demonstrator=demonstrator: demonstrator(action_noise=ADROIT_NOISE),
-            # 20k steps (a few minutes on one core; D4RL: 5000 episodes); relocate 200k: with 100 episodes RWDTP
-            # scored 56.6 ± 7.9, with 300 89.4 ± 6.4 (p = 0, K = 50, 50 evaluation episodes; data/cards/adroit.md)
-            n_episodes=(200_000 if task == "relocate" else 20_000) // steps,
+            # 200k steps: 1000 episodes, pen 2000 (D4RL: 5000; about 2.5 min per task on a free core). Relocate's
+            # RWDTP scored 56.6 ± 7.9 with 100 episodes, 89.4 ± 6.4 with 300, 102.0 ± 5.1 with 1000 (p = 0, K = 50,
+            # 50 evaluation episodes; data/cards/adroit.md)
+            n_episodes=200_000 // steps,
             quick_episodes=4,
             seed=100_000 + 10_000 * task_index,
             description=f"{env_id}, expert: {steps}-step episodes of the scripted {task} demonstrator "
