@@ -294,8 +294,10 @@ ADROIT_TASKS = ("door", "hammer", "relocate", "pen")
 #   p = 1, gamma = 0.99, K = 100 -> 37.0 ± 7.0 (75.4); p = 0, K = 50 -> 56.6 ± 7.9 (54.0); p = 0, K = 100 -> 57.4 ± 7.7
 #   (65.1): the return weighting costs up to 30 points (relocate's returns grow with how long the ball sits at the
 #   target, so a few episodes carry the weight); K = 100 is no better than 50 at p = 0.
-# hammer: p = 4 -> 101.0 ± 2.0 (105.6); p = 0 -> 86.7 ± 5.4 (95.1). door (grid's 10 episodes): p = 4 -> 60.8,
-#   p = 0 -> 88.5 (87.7 ± 24.8 over evaluation seeds 0..4). No single p met the bar on both door and hammer.
+# hammer: p = 4 -> 101.0 ± 2.0 (105.6); p = 0 -> 86.7 ± 5.4 (95.1); re-checked on the 200k-step data (env seeds
+#   30000..30099, 100 episodes): p = 4 99.7 ± 1.9, p = 1 100.1 ± 1.6, p = 0 69.8 ± 5.0 (35 failed episodes).
+# door (grid's 10 episodes): p = 4 -> 60.8, p = 0 -> 88.5 (87.7 ± 24.8 over evaluation seeds 0..4). No single p met
+#   the bar on both door and hammer.
 ADROIT_RWDTP = dict(p=0.0, n_estimators=50)
 ADROIT_RWDTP_P = {"hammer": 4.0}  # per-task p where the measurements above say so
 
