@@ -310,12 +310,12 @@ def adroit_rwdtp_settings(task):
 # Adroit RCDTP starts at the capped target too, as in Table 1. With the data's action noise many episodes beat the
 # noiseless demonstrator: relocate's best return is 3408 against a reference of 1677. Seed 0, 50 episodes
 # (300-episode relocate data): target 3408 -> 45.2 ± 9.1, capped 1677 -> 77.6 ± 7.4.
-# Adroit RCDTP: K = 300, not the paper's 1000 ("adjust K to the dataset size": ours are 20k-200k steps, D4RL's
+# Adroit RCDTP: K = 300, not the paper's 1000 ("adjust K to the dataset size": ours are 200k steps, D4RL's
 # Adroit expert sets 0.5-1M). Chosen on a validation block the grid never plays (env seeds 30000..30099, 100
 # episodes, ± one standard error; depth 6, capped target), K = 100 / 300 / 1000:
 #   relocate (200k steps) 95.3 ± 4.0 / 98.9 ± 3.5 / 85.4 ± 4.6 (7, 4 and 14 of 100 episodes failed, score < 10;
-#   depth 8: K = 300 101.6 ± 3.2, K = 1000 93.3 ± 4.0), door 87.8 ± 3.2 / 91.9 ± 2.8 / 84.2 ± 3.8, hammer
-#   98.5 ± 1.9 / 99.2 ± 1.8 / 98.5 ± 1.7, pen 100.8 ± 3.0 at every K. Fit seconds at K = 300 (beside another job):
+#   depth 8: K = 300 101.6 ± 3.2, K = 1000 93.3 ± 4.0); on the earlier 20k-step data door 87.8 ± 3.2 / 91.9 ± 2.8 /
+#   84.2 ± 3.8, hammer 98.5 ± 1.9 / 99.2 ± 1.8 / 98.5 ± 1.7, pen 100.8 ± 3.0 at every K. Fit seconds at K = 300 (beside another job):
 #   relocate 74 (2 threads), door 51, hammer 22, pen 41 (1 thread).
 ADROIT_RCDTP = dict(n_estimators=300)
 
