@@ -315,8 +315,8 @@ def adroit_rwdtp_settings(task):
 # episodes, ± one standard error; depth 6, capped target), K = 100 / 300 / 1000:
 #   relocate (200k steps) 95.3 ± 4.0 / 98.9 ± 3.5 / 85.4 ± 4.6 (7, 4 and 14 of 100 episodes failed, score < 10;
 #   depth 8: K = 300 101.6 ± 3.2, K = 1000 93.3 ± 4.0); on the earlier 20k-step data door 87.8 ± 3.2 / 91.9 ± 2.8 /
-#   84.2 ± 3.8, hammer 98.5 ± 1.9 / 99.2 ± 1.8 / 98.5 ± 1.7, pen 100.8 ± 3.0 at every K. Fit seconds at K = 300 (beside another job):
-#   relocate 74 (2 threads), door 51, hammer 22, pen 41 (1 thread).
+#   84.2 ± 3.8, hammer 98.5 ± 1.9 / 99.2 ± 1.8 / 98.5 ± 1.7, pen 100.8 ± 3.0 at every K. Fit seconds at K = 300
+#   (beside another job): relocate 74 (2 threads), door 51, hammer 22, pen 41 (1 thread, 20k steps).
 ADROIT_RCDTP = dict(n_estimators=300)
 
 
