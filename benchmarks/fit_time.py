@@ -18,7 +18,7 @@ import time
 import numpy as np
 import xgboost as xgb
 
-from dtp_course.data import load_dataset
+from dtp_course.store import load_dataset
 from dtp_course.evaluate import evaluate
 from dtp_course.policies import RCDTP, RWDTP
 

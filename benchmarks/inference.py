@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from dtp_course.data import load_dataset
+from dtp_course.store import load_dataset
 from dtp_course.policies import RCDTP, RWDTP, rcdtp_features
 from dtp_course.speed import per_call_seconds
 

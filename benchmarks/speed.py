@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from dtp_course import evaluate, load_dataset, reproduce, speed
+from dtp_course import evaluate, experiments, load_dataset, speed
 from dtp_course.baselines import train_baseline
 from dtp_course.policies import RCDTP, rcdtp_features
 
@@ -28,7 +28,11 @@ ALL = ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt")
 
 def fit(name, data, args):
     if name in ("rwdtp", "rcdtp"):
-        policy = reproduce.make_policy(name, seed=0).fit(data)
+        from dtp_course.experiments.settings import LOCOMOTION
+        from dtp_course.policies import RWDTP
+
+        Policy = RCDTP if name == "rcdtp" else RWDTP
+        policy = Policy(**LOCOMOTION.tree(name), seed=0, verbose=False).fit(data)
         return policy, f"K={policy.n_estimators} D={policy.max_depth}", None
     steps = args.dt_steps if name == "dt" else args.steps
     policy = train_baseline(name, data, steps=steps, seconds=args.seconds, seed=0,
@@ -53,7 +57,7 @@ def main():
     parser.add_argument("--steps", type=int, default=100_000, help="gradient-step budget (BC, CQL, IQL)")
     parser.add_argument("--dt-steps", type=int, default=5_000, help="gradient-step budget (DT)")
     parser.add_argument("--episodes", type=int, default=10)
-    parser.add_argument("--out", default=str(reproduce.results_dir() / "speed.csv"))
+    parser.add_argument("--out", default=str(experiments.results_dir() / "speed.csv"))
     args = parser.parse_args()
 
     data = load_dataset(args.dataset)

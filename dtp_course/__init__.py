@@ -2,30 +2,55 @@
 
 A thin helper package for the course notebooks: Minari dataset loading and
 making, return computation, the two policies, evaluation and plots.
+
+Importing the package is cheap: it registers the course's env ids
+(:func:`dtp_course.envs.register_envs`) and nothing else; the names below are
+imported from their modules on first use (PEP 562), so
+``from dtp_course import RWDTP`` costs what ``dtp_course.policies`` costs.
+
+| layer | modules |
+|---|---|
+| data | ``dataset`` (the container), ``minari_io`` (files), ``store`` (load / make), ``recipes`` |
+| makers | ``demonstrators``, ``envs``, ``rollout`` |
+| learners | ``returns``, ``policies`` (``trees``, ``fast_trees``), ``guided``, ``baselines`` |
+| scoring | ``evaluate``, ``experiments`` (settings, grids, tables), ``fit_cache``, ``plots`` |
 """
 
-import contextlib as _contextlib
-import io as _io
+import importlib
 import os as _os
 
 if not _os.environ.get("DISPLAY"):  # headless (CI, servers): render MuJoCo frames offscreen
     _os.environ.setdefault("MUJOCO_GL", "egl")
 
-with _contextlib.redirect_stderr(_io.StringIO()):
-    # gymnasium-robotics prints a notice on import about the *Dense* Adroit rewards, which we do not use
-    import gymnasium_robotics as _gymnasium_robotics  # noqa: F401
-
-from . import envs  # registers dtp/Racecar-v0, dtp/Hover-v0, dtp/HoverGoal-v0 (pybullet loads on make)
-from .data import OfflineDataset, list_datasets, load_dataset, make_dataset
-from .errors import DTPError
-from .evaluate import EvaluationResult, evaluate
-from .policies import RCDTP, RWDTP, load_policy
+from . import envs  # noqa: E402,F401  (registers every dtp/... env id; imports nothing heavy)
+from .errors import DTPError  # noqa: E402
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "OfflineDataset", "list_datasets", "load_dataset", "make_dataset",
-    "RWDTP", "RCDTP", "load_policy",
-    "evaluate", "EvaluationResult",
-    "DTPError",
-]
+_EXPORTS = {
+    "OfflineDataset": "dataset", "top_episodes": "dataset",
+    "load_dataset": "store", "make_dataset": "store", "list_datasets": "store",
+    "RWDTP": "policies", "RCDTP": "policies", "load_policy": "policies",
+    "evaluate": "evaluate", "EvaluationResult": "evaluate",
+    "Policy": "protocols", "Demonstrator": "protocols",
+}
+_SUBMODULES = {"plots", "experiments", "speed", "baselines", "guided", "returns", "policies", "dataset", "store",
+               "evaluate", "rollout", "recipes", "demonstrators", "fit_cache", "config", "minari_io", "trees",
+               "fast_trees", "protocols"}
+
+__all__ = ["DTPError", *_EXPORTS]
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'dtp_course' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS) | _SUBMODULES)

@@ -18,19 +18,19 @@ from .errors import DTPError
 
 
 def _datasets_list(args):
-    from .catalog import RECIPES
-    from .data import is_on_disk, list_datasets
+    from .store import is_on_disk, known_ids, list_datasets
 
     root = datasets_root()
+    ours = set(known_ids())
     print(f"datasets in {root}")
     for dataset_id in list_datasets():
         status = "on disk" if is_on_disk(dataset_id) else "made on first use"
-        source = "dtp-course" if dataset_id in RECIPES else "minari"
+        source = "dtp-course" if dataset_id in ours else "minari"
         print(f"  {dataset_id:40s} {status:18s} {source}")
 
 
 def _datasets_make(args):
-    from .data import load_dataset, make_dataset
+    from .store import load_dataset, make_dataset
 
     path = make_dataset(args.dataset_id, overwrite=args.overwrite)
     print(load_dataset(args.dataset_id))
@@ -38,7 +38,7 @@ def _datasets_make(args):
 
 
 def _train(args):
-    from .data import load_dataset
+    from .store import load_dataset
     from .policies import RCDTP, RWDTP
 
     dataset = load_dataset(args.dataset_id)
@@ -53,7 +53,7 @@ def _train(args):
 
 
 def _evaluate(args):
-    from .data import load_dataset
+    from .store import load_dataset
     from .evaluate import evaluate
     from .policies import load_policy
 
@@ -81,17 +81,17 @@ def _demonstrators_show(args):
 
 
 def _reproduce(args):
-    from . import reproduce
+    from . import experiments
 
-    make_cells, filename = reproduce.GRIDS[args.grid]
-    out = args.out or reproduce.results_dir() / filename
+    make_cells, filename = experiments.GRIDS[args.grid]
+    out = args.out or experiments.results_dir() / filename
     cells = [cell for cell in make_cells(args.seeds)
              if (not args.algorithm or cell["algorithm"] in args.algorithm)
              and (not args.dataset or any(part in cell["dataset_id"] for part in args.dataset))]
     if not cells:
-        raise SystemExit("no cells left after --algorithm/--dataset: check the spelling")
-    frame = reproduce.run_grid(cells, out)
-    print(reproduce.summarize(frame).to_string(index=False))
+        raise DTPError("no cells left after --algorithm/--dataset: check the spelling")
+    frame = experiments.run_grid(cells, out)
+    print(experiments.summarize(frame).to_string(index=False))
     print(f"rows in {out}")
 
 
@@ -139,7 +139,7 @@ def build_parser():
     show.add_argument("robot", choices=sorted(ROBOTS))
     show.set_defaults(run=_demonstrators_show)
 
-    from .reproduce import GRIDS
+    from .experiments.grids import GRIDS
 
     reproduce = commands.add_parser("reproduce", help="run a paper experiment grid into a CSV (resumable)")
     reproduce.add_argument("grid", choices=sorted(GRIDS))

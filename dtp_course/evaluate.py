@@ -14,7 +14,7 @@ import numpy as np
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from .data import OfflineDataset, _flatten_batch, normalized_score
+from .dataset import OfflineDataset, flatten_observations, normalized_score
 from .errors import InvalidInputError
 
 __all__ = ["evaluate", "EvaluationResult", "normalized_score"]
@@ -116,7 +116,7 @@ def evaluate(policy, env_or_dataset, episodes=10, seed=0, target_return=None, pr
     with tqdm(desc=f"evaluating on {env_id}", unit="step", leave=False, disable=not progress) as bar:
         while running.any():
             if not isinstance(single_obs_space, spaces.Box):
-                observations = _flatten_batch(single_obs_space, observations)
+                observations = flatten_observations(single_obs_space, observations)
             actions = policy.act(observations)
             observations, rewards, terminations, truncations, _ = envs.step(actions)
             policy.observe(rewards)

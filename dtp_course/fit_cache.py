@@ -1,17 +1,18 @@
 """Fitted tree policies kept on disk, so the grids fit each one only once.
 
 Table 1, the delayed-reward grid, the IQL grid and extra evaluation seeds often
-need the same fit: the same trees on the same data. A fit is named by what
-determines it:
+need the same fit: the same trees on the same data. A fit is named by
+everything that determines it:
 
-* the data: a hash of the dataset's actions, rewards and episode starts (so a
-  regenerated dataset, or delayed rewards, is a new fit). RWDTP with p = 0
-  (behaviour cloning) weighs every sample 1, so its rewards are left out: the
-  delayed-reward grid's DTP-BC cells share one fit;
+* the data: :func:`dtp_course.dataset.content_hash` of every array the fit
+  reads (observations included). RWDTP with p = 0 (behaviour cloning) weighs
+  every sample 1, so its rewards are left out: the delayed-reward grid's DTP-BC
+  cells share one fit;
 * the policy (``"rwdtp"`` / ``"rcdtp"``) and every setting;
 * the seed, **only when the settings make XGBoost random** (row or column
   subsampling). Without them XGBoost's ``hist`` method grows the same trees
-  whatever the seed, so seeds differ only in the evaluation episodes.
+  whatever the seed;
+* :data:`CACHE_VERSION` and the XGBoost version, so a change of either is a new fit.
 
 Files go to ``data/models/`` (quick mode ``data/models-quick/``), beside the
 datasets and, like them, git-ignored.
@@ -21,12 +22,11 @@ import hashlib
 import json
 import os
 
-import numpy as np
-
 from .config import datasets_root, quick_mode
+from .dataset import content_hash
 from .errors import CorruptFileError
-from .policies import load_policy
 
+CACHE_VERSION = 2  # 2: keyed on the data's content hash and the XGBoost version
 RANDOM_XGB_PARAMS = ("subsample", "colsample_bytree", "colsample_bylevel", "colsample_bynode")
 
 
@@ -45,22 +45,15 @@ def rewards_matter(algorithm, settings):
     return not (algorithm == "rwdtp" and float(settings.get("p", 1.0)) == 0.0)
 
 
-def dataset_fingerprint(dataset, with_rewards=True):
-    """Hex digest of what a fit reads besides observations: actions, rewards, episode starts."""
-    digest = hashlib.sha1()
-    arrays = (dataset.actions, dataset.rewards if with_rewards else np.empty(0), dataset.episode_starts,
-              np.asarray(dataset.observations.shape))
-    for array in arrays:
-        digest.update(np.ascontiguousarray(array).tobytes())
-    return digest.hexdigest()[:16]
-
-
 def fit_path(dataset, algorithm, seed, settings):
     """Where the fit of ``algorithm`` (``"rwdtp"`` / ``"rcdtp"``) with ``settings`` on ``dataset`` is kept."""
-    name = {"data": dataset_fingerprint(dataset, with_rewards=rewards_matter(algorithm, settings)),
-            "dataset_id": dataset.dataset_id, "algorithm": algorithm,
-            "settings": settings, "seed": seed if seed_matters(settings) else None}
-    digest = hashlib.sha1(json.dumps(name, sort_keys=True).encode()).hexdigest()[:16]
+    import xgboost
+
+    exclude = () if rewards_matter(algorithm, settings) else ("rewards",)
+    name = {"data": content_hash(dataset, exclude=exclude), "dataset_id": dataset.dataset_id,
+            "algorithm": algorithm, "settings": settings, "seed": seed if seed_matters(settings) else None,
+            "cache_version": CACHE_VERSION, "xgboost": xgboost.__version__}
+    digest = hashlib.sha256(json.dumps(name, sort_keys=True).encode()).hexdigest()[:20]
     return models_root() / f"{dataset.dataset_id.replace('/', '_')}-{algorithm}-{digest}.policy.json"
 
 
@@ -69,14 +62,14 @@ def fit_or_load(policy, dataset, path):
 
     ``fit_time_`` of a loaded policy is the time of the original fit.
     """
+    from .policies import load_policy
+
     if path.exists():
         try:
             return load_policy(path, env_id=dataset.env_id)
         except CorruptFileError:
-            path.unlink()  # an interrupted write: fit again
+            path.unlink()  # damaged: fit again
     policy.fit(dataset)
     path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_suffix(f".{os.getpid()}.tmp")
-    policy.save(partial)
-    partial.replace(path)  # atomic: a reader never sees half a file
+    policy.save(path)  # atomic: a reader never sees half a file
     return policy

@@ -27,16 +27,21 @@ features and weights; continuous actions use one multi-output regressor and
 are clipped to the action space.
 """
 
+import hashlib
 import json
+import math
+import os
 from pathlib import Path
 
 import numpy as np
+from sklearn.base import BaseEstimator
 
 from .errors import CorruptFileError, EnvironmentMismatchError, InvalidInputError, NotFittedError
 from .fast_trees import FlatTrees, all_finite
 from .returns import discounted_returns, return_weights, returns_to_go
 from .trees import (
     fit_xgboost,
+    model_bytes,
     model_from_text,
     model_to_text,
     predict_actions,
@@ -47,7 +52,8 @@ from .trees import (
 __all__ = ["RWDTP", "RCDTP", "rwdtp_weights", "rcdtp_features", "load_policy"]
 
 FILE_FORMAT = "dtp-course/policy"
-FILE_VERSION = 1
+FILE_VERSION = 2      # 2 added the model's SHA-256 and the class labels; version 1 files still load
+READS_VERSIONS = (1, 2)
 
 
 # ----------------------------------------------------------------------------- the data steps
@@ -87,15 +93,91 @@ def rcdtp_features(observations, returns_to_go, timesteps):
 
 # ----------------------------------------------------------------------------- shared plumbing
 
-class _TreePolicy:
-    """What both policies share: fitted state, checks, ``act``, save and load."""
+def _xgb_parameter_names():
+    """Keyword parameters of XGBoost's scikit-learn estimators that a tree policy passes through."""
+    import xgboost as xgb
+
+    names = set(xgb.XGBRegressor().get_params()) | {"min_split_loss"}
+    return names - {"n_estimators", "max_depth", "random_state", "callbacks", "kwargs", "gamma", "verbosity"}
+
+
+# Fitted state shared by both policies, as (attribute, to JSON, from JSON): save and load read this one list.
+_FITTED = (
+    ("action_space_", space_to_json, space_from_json),
+    ("observation_dim_", int, int),
+    ("feature_names_", list, tuple),
+    ("feature_importances_", lambda a: np.asarray(a).tolist(), lambda v: np.asarray(v, dtype=np.float32)),
+    ("fit_time_", float, float),
+    ("env_id_", lambda v: v, lambda v: v),
+    ("dataset_id_", lambda v: v, lambda v: v),
+    ("ref_min_score_", lambda v: v, lambda v: v),
+    ("ref_max_score_", lambda v: v, lambda v: v),
+)
+
+
+class _TreePolicy(BaseEstimator):
+    """What both policies share: scikit-learn parameters, checks, ``act``, save and load.
+
+    XGBoost's own keyword parameters (``max_bin=64``, ``subsample=0.8``, ...)
+    are carried in ``xgb_params`` the way ``xgboost.XGBModel`` carries its
+    ``kwargs``: ``get_params`` lists them beside the policy's own, so
+    ``sklearn.base.clone``, ``set_params`` and ``ParameterGrid`` sweeps see them.
+    """
 
     _extra_feature_names = ()
+    _extra_fitted = ()
+
+    # -- scikit-learn parameters
+
+    def get_params(self, deep=True):
+        params = super().get_params(deep=deep)
+        params.update(getattr(self, "xgb_params", {}))
+        return params
+
+    def set_params(self, **params):
+        own = set(self._get_param_names())
+        extra = {k: v for k, v in params.items() if k not in own}
+        self._check_xgb_names(extra)
+        for name, value in params.items():
+            if name in own:
+                setattr(self, name, value)
+        self.xgb_params = {**self.xgb_params, **extra}
+        return self
+
+    def _check_xgb_names(self, names):
+        name = type(self).__name__
+        for key in names:
+            if key == "gamma":  # only RCDTP gets here: RWDTP's gamma is its own parameter
+                raise InvalidInputError(f"{name} has no gamma: its return-to-go is undiscounted. For XGBoost's "
+                                        "minimum split loss (also called gamma) pass min_split_loss=")
+            if key == "p":
+                raise InvalidInputError(f"{name} has no p: it weighs every sample 1 and conditions on the "
+                                        "return-to-go instead; p is RWDTP's return power")
+            if key in ("seed", "random_state"):
+                continue
+            if key not in _xgb_parameter_names():
+                raise InvalidInputError(f"{name} has no parameter {key!r}. Its own are "
+                                        f"{', '.join(self._get_param_names())}; any other must be an "
+                                        "XGBoost parameter (e.g. max_bin, subsample, learning_rate)")
+
+    def _check_params(self):
+        """Type and range of every hyperparameter (called by ``fit``); raises InvalidInputError."""
+        _check_int(self.n_estimators, "n_estimators", low=1)
+        _check_int(self.max_depth, "max_depth", low=1)
+        _check_int(self.seed, "seed", low=0)
+        if not isinstance(self.verbose, (bool, np.bool_)):
+            raise InvalidInputError(f"verbose must be True or False (got {self.verbose!r})")
+        self._check_xgb_names(self.xgb_params)
+
+    # -- fitting
 
     def _fit_trees(self, dataset, features, weights):
-        _check_positive_int(self.n_estimators, "n_estimators")
-        _check_positive_int(self.max_depth, "max_depth")
-        self.model_, self.fit_time_ = fit_xgboost(
+        from .dataset import OfflineDataset
+
+        if not isinstance(dataset, OfflineDataset):
+            raise InvalidInputError(f"fit takes an OfflineDataset (from load_dataset or OfflineDataset.from_arrays), "
+                                    f"not {type(dataset).__name__}")
+        self.model_, self.fit_time_, self.classes_ = fit_xgboost(
             features, dataset.actions, weights, dataset.is_discrete,
             self.n_estimators, self.max_depth, self.seed, verbose=self.verbose,
             desc=f"{type(self).__name__} on {dataset.dataset_id}", **self.xgb_params,
@@ -108,6 +190,9 @@ class _TreePolicy:
         self.dataset_id_ = dataset.dataset_id
         self.ref_min_score_, self.ref_max_score_ = dataset.ref_min_score, dataset.ref_max_score
         self._flat_trees = None  # rebuilt from the new model on the next act
+
+    def __sklearn_is_fitted__(self):
+        return hasattr(self, "model_")
 
     def _check_fitted(self):
         if not hasattr(self, "model_"):
@@ -127,7 +212,7 @@ class _TreePolicy:
 
     def _check_observations(self, observations):
         """Return observations as float32 of shape (n, obs_dim), and whether one was given."""
-        observations = np.asarray(observations, dtype=np.float32)
+        observations = _float_array(observations, "observations")
         single = observations.ndim == 1
         batch = observations[None] if single else observations
         if batch.ndim != 2 or batch.shape[1] != self.observation_dim_:
@@ -139,6 +224,12 @@ class _TreePolicy:
             raise InvalidInputError("observations contain NaN or inf")
         return batch, single
 
+    def _actions(self, features, flat=None):
+        return predict_actions(self.model_, features, self.action_space_, flat=flat,
+                               classes=getattr(self, "classes_", None))
+
+    # -- the policy protocol (dtp_course.protocols.Policy)
+
     def reset(self, target_return=None):
         """Start an episode (nothing to do for a memoryless policy). Returns ``self``."""
         return self
@@ -146,33 +237,39 @@ class _TreePolicy:
     def observe(self, reward):
         """Take the reward of the last step (nothing to do for a memoryless policy)."""
 
+    # -- files
+
     def save(self, path):
-        """Write the fitted policy to one portable JSON file at ``path``."""
+        """Write the fitted policy to one portable JSON file at ``path``, atomically.
+
+        The file is written beside ``path`` and moved over it only once complete,
+        so a failed write (a full disk) leaves an older file at ``path`` intact.
+        """
         self._check_fitted()
+        fitted = {name.rstrip("_"): to_json(getattr(self, name))
+                  for name, to_json, _ in _FITTED + self._extra_fitted}
+        if getattr(self, "classes_", None) is not None:
+            fitted["classes"] = [int(c) for c in self.classes_]
+        params = {k: getattr(self, k) for k in self._get_param_names()}
         document = {
             "format": FILE_FORMAT,
             "format_version": FILE_VERSION,
             "class": type(self).__name__,
-            "params": {k: getattr(self, k) for k in self._param_names} | {"xgb_params": self.xgb_params},
-            "fitted": {
-                "env_id": self.env_id_,
-                "dataset_id": self.dataset_id_,
-                "observation_dim": self.observation_dim_,
-                "action_space": space_to_json(self.action_space_),
-                "feature_names": list(self.feature_names_),
-                "feature_importances": self.feature_importances_.tolist(),
-                "fit_time": self.fit_time_,
-                "ref_min_score": self.ref_min_score_,
-                "ref_max_score": self.ref_max_score_,
-                **self._extra_fitted(),
-            },
+            "params": params | {"xgb_params": self.xgb_params},
+            "fitted": fitted,
             "model": model_to_text(self.model_),
+            "model_sha256": hashlib.sha256(model_bytes(self.model_)).hexdigest(),
         }
-        Path(path).write_text(json.dumps(document))
-        return Path(path)
-
-    def _extra_fitted(self):
-        return {}
+        path = Path(path)
+        if not path.parent.is_dir():
+            raise InvalidInputError(f"cannot save to {path}: folder {path.parent} does not exist")
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        try:
+            tmp.write_text(json.dumps(document))
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
+        return path
 
     @classmethod
     def load(cls, path, env_id=None):
@@ -202,39 +299,68 @@ class _TreePolicy:
             )
 
 
-def _check_positive_int(value, name):
-    if not (isinstance(value, (int, np.integer)) and value >= 1):
-        raise InvalidInputError(f"{name} must be a positive integer (got {value!r})")
+def _check_int(value, name, low):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < low:
+        what = "a positive integer" if low == 1 else f"an integer >= {low}"
+        raise InvalidInputError(f"{name} must be {what} (got {value!r})")
+
+
+def _check_real(value, name):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
+            or not math.isfinite(value):
+        raise InvalidInputError(f"{name} must be a finite number (got {value!r})")
+
+
+def _float_array(values, name):
+    try:
+        array = np.asarray(values)
+        if array.dtype.kind not in "biuf":
+            raise TypeError(f"dtype {array.dtype}")
+        return array.astype(np.float32, copy=False)
+    except (TypeError, ValueError) as error:
+        raise InvalidInputError(f"{name} must be numbers ({error})") from None
 
 
 def load_policy(path, env_id=None):
     """Read an RWDTP or RCDTP written by ``save``; see :meth:`RWDTP.load`."""
     path = Path(path)
+    if not path.is_file():
+        raise CorruptFileError(f"no policy file at {path}" + (" (it is a folder)" if path.is_dir() else ""))
     try:
         document = json.loads(path.read_text())
-        if document.get("format") != FILE_FORMAT:
+        if not isinstance(document, dict) or document.get("format") != FILE_FORMAT:
             raise ValueError(f"not a {FILE_FORMAT} file")
-        cls = {"RWDTP": RWDTP, "RCDTP": RCDTP}[document["class"]]
-        params, fitted = dict(document["params"]), document["fitted"]
-        xgb_params = params.pop("xgb_params")
-    except FileNotFoundError:
-        raise
     except Exception as error:
         raise CorruptFileError(
             f"{path} is not a readable dtp-course policy file ({type(error).__name__}: {error}); "
             "it may be truncated or from another program. Re-train and save it again."
         ) from None
-    policy = cls(**params, **xgb_params)
-    policy.action_space_ = space_from_json(fitted["action_space"])
-    policy.model_ = model_from_text(document["model"], "n" in fitted["action_space"], path)
-    policy.env_id_, policy.dataset_id_ = fitted["env_id"], fitted["dataset_id"]
-    policy.observation_dim_ = fitted["observation_dim"]
-    policy.feature_names_ = tuple(fitted["feature_names"])
-    policy.feature_importances_ = np.asarray(fitted["feature_importances"], dtype=np.float32)
-    policy.fit_time_ = fitted["fit_time"]
-    policy.ref_min_score_, policy.ref_max_score_ = fitted["ref_min_score"], fitted["ref_max_score"]
-    if cls is RCDTP:
-        policy.max_return_ = fitted["max_return"]
+    version = document.get("format_version")
+    if version not in READS_VERSIONS:
+        raise CorruptFileError(f"{path} has policy file version {version!r}; this dtp-course reads versions "
+                               f"{', '.join(map(str, READS_VERSIONS))}. Upgrade dtp-course, or re-train and save.")
+    try:
+        cls = {"RWDTP": RWDTP, "RCDTP": RCDTP}[document["class"]]
+        params, fitted = dict(document["params"]), document["fitted"]
+        xgb_params = params.pop("xgb_params")
+        policy = cls(**params, **xgb_params)
+        for name, _, from_json in _FITTED + cls._extra_fitted:
+            setattr(policy, name, from_json(fitted[name.rstrip("_")]))
+        discrete = fitted["action_space"]["type"] == "Discrete"
+        policy.classes_ = (np.asarray(fitted.get("classes", np.arange(policy.action_space_.n)), dtype=np.int64)
+                           if discrete else None)
+        if policy.observation_dim_ + len(cls._extra_feature_names) != len(policy.feature_names_):
+            raise ValueError(f"observation_dim {policy.observation_dim_} does not match "
+                             f"{len(policy.feature_names_)} feature names")
+        policy._check_params()
+    except (KeyError, TypeError, ValueError, InvalidInputError) as error:
+        raise CorruptFileError(f"{path} holds a damaged policy ({type(error).__name__}: {error}); "
+                               "re-train and save it again") from None
+    policy.model_ = model_from_text(document.get("model"), discrete, path, sha256=document.get("model_sha256"))
+    n_features = policy.model_.get_booster().num_features()
+    if n_features != len(policy.feature_names_):
+        raise CorruptFileError(f"{path}: the trees read {n_features} features but the file names "
+                               f"{len(policy.feature_names_)}; re-train and save it again")
     if env_id is not None:
         policy.check_env(env_id)
     return policy
@@ -251,9 +377,10 @@ class RWDTP(_TreePolicy):
     p : float >= 0, power on the min-max scaled return; 0 is behaviour cloning.
     n_estimators : int, number of trees K.
     max_depth : int, depth D of each tree.
-    seed : int, XGBoost's random state.
+    seed : int >= 0, XGBoost's random state.
     verbose : bool, show a progress bar while fitting.
-    **xgb_params : passed to ``xgboost.XGBRegressor`` / ``XGBClassifier``.
+    **xgb_params : XGBoost parameters passed to ``xgboost.XGBRegressor`` / ``XGBClassifier``
+        (``max_bin=64``, ``subsample=0.8``, ...).
 
     Attributes
     ----------
@@ -261,10 +388,9 @@ class RWDTP(_TreePolicy):
     feature_names_ : tuple of str, the observation entries.
     feature_importances_ : ndarray of shape (obs_dim,), XGBoost's gain importance.
     fit_time_ : float, wall-clock seconds of the XGBoost fit.
+    classes_ : ndarray of the action labels (discrete actions), else None.
     env_id_, dataset_id_ : where the training data came from.
     """
-
-    _param_names = ("gamma", "p", "n_estimators", "max_depth", "seed", "verbose")
 
     def __init__(self, *, gamma=1.0, p=1.0, n_estimators=100, max_depth=11, seed=0, verbose=True,
                  **xgb_params):
@@ -276,12 +402,18 @@ class RWDTP(_TreePolicy):
         self.verbose = verbose
         self.xgb_params = xgb_params
 
-    def fit(self, dataset):
-        """Fit to an :class:`~dtp_course.data.OfflineDataset`; returns ``self``."""
+    def _check_params(self):
+        super()._check_params()
+        _check_real(self.gamma, "gamma")
+        _check_real(self.p, "p")
         if not 0.0 < self.gamma <= 1.0:
             raise InvalidInputError(f"gamma must be in (0, 1] (got {self.gamma}); 1 is the undiscounted return")
         if self.p < 0:
             raise InvalidInputError(f"p must be >= 0 (got {self.p}); p = 0 is behaviour cloning")
+
+    def fit(self, dataset):
+        """Fit to an :class:`~dtp_course.dataset.OfflineDataset`; returns ``self``."""
+        self._check_params()
         weights = rwdtp_weights(dataset.rewards, dataset.episode_starts, self.gamma, self.p)
         self._fit_trees(dataset, dataset.observations, weights)
         return self
@@ -299,13 +431,13 @@ class RWDTP(_TreePolicy):
         """
         self._check_fitted()
         batch, _ = self._check_observations(observations)
-        return predict_actions(self.model_, batch, self.action_space_)
+        return self._actions(batch)
 
     def act(self, observation):
         """Action for one observation of shape (obs_dim,), or a batch of shape (n, obs_dim)."""
         self._check_fitted()
         batch, single = self._check_observations(observation)
-        actions = predict_actions(self.model_, batch, self.action_space_, flat=self.flat_trees_)
+        actions = self._actions(batch, flat=self.flat_trees_)
         return actions[0] if single else actions
 
 
@@ -316,13 +448,13 @@ class RCDTP(_TreePolicy):
     ----------
     n_estimators : int, number of trees K.
     max_depth : int, depth D of each tree.
-    seed : int, XGBoost's random state.
+    seed : int >= 0, XGBoost's random state.
     verbose : bool, show a progress bar while fitting.
-    **xgb_params : passed to ``xgboost.XGBRegressor`` / ``XGBClassifier``.
+    **xgb_params : XGBoost parameters passed to ``xgboost.XGBRegressor`` / ``XGBClassifier``.
 
     Attributes
     ----------
-    model_, feature_names_, feature_importances_, fit_time_, env_id_ : as for RWDTP;
+    model_, feature_names_, feature_importances_, fit_time_, classes_, env_id_ : as for RWDTP;
         the features are the observation entries, ``return-to-go`` and ``timestep``.
     max_return_ : float, highest episode return in the data: the default target.
 
@@ -332,8 +464,8 @@ class RCDTP(_TreePolicy):
     timestep : ndarray of shape (n_envs,), steps taken in this episode.
     """
 
-    _param_names = ("n_estimators", "max_depth", "seed", "verbose")
     _extra_feature_names = ("return-to-go", "timestep")
+    _extra_fitted = (("max_return_", float, float),)
 
     def __init__(self, *, n_estimators=1000, max_depth=6, seed=0, verbose=True, **xgb_params):
         self.n_estimators = n_estimators
@@ -343,15 +475,13 @@ class RCDTP(_TreePolicy):
         self.xgb_params = xgb_params
 
     def fit(self, dataset):
-        """Fit to an :class:`~dtp_course.data.OfflineDataset`; returns ``self``."""
+        """Fit to an :class:`~dtp_course.dataset.OfflineDataset`; returns ``self``."""
+        self._check_params()
         rtg = returns_to_go(dataset.rewards, dataset.episode_starts)
         features = rcdtp_features(dataset.observations, rtg, dataset.timesteps)
         self._fit_trees(dataset, features, weights=None)
         self.max_return_ = float(dataset.episode_returns().max())
         return self
-
-    def _extra_fitted(self):
-        return {"max_return": self.max_return_}
 
     def predict(self, observations, returns_to_go, timesteps):
         """Actions for a batch of (state, return-to-go, timestep).
@@ -359,14 +489,14 @@ class RCDTP(_TreePolicy):
         Parameters
         ----------
         observations : ndarray of shape (n, obs_dim)
-        returns_to_go : ndarray of shape (n,)
-        timesteps : ndarray of shape (n,)
+        returns_to_go : float or ndarray of shape (n,), finite
+        timesteps : int or ndarray of shape (n,), >= 0
         """
         self._check_fitted()
         batch, _ = self._check_observations(observations)
-        rtg = np.broadcast_to(np.asarray(returns_to_go, dtype=np.float32), (len(batch),))
-        steps = np.broadcast_to(np.asarray(timesteps, dtype=np.float32), (len(batch),))
-        return predict_actions(self.model_, rcdtp_features(batch, rtg, steps), self.action_space_)
+        rtg = _finite_column(returns_to_go, len(batch), "returns_to_go")
+        steps = _finite_column(timesteps, len(batch), "timesteps")
+        return self._actions(rcdtp_features(batch, rtg, steps))
 
     def reset(self, target_return=None):
         """Start episode(s): ``target_0 = target_return``, ``t = 0``. Returns ``self``.
@@ -374,14 +504,17 @@ class RCDTP(_TreePolicy):
         Parameters
         ----------
         target_return : float, or ndarray of shape (n_envs,) for side-by-side
-            episodes. Default: ``max_return_``, the best return in the data.
+            episodes; finite. Default: ``max_return_``, the best return in the data.
             On expert data that best return can be a lucky outlier the policy
-            cannot repeat; the grids in ``reproduce`` pass ``capped_target``
-            (capped at the dataset's expert reference) instead.
+            cannot repeat; the experiment grids set a start-target rule of their
+            own (:mod:`dtp_course.experiments`).
         """
         self._check_fitted()
         target = self.max_return_ if target_return is None else target_return
-        self.target_return = np.array(target, dtype=np.float64, ndmin=1)
+        target = _float_array(target, "target_return").astype(np.float64).reshape(-1)
+        if target.size == 0 or not np.isfinite(target).all():
+            raise InvalidInputError(f"target_return must be a finite number or an array of them (got {target_return!r})")
+        self.target_return = target
         self.timestep = np.zeros(self.target_return.shape, dtype=np.int64)
         return self
 
@@ -397,10 +530,24 @@ class RCDTP(_TreePolicy):
                 "call reset(target_return) with one target per environment"
             )
         features = rcdtp_features(batch, self.target_return, self.timestep)
-        actions = predict_actions(self.model_, features, self.action_space_, flat=self.flat_trees_)
+        actions = self._actions(features, flat=self.flat_trees_)
         return actions[0] if single else actions
 
     def observe(self, reward):
-        """``target_{t+1} = target_t - r_t`` and ``t += 1``; ``reward`` float or shape (n_envs,)."""
-        self.target_return = self.target_return - np.asarray(reward, dtype=np.float64)
+        """``target_{t+1} = target_t - r_t`` and ``t += 1``; ``reward`` float or shape (n_envs,), finite."""
+        if not hasattr(self, "target_return"):
+            raise InvalidInputError("observe() before reset(): call reset(target_return) at the episode's start")
+        reward = _float_array(reward, "reward").astype(np.float64)
+        if not np.isfinite(reward).all():
+            raise InvalidInputError(f"reward must be finite (got {reward})")
+        self.target_return = self.target_return - reward
         self.timestep = self.timestep + 1
+
+
+def _finite_column(values, n, name):
+    column = _float_array(values, name)
+    if column.ndim > 1 or (column.ndim == 1 and len(column) not in (1, n)):
+        raise InvalidInputError(f"{name} must be a number or an array of shape ({n},) (got shape {column.shape})")
+    if not np.isfinite(column).all():
+        raise InvalidInputError(f"{name} must be finite (got NaN or inf)")
+    return np.broadcast_to(column, (n,))

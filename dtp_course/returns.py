@@ -14,7 +14,6 @@ Definitions (method sheet, section 1)::
 """
 
 import numpy as np
-from scipy.signal import lfilter
 
 from .errors import InvalidInputError
 
@@ -101,6 +100,8 @@ def discounted_returns(rewards, episode_starts, gamma):
         raise InvalidInputError(f"gamma must be in (0, 1] (got {gamma}); gamma = 1 is the return-to-go")
     if gamma == 1.0:
         return returns_to_go(rewards, starts)
+    from scipy.signal import lfilter  # imported here: scipy.signal alone costs about a second
+
     # Discounted sum over the whole stream, right to left: y_t = r_t + gamma * y_{t+1}.
     stream = lfilter([1.0], [1.0, -gamma], rewards[::-1])[::-1]
     # Remove what leaked in from later episodes: y_t = R_t + gamma**(end - t + 1) * y_{end + 1}.

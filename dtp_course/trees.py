@@ -13,7 +13,7 @@ import xgboost as xgb
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
-from .errors import CorruptFileError
+from .errors import CorruptFileError, InvalidInputError
 from .fast_trees import clip_rows
 
 
@@ -45,22 +45,32 @@ def fit_xgboost(features, actions, weights, discrete, n_estimators, max_depth, s
     features : ndarray of shape (n_samples, n_features)
     actions : ndarray of shape (n_samples,) int labels, or (n_samples, act_dim) floats
     weights : ndarray of shape (n_samples,) or None
+        For discrete actions the classifier is fitted on the labels' indices in
+        ``classes`` (``np.unique(actions)``), as scikit-learn's classifiers do,
+        so any label set works (a space with ``start=1``, a class missing from the data).
+
     Returns
     -------
-    (model, fit_seconds)
+    (model, fit_seconds, classes): ``classes`` is the ndarray of labels (discrete), else None.
     """
     Model = xgb.XGBClassifier if discrete else xgb.XGBRegressor
     params = dict(tree_method="hist", n_estimators=n_estimators, max_depth=max_depth, random_state=seed)
     params.update(xgb_params)
     if verbose:
         params["callbacks"] = [ProgressBar(n_estimators, desc)]
+    classes = None
+    if discrete:
+        classes, actions = np.unique(actions, return_inverse=True)
+        if len(classes) < 2:
+            raise InvalidInputError(f"every action in the data is {classes[0]}: a classifier needs two labels "
+                                    "or more (the policy would be that one action)")
     model = Model(**params)
     start = time.perf_counter()
     model.fit(features, actions, sample_weight=weights)
-    return model, time.perf_counter() - start
+    return model, time.perf_counter() - start, classes
 
 
-def predict_actions(model, features, action_space, flat=None):
+def predict_actions(model, features, action_space, flat=None, classes=None):
     """Actions for a batch of feature rows.
 
     With ``flat`` (a :class:`~dtp_course.fast_trees.FlatTrees` of ``model``)
@@ -69,8 +79,8 @@ def predict_actions(model, features, action_space, flat=None):
 
     Returns
     -------
-    ndarray of shape (n,) int64 for ``Discrete``, else (n, act_dim) float32
-    clipped to the space's bounds.
+    ndarray of shape (n,) int64 for ``Discrete`` (``classes[index]``), else
+    (n, act_dim) float32 clipped to the space's bounds.
     """
     if flat is not None:
         raw = flat.predict(features)
@@ -81,9 +91,13 @@ def predict_actions(model, features, action_space, flat=None):
             labels = raw
         else:
             labels = (raw > 0.5).astype(np.int64) if raw.ndim == 1 else raw.argmax(axis=1)
-        return labels + int(action_space.start)
+        return np.asarray(classes, dtype=np.int64)[labels]
     raw = np.asarray(raw, dtype=np.float32).reshape(len(features), -1)
-    return clip_rows(raw, np.asarray(action_space.low, np.float32), np.asarray(action_space.high, np.float32))
+    low = np.asarray(action_space.low, np.float32).reshape(-1)
+    high = np.asarray(action_space.high, np.float32).reshape(-1)
+    if raw.shape[1] != low.size:  # clip_rows would read past the bounds
+        raise InvalidInputError(f"the trees give {raw.shape[1]} action values but the action space has {low.size}")
+    return clip_rows(raw, low, high)
 
 
 def space_to_json(space):
@@ -96,21 +110,52 @@ def space_to_json(space):
 
 
 def space_from_json(data):
+    """The action space stored by :func:`space_to_json`; raises ValueError/KeyError/TypeError on a bad one."""
     if data["type"] == "Discrete":
-        return spaces.Discrete(data["n"], start=data["start"])
+        n, start = data["n"], data["start"]
+        if not (isinstance(n, int) and isinstance(start, int) and n >= 1):
+            raise ValueError(f"a Discrete space needs integer n >= 1 and start (got n={n!r}, start={start!r})")
+        return spaces.Discrete(n, start=start)
+    if data["type"] != "Box":
+        raise ValueError(f"unknown action space type {data['type']!r}")
     dtype = np.dtype(data["dtype"])
-    return spaces.Box(np.array(data["low"], dtype=dtype), np.array(data["high"], dtype=dtype), dtype=dtype)
+    low, high = np.array(data["low"], dtype=dtype), np.array(data["high"], dtype=dtype)
+    if low.shape != high.shape or low.ndim != 1 or low.size == 0 or not np.all(low <= high):
+        raise ValueError(f"a Box needs 1-D low <= high of one shape (got {low.shape} and {high.shape})")
+    return spaces.Box(low, high, dtype=dtype)
 
 
 def model_to_text(model):
     """The booster as base64 UBJSON: exact, and safe inside a JSON file."""
-    return base64.b64encode(bytes(model.get_booster().save_raw("ubj"))).decode("ascii")
+    return base64.b64encode(model_bytes(model)).decode("ascii")
 
 
-def model_from_text(text, discrete, path):
+def model_bytes(model):
+    return bytes(model.get_booster().save_raw("ubj"))
+
+
+def model_from_text(text, discrete, path, sha256=None):
+    """The XGBoost model stored by :func:`model_to_text`.
+
+    XGBoost aborts the whole process (SIGABRT, which kills a Jupyter kernel) on
+    some damaged models, an empty or truncated one among them, so the bytes are
+    checked first: against ``sha256`` when the file has one, else for the
+    UBJSON object's opening and closing braces.
+    """
+    import hashlib
+
+    try:
+        raw = base64.b64decode(text, validate=True) if isinstance(text, str) else b""
+    except ValueError:
+        raw = b""
+    intact = hashlib.sha256(raw).hexdigest() == sha256 if sha256 is not None else (
+        len(raw) > 2 and raw[:1] == b"{" and raw[-1:] == b"}")
+    if not intact:
+        raise CorruptFileError(f"{path}: the tree model inside is damaged or missing; re-train and save the "
+                               "policy again")
     model = xgb.XGBClassifier() if discrete else xgb.XGBRegressor()
     try:
-        model.load_model(bytearray(base64.b64decode(text)))
+        model.load_model(bytearray(raw))
     except Exception as error:
         raise CorruptFileError(
             f"{path}: the tree model inside cannot be read ({error}); re-train and save the policy again"

@@ -39,7 +39,7 @@ def line_dataset():
 
 def _demonstrator_actions(demonstrator, env_id, seed, steps):
     """Actions, shape (steps, act_dim), of ``demonstrator`` driving a fresh ``env_id`` from ``seed``."""
-    demonstrator.reset(np.random.default_rng(seed))
+    demonstrator.start_episode(np.random.default_rng(seed))
     env = gym.make(env_id)
     observation, _ = env.reset(seed=seed)
     actions = []

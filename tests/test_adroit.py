@@ -5,7 +5,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from dtp_course.data import load_dataset
+from dtp_course.store import load_dataset
 from dtp_course.demonstrators import adroit
 
 
@@ -71,7 +71,7 @@ def test_relocate_demonstrator_action_is_a_function_of_observation_and_phase():
     """No servo memory: wiping the IK's integral and previous-q state mid-episode leaves the action unchanged."""
     env = gym.make("AdroitHandRelocate-v1")
     demonstrator = adroit.RelocateDemonstrator()
-    demonstrator.reset(np.random.default_rng(0))
+    demonstrator.start_episode(np.random.default_rng(0))
     observation, _ = env.reset(seed=1)
     for _ in range(30):  # into the reach, where the old PID had built up bias and velocity
         observation, *_ = env.step(demonstrator(observation))
@@ -87,7 +87,7 @@ def test_door_demonstrator_opens_the_door(seed):
     2026-12-12 solved 2 (seed 3 among them; on seed 0 it stopped at 0.97 rad)."""
     env = gym.make("AdroitHandDoor-v1")
     demonstrator = adroit.DoorDemonstrator()
-    demonstrator.reset(np.random.default_rng(seed))
+    demonstrator.start_episode(np.random.default_rng(seed))
     observation, _ = env.reset(seed=seed)
     successes = []
     for _ in range(adroit.TASKS["door"][1]):
@@ -101,7 +101,7 @@ def test_hammer_demonstrator_drives_the_nail_in():
     """Env seed 3 has one of the lowest boards (nail head 0.113 m high), the case an earlier posture missed."""
     env = gym.make("AdroitHandHammer-v1")
     demonstrator = adroit.HammerDemonstrator()
-    demonstrator.reset(np.random.default_rng(3))
+    demonstrator.start_episode(np.random.default_rng(3))
     observation, _ = env.reset(seed=3)
     nail_start = observation[42:45].copy()
     successes = []

@@ -16,7 +16,7 @@ from dtp_course.errors import (
     UnknownDatasetError,
 )
 from dtp_course.evaluate import normalized_score
-from dtp_course.generate import minari_path
+from dtp_course.minari_io import minari_path
 
 
 def test_load_dataset_generates_a_real_minari_dataset(store):
@@ -75,7 +75,7 @@ def test_load_dataset_unknown_id_lists_known_ids(store):
 
 
 def test_malformed_id_says_the_form(store):
-    with pytest.raises(InvalidInputError, match="IDs must be of the form"):
+    with pytest.raises(InvalidInputError, match="looks like .namespace/name-v0."):
         load_dataset("not a dataset id!")
 
 
@@ -89,7 +89,7 @@ def test_corrupted_dataset_says_delete_and_reload(store):
     load_dataset("dtp/cartpole/medium-v0", progress=False)
     data_file = store / "dtp/cartpole/medium-v0/data/main_data.hdf5"
     data_file.write_bytes(data_file.read_bytes()[:1000])
-    with pytest.raises(CorruptFileError, match="cannot be read .* Delete that folder"):
+    with pytest.raises(CorruptFileError, match="cannot be read .* Delete "):
         load_dataset("dtp/cartpole/medium-v0")
 
 

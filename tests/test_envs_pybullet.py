@@ -156,7 +156,7 @@ def test_hover_pd_expert_settles_at_any_target_and_detuned_does_worse(z_target):
     env = gym.make(HOVER_GOAL_ID, z_target=z_target)
     returns = {}
     for name, controller in {"expert": HoverPD(), "detuned": DetunedHoverPD()}.items():
-        controller.reset(np.random.default_rng(1))
+        controller.start_episode(np.random.default_rng(1))
         observation, _ = env.reset(seed=0)
         total, done = 0.0, False
         while not done:

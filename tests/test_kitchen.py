@@ -4,8 +4,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from dtp_course.catalog import RECIPES
-from dtp_course.data import load_dataset
+from dtp_course.recipes import recipes
+from dtp_course.store import load_dataset
 from dtp_course.demonstrators import kitchen
 
 
@@ -50,7 +50,7 @@ def test_subtask_controller_completes_its_subtask_in_a_short_episode(task, steps
 def test_microwave_controller_grips_again_after_the_handle_is_torn_out():
     """Open the fingers for a few steps mid-pull (the handle slips out); the controller must re-grip and finish."""
     demonstrator = kitchen.KitchenDemonstrator(["microwave"])
-    demonstrator.reset(np.random.default_rng(3))
+    demonstrator.start_episode(np.random.default_rng(3))
     env = gym.make(kitchen.ENV_ID, tasks_to_complete=list(kitchen.ALL_TASKS))
     observation, _ = env.reset(seed=3)
     torn, done = 0, False
@@ -71,7 +71,7 @@ def test_dart_episode_stores_the_clean_action_of_each_visited_state():
     episode, _ = kitchen.record_episode(env, kitchen.KitchenDemonstrator(["light switch"]), seed=5, index=0,
                                         rng=np.random.default_rng(5))
     replay = kitchen.KitchenDemonstrator(["light switch"])
-    replay.reset(np.random.default_rng(0))
+    replay.start_episode(np.random.default_rng(0))
     clean = np.array([replay(observation) for observation in episode.observations[:-1]])
     np.testing.assert_array_equal(clean, episode.actions)  # same state, same clean action
     again, _ = kitchen.record_episode(env, kitchen.KitchenDemonstrator(["light switch"]), seed=5, index=0,
@@ -103,7 +103,7 @@ def test_task_orders_follow_d4rl_definitions():
 
 def test_kitchen_recipes_declare_the_d4rl_references():
     for kind in ("complete", "partial", "mixed"):
-        recipe = RECIPES[f"dtp/kitchen/{kind}-v0"]
+        recipe = recipes()[f"dtp/kitchen/{kind}-v0"]
         assert recipe.references == (0.0, 4.0) and recipe.env_id == kitchen.ENV_ID
 
 
@@ -117,13 +117,3 @@ def test_quick_datasets_complete_has_only_full_demos_and_mixed_none(store, monke
     assert np.all(complete.episode_returns() == 4) and complete.terminations.sum() == complete.n_episodes
     assert mixed.n_episodes == 2 and np.all(mixed.episode_returns() < 4)
     assert np.all(complete.normalized_score(complete.episode_returns()) == 100.0)
-
-
-def test_kitchen_grid_fits_rwdtp_with_p_1_and_rcdtp_with_the_papers_settings():
-    from dtp_course import reproduce
-
-    cells = reproduce.kitchen_cells([0], kinds=("complete",))
-    settings = {cell["algorithm"]: reproduce.policy_settings(cell["algorithm"], **reproduce._settings(cell))
-                for cell in cells}
-    assert settings["rwdtp"]["p"] == 1.0 and settings["rwdtp"]["n_estimators"] == 100
-    assert settings["rcdtp"]["n_estimators"] == 1000 and settings["rcdtp"]["max_depth"] == 6

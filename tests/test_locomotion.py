@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from dtp_course.data import load_dataset
+from dtp_course.store import load_dataset
 from dtp_course.demonstrators import locomotion
 from dtp_course.demonstrators.ars import replay_rollouts
-from dtp_course.generate import rollout_steps
+from dtp_course.rollout import rollout_steps
 
 
 @pytest.mark.parametrize("robot", sorted(locomotion.ROBOTS))

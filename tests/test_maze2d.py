@@ -6,7 +6,7 @@ import pytest
 from gymnasium import spaces
 
 from dtp_course import OfflineDataset
-from dtp_course.data import top_episodes
+from dtp_course.dataset import top_episodes
 from dtp_course.demonstrators import maze2d
 from dtp_course.errors import InvalidInputError
 
@@ -51,7 +51,7 @@ def test_stream_is_deterministic_under_a_seed():
 
 
 def test_dataset_is_the_same_when_made_twice(store):
-    from dtp_course.data import load_dataset, make_dataset
+    from dtp_course.store import load_dataset, make_dataset
 
     first = load_dataset("dtp/maze2d/umaze-v0", progress=False)
     make_dataset("dtp/maze2d/umaze-v0", overwrite=True, progress=False)
@@ -74,7 +74,7 @@ def test_stream_is_cut_into_evaluation_length_segments():
 
 
 def test_loaded_dataset_episodes_start_every_evaluation_length(store):
-    from dtp_course.data import load_dataset
+    from dtp_course.store import load_dataset
 
     dataset = load_dataset("dtp/maze2d/umaze-v0", progress=False)
     assert np.array_equal(np.flatnonzero(dataset.episode_starts), np.arange(0, len(dataset), 300))

@@ -159,7 +159,7 @@ def test_policy_file_with_broken_model_is_refused(tmp_path, line_dataset):
     document = json.loads(path.read_text())
     document["model"] = document["model"][:100]
     path.write_text(json.dumps(document))
-    with pytest.raises(CorruptFileError, match="tree model inside cannot be read"):
+    with pytest.raises(CorruptFileError, match="tree model inside is damaged"):
         load_policy(path)
 
 

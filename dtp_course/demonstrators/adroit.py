@@ -20,7 +20,7 @@ from inside), pen 0/50.
 Each demonstrator reads only its observation (everything it needs, the
 handle, the hammer, the nail, the ball, is in there) plus a few numbers it
 keeps from earlier steps of the episode, so it is an ordinary
-``action = demonstrator(observation)`` callable with ``reset(rng)``.
+``action = demonstrator(observation)`` callable with ``start_episode(rng)``.
 """
 
 import gymnasium as gym
@@ -214,12 +214,12 @@ class AdroitDemonstrator:
         self.start_axes = self.kinematics.palm_axes(np.zeros(self.kinematics.n_actuators))
         self.open_pose = np.zeros(self.kinematics.n_actuators)
         self.closed_pose = grasp_pose(self.kinematics)
-        self.reset(np.random.default_rng(0))
+        self.start_episode(np.random.default_rng(0))
 
     def __repr__(self):
         return f"{type(self).__name__}(action_noise={self.action_noise})"
 
-    def reset(self, rng):
+    def start_episode(self, rng):
         """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
         self.rng = rng
         self.phase, self.phase_steps, self.memory = 0, 0, {}
@@ -648,7 +648,7 @@ def measure_demonstrator(task, episodes=50, seed=0, action_noise=0.0, progress=F
     rng = np.random.default_rng(seed)
     returns, successes = [], []
     for index in tqdm(range(episodes), desc=f"{task} demonstrator", disable=not progress):
-        demonstrator.reset(rng)
+        demonstrator.start_episode(rng)
         observation, _ = env.reset(seed=seed + index)
         total, flags, done = 0.0, [], False
         while not done:

@@ -74,7 +74,7 @@ class RandomPolicy:
         self.action_space = action_space
         self.rng = np.random.default_rng(0)
 
-    def reset(self, rng):
+    def start_episode(self, rng):
         self.rng = rng
 
     def __call__(self, observation):
@@ -94,7 +94,7 @@ class EpsilonMixture:
         self.rng = np.random.default_rng(0)
         self.eps = eps_range[0]
 
-    def reset(self, rng):
+    def start_episode(self, rng):
         self.rng = rng
         self.eps = rng.uniform(*self.eps_range)
 
@@ -117,7 +117,7 @@ class GaussianNoise:
         self.rng = np.random.default_rng(0)
         self.sigma = sigma_range[0]
 
-    def reset(self, rng):
+    def start_episode(self, rng):
         self.rng = rng
         self.sigma = rng.uniform(*self.sigma_range)
 

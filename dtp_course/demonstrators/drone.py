@@ -22,7 +22,7 @@ class HoverPD:
     def __repr__(self):
         return f"HoverPD(kp={self.kp}, kd={self.kd})"
 
-    def reset(self, rng=None):
+    def start_episode(self, rng=None):
         return self
 
     def __call__(self, observation):
@@ -43,7 +43,7 @@ class DetunedHoverPD:
     def __repr__(self):
         return f"DetunedHoverPD(kp_range={self.kp_range}, kd_range={self.kd_range}, sigma={self.sigma})"
 
-    def reset(self, rng):
+    def start_episode(self, rng):
         self.rng = rng
         self.controller = HoverPD(rng.uniform(*self.kp_range), rng.uniform(*self.kd_range))
         return self

@@ -22,7 +22,7 @@ touch or grip it, drive it along its own joint, back off); a
 :class:`KitchenDemonstrator` chains subtasks in a given order. Only the
 observation is read (it holds every object's joint), plus a few numbers kept
 from earlier steps, so it is an ordinary ``action = demonstrator(observation)``
-callable with ``reset(rng)``; with the same generator it repeats itself.
+callable with ``start_episode(rng)``; with the same generator it repeats itself.
 
 The data env ``dtp/FrankaKitchen-v0`` is ``FrankaKitchen-v1`` with
 ``tasks_to_complete`` = the target set (microwave, kettle, light switch,
@@ -412,12 +412,12 @@ class KitchenDemonstrator:
         if unknown:
             raise ValueError(f"unknown kitchen subtask(s) {unknown}; choose from {sorted(SUBTASKS)}")
         self.kinematics = KitchenKinematics()
-        self.reset(np.random.default_rng(0))
+        self.start_episode(np.random.default_rng(0))
 
     def __repr__(self):
         return f"KitchenDemonstrator(tasks={list(self.tasks)}, action_noise={self.action_noise})"
 
-    def reset(self, rng):
+    def start_episode(self, rng):
         """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
         self.rng = rng
         self.task_index, self.phase, self.phase_steps, self.memory = 0, 0, 0, {}
@@ -492,7 +492,7 @@ def run_episode(demonstrator, seed, env=None, render=False, max_steps=EPISODE_ST
     if own:
         env = gym.make(ENV_ID, render_mode="rgb_array" if render else None, max_episode_steps=max_steps,
                        **({} if tasks_to_complete is None else {"tasks_to_complete": tasks_to_complete}))
-    demonstrator.reset(np.random.default_rng(seed))
+    demonstrator.start_episode(np.random.default_rng(seed))
     observation, _ = env.reset(seed=seed)
     done_order, frames, steps = [], [], 0
     for steps in range(1, max_steps + 1):
@@ -569,9 +569,9 @@ def record_episode(env, demonstrator, seed, index, rng, tail=5):
 
     Returns (buffer, target tasks completed).
     """
-    from ..generate import episode_buffer
+    from ..minari_io import episode_buffer
 
-    demonstrator.reset(rng)
+    demonstrator.start_episode(rng)
     std = rng.uniform(*PERTURBATION_STD)
     noise = np.zeros(9)
     observation, _ = env.reset(seed=seed)

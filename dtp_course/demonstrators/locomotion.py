@@ -150,13 +150,14 @@ def make_episodes(robot, kind, seed, progress=True):
 
     * ``medium`` / ``expert``: ``DATA_STEPS`` steps of that policy with
       Gaussian action noise of std ``ACTION_NOISE[robot]``.
-    * ``medium-expert``: the medium episodes followed by the expert ones.
+    (``medium-expert`` is the two concatenated, made by the store from its recipe.)
     * ``medium-replay``: every training rollout before the medium checkpoint.
     """
     import gymnasium as gym
 
     from ..config import pick
-    from ..generate import episode_buffer, rollout_steps
+    from ..minari_io import episode_buffer
+    from ..rollout import rollout_steps
     from .ars import replay_rollouts
     from .classic_control import GaussianNoise
 
@@ -167,13 +168,6 @@ def make_episodes(robot, kind, seed, progress=True):
         offset = {"medium": 0, "expert": 500_000}[kind]
         return rollout_steps(env_id, behaviour, pick(DATA_STEPS, QUICK_DATA_STEPS), seed + offset,
                              progress=progress, desc=f"{robot} {kind}")
-    if kind == "medium-expert":
-        # The two datasets themselves, read back from the store (made first if missing).
-        from ..data import load_dataset
-
-        parts = [load_dataset(f"dtp/{robot}/{level}-v0", progress=progress) for level in ("medium", "expert")]
-        return [episode_buffer(i, *arrays) for i, arrays in enumerate(
-            arrays for part in parts for arrays in part.iter_episodes())]
     if kind == "medium-replay":
         run = load_run(robot)
         iterations = range(0, checkpoints(run)["medium"], pick(1, QUICK_REPLAY_STRIDE))

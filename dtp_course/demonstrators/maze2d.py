@@ -135,7 +135,7 @@ class MazePlanner:
     action (2,) is a force in [-1, 1]. ``set_target(cell)`` changes the target
     cell; by default it is D4RL's evaluation goal, so the planner is the
     expert reference. ``noise`` is the std of Gaussian action noise drawn
-    from the generator given to ``reset(rng)``.
+    from the generator given to ``start_episode(rng)``.
     """
 
     def __init__(self, maze="umaze", noise=0.0):
@@ -152,7 +152,7 @@ class MazePlanner:
     def __name__(self):
         return "planner"
 
-    def reset(self, rng):
+    def start_episode(self, rng):
         self.rng = rng
 
     def set_target(self, cell):
@@ -190,7 +190,7 @@ def run_stream(maze, n_steps, seed, noise=ACTION_NOISE, progress=True):
     env = make_env(maze)
     rng = np.random.default_rng(seed)
     planner = MazePlanner(maze, noise=noise)
-    planner.reset(rng)
+    planner.start_episode(rng)
     cells = free_cells(maze)
     observation, _ = env.reset(seed=seed)
     planner.set_target(cells[rng.integers(len(cells))])
@@ -217,7 +217,7 @@ def cut_stream(stream, episode_steps):
     Every segment ends truncated (the task never terminates); segment ``i``
     covers steps ``i * episode_steps`` to ``(i + 1) * episode_steps - 1``.
     """
-    from ..generate import episode_buffer
+    from ..minari_io import episode_buffer
 
     n = len(stream["rewards"])
     return [episode_buffer(index, stream["observations"][start:start + episode_steps + 1],
@@ -240,7 +240,7 @@ def make_episodes(maze, seed, progress=True):
 
 def success_rate(maze, episodes=10, seed=0, noise=0.0):
     """Fraction of evaluation episodes in which the planner gets within 0.45 m of the goal, and their mean return."""
-    from ..generate import rollout_episodes
+    from ..rollout import rollout_episodes
 
     runs = rollout_episodes(ENV_IDS[maze], MazePlanner(maze, noise=noise), episodes, seed, progress=False)
     returns = np.array([run.rewards.sum() for run in runs])

@@ -35,7 +35,7 @@ class GapPursuit:
     def __repr__(self):
         return "GapPursuit()"
 
-    def reset(self, rng=None):
+    def start_episode(self, rng=None):
         return self
 
     def __call__(self, observation):

@@ -1,23 +1,24 @@
 """Record one episode of any policy in any env, with the env's info at every step.
 
 ``evaluate`` scores many episodes; the notebooks also want *what happened* in
-one: the racecar's path, the drone's height over time. ``record_episode``
-runs a demonstrator (``action = policy(observation)``) or a fitted policy
-(``reset`` / ``act`` / ``observe``, as RWDTP, RCDTP and the d3rlpy baselines)
-and keeps every reward and info.
+one: the racecar's path, the drone's height over time. ``record_episode`` is
+:func:`dtp_course.rollout.run_episode` with the infos kept and, for the
+racecar, the car's pose after every step.
 """
 
 import numpy as np
+
+from ..rollout import run_episode
 
 __all__ = ["record_episode"]
 
 
 def record_episode(policy, env, seed, target_return=None, track_pose=False):
-    """Run one seeded episode of ``policy`` in ``env``.
+    """Run one seeded episode of ``policy`` (a Policy or a Demonstrator) in ``env``.
 
     Parameters
     ----------
-    policy : callable or object with ``reset``, ``act`` and ``observe``
+    policy : Policy (``reset`` / ``act`` / ``observe``) or Demonstrator (``action = policy(observation)``)
     env : gymnasium.Env (closed by the caller)
     seed : int, passed to ``env.reset``
     target_return : float, optional, for return-conditioned policies
@@ -29,23 +30,10 @@ def record_episode(policy, env, seed, target_return=None, track_pose=False):
     dict with ``rewards`` (T,), ``infos`` (list of T + 1 dicts, the reset's first),
     ``poses`` (T + 1, 3) when ``track_pose``, ``terminated`` and ``truncated`` (bool).
     """
-    fitted = hasattr(policy, "act")
-    if fitted:
-        policy.reset(target_return)
-    observation, info = env.reset(seed=seed)
-    rewards, infos = [], [info]
-    poses = [env.unwrapped.car_pose()] if track_pose else None
-    terminated = truncated = False
-    while not (terminated or truncated):
-        action = policy.act(observation) if fitted else policy(observation)
-        observation, reward, terminated, truncated, info = env.step(action)
-        if fitted:
-            policy.observe(reward)
-        rewards.append(reward)
-        infos.append(info)
-        if track_pose:
-            poses.append(env.unwrapped.car_pose())
-    episode = {"rewards": np.asarray(rewards), "infos": infos, "terminated": terminated, "truncated": truncated}
+    episode = run_episode(policy, env, seed, target_return=target_return, keep_infos=True,
+                          on_step=(lambda e: e.unwrapped.car_pose()) if track_pose else None)
+    record = {"rewards": episode.rewards, "infos": episode.infos, "terminated": episode.terminated,
+              "truncated": bool(episode.truncations[-1])}
     if track_pose:
-        episode["poses"] = np.asarray(poses)
-    return episode
+        record["poses"] = np.asarray(episode.extras)
+    return record

@@ -1,0 +1,313 @@
+"""The grid runner: a grid is a list of *cells*; a cell fits one policy, evaluates it and becomes one CSV row.
+
+A cell is a dict: ``dataset_id``, ``algorithm``, ``seed`` and optional
+``rewards`` (``"original"`` / ``"delayed"``), ``target`` (RCDTP's start-target
+rule) and policy settings that override the defaults of
+:mod:`dtp_course.experiments.settings`. Its row is keyed by the cell and its
+full settings, so rows already in the CSV are skipped: a grid that takes hours
+can be stopped and resumed. Every row also carries the SHA-256 of the data it
+was computed on (``data_sha256``); a grid whose data changed since refuses to
+mix old and new rows (``on_stale="recompute"`` moves the old rows to
+``<name>_stale.csv`` and computes them again).
+
+The CSV is rewritten whole, atomically (temporary file, then ``os.replace``)
+after every row: it is never torn, and only this process writes it.
+"""
+
+import csv
+import json
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from ..config import REPO_ROOT, quick_mode
+from ..errors import DTPError, InvalidInputError
+from . import settings as S
+
+CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target")
+TREE_ALGORITHMS = ("rwdtp", "rcdtp", "dtp-bc")
+NEURAL_ALGORITHMS = ("bc", "dt", "iql")
+
+
+def results_dir():
+    return REPO_ROOT / "results" / ("quick" if quick_mode() else "")
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """A cell's ``algorithm`` string, parsed: ``"rwdtp"``, ``"dtp-bc"``, ``"bc"``, ``"rcdtp+iql"``, ...
+
+    Attributes
+    ----------
+    tree : str or None, ``"rwdtp"``, ``"rcdtp"`` or ``"dtp-bc"``
+    neural : str or None, a d3rlpy baseline trained alone (``"bc"``, ``"dt"``, ``"iql"``)
+    critic : str or None, the critic that picks among actions around the tree's (``"iql"``)
+    """
+
+    tree: Optional[str] = None
+    neural: Optional[str] = None
+    critic: Optional[str] = None
+
+    @classmethod
+    def parse(cls, name):
+        parts = name.split("+") if isinstance(name, str) else [None]
+        if len(parts) == 1 and parts[0] in TREE_ALGORITHMS:
+            return cls(tree=parts[0])
+        if len(parts) == 1 and parts[0] in NEURAL_ALGORITHMS:
+            return cls(neural=parts[0])
+        if len(parts) == 2 and parts[0] in ("rwdtp", "rcdtp") and parts[1] == "iql":
+            return cls(tree=parts[0], critic=parts[1])
+        raise InvalidInputError(f"unknown algorithm {name!r}: use one of {', '.join(TREE_ALGORITHMS)}, "
+                                f"{', '.join(NEURAL_ALGORITHMS)}, rwdtp+iql, rcdtp+iql")
+
+
+def cell_overrides(cell):
+    """The policy settings a cell overrides (everything but what names the cell)."""
+    return {k: v for k, v in cell.items() if k not in CELL_NAME_KEYS}
+
+
+def cell_settings(cell):
+    """The full settings a cell's policy is built with: the defaults, then the cell's overrides."""
+    algorithm, overrides = Algorithm.parse(cell["algorithm"]), cell_overrides(cell)
+    if algorithm.neural in S.NEURAL:
+        budget = S.NEURAL[algorithm.neural]
+        return {"top": budget.top, "steps": budget.steps, "seconds": budget.seconds, **overrides}
+    if algorithm.neural == "iql":
+        budget = S.iql_budget()
+        return {"steps": budget.steps, "seconds": budget.seconds, **overrides}
+    settings = S.LOCOMOTION.tree(algorithm.tree)
+    if algorithm.critic:
+        budget = S.iql_budget()
+        settings.update(steps=budget.steps, seconds=budget.seconds, **S.GUIDED)
+    return {**settings, **overrides}
+
+
+def row_key(cell):
+    return json.dumps({**cell, **cell_settings(cell)}, sort_keys=True)
+
+
+def start_target(dataset, rule):
+    """RCDTP's start target under ``rule``, from the data: None (the policy's default, the best episode return)
+    or ``"capped"``: the best episode return capped at the dataset's expert reference."""
+    if rule in (None, "", "best"):
+        return None
+    if rule == "capped":
+        return capped_target(dataset)
+    raise InvalidInputError(f"unknown start-target rule {rule!r}: use 'best' or 'capped'")
+
+
+def capped_target(dataset):
+    """min(best episode return in ``dataset``, its expert reference return)."""
+    best = float(dataset.episode_returns().max())
+    return best if dataset.ref_max_score is None else min(best, float(dataset.ref_max_score))
+
+
+def evaluation_seed(seed, episodes):
+    """First episode seed of a cell's evaluation: seeds 0, 1, ... get disjoint blocks of ``episodes`` episodes.
+
+    ``evaluate`` resets episode ``i`` with ``seed + i``, so consecutive start seeds would share all but one episode.
+    """
+    return 10_000 + episodes * seed
+
+
+class FitMemo:
+    """Fitted policies and critics of the dataset a grid is on, reused by its cells (one dataset at a time)."""
+
+    def __init__(self):
+        self._dataset_id, self._fits = None, {}
+
+    def get(self, dataset_id, key, make):
+        if dataset_id != self._dataset_id:
+            self._dataset_id, self._fits = dataset_id, {}
+        if key not in self._fits:
+            self._fits[key] = make()
+        return self._fits[key]
+
+
+def cell_policy(dataset, cell, memo=None):
+    """The evaluable policy of a cell and its fit seconds (a guided tree counts its critic too)."""
+    from ..dataset import content_hash
+    from ..fit_cache import fit_or_load, fit_path
+    from ..policies import RCDTP, RWDTP
+
+    memo = memo or FitMemo()
+    algorithm, settings, seed = Algorithm.parse(cell["algorithm"]), cell_settings(cell), cell["seed"]
+    if algorithm.neural in S.NEURAL:
+        from ..baselines import train_baseline
+        from ..dataset import top_episodes
+
+        policy = train_baseline(algorithm.neural, top_episodes(dataset, settings["top"]), steps=settings["steps"],
+                                seconds=settings["seconds"], seed=seed, progress=False)
+        return policy, policy.fit_time_
+    budget = {k: settings.pop(k) for k in ("steps", "seconds") if k in settings}
+    critic = None
+    if algorithm.neural == "iql" or algorithm.critic:
+        from ..baselines import train_baseline
+
+        key = ("iql", content_hash(dataset), seed, json.dumps(budget, sort_keys=True))
+        critic = memo.get(dataset.dataset_id, key,
+                          lambda: train_baseline("iql", dataset, seed=seed, progress=False, **budget))
+        if algorithm.neural == "iql":
+            return critic, critic.fit_time_
+    guided = {k: settings.pop(k) for k in S.GUIDED if k in settings}
+    base = "rcdtp" if algorithm.tree == "rcdtp" else "rwdtp"
+    Policy = RCDTP if base == "rcdtp" else RWDTP
+    path = fit_path(dataset, base, seed, settings)  # names the data, the settings, and the seed if it matters
+    tree = memo.get(dataset.dataset_id, str(path),
+                    lambda: fit_or_load(Policy(**settings, seed=seed, verbose=False), dataset, path))
+    if critic is None:
+        return tree, tree.fit_time_
+    from ..guided import CriticGuided
+
+    return CriticGuided(tree, critic, seed=seed, **guided), tree.fit_time_ + critic.fit_time_
+
+
+def cell_dataset(cell, datasets=None):
+    """The data a cell is fitted on: the stored dataset, with delayed rewards if the cell says so."""
+    from ..returns import delay_rewards
+    from ..store import load_dataset
+
+    datasets = {} if datasets is None else datasets
+    if cell["dataset_id"] not in datasets:
+        datasets.clear()  # one dataset in memory at a time
+        datasets[cell["dataset_id"]] = load_dataset(cell["dataset_id"], progress=False)
+    dataset = datasets[cell["dataset_id"]]
+    rewards = cell.get("rewards", "original") or "original"
+    if rewards == "delayed":
+        dataset = dataset.with_rewards(delay_rewards(dataset.rewards, dataset.episode_starts))
+    elif rewards != "original":
+        raise InvalidInputError(f"unknown rewards {rewards!r}: use 'original' or 'delayed'")
+    return dataset
+
+
+def run_cell(cell, datasets=None, memo=None):
+    """Fit and evaluate one cell: its CSV row (dict)."""
+    from ..dataset import content_hash
+    from ..evaluate import evaluate
+    from ..speed import machine
+
+    dataset = cell_dataset(cell, datasets)
+    policy, fit_seconds = cell_policy(dataset, cell, memo)
+    episodes = S.evaluation_episodes()
+    result = evaluate(policy, dataset, episodes=episodes, seed=evaluation_seed(cell["seed"], episodes),
+                      target_return=start_target(dataset, cell.get("target")), progress=False)
+    return {"key": row_key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
+            "settings": json.dumps(cell_settings(cell), sort_keys=True),
+            "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
+            "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
+            "episodes": episodes, "data_sha256": content_hash(dataset), "quick_mode": quick_mode(),
+            "machine": machine(), "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()),
+            "date": time.strftime("%Y-%m-%d")}
+
+
+# ----------------------------------------------------------------------------- the CSV
+
+def read_rows(path):
+    path = Path(path)
+    if not path.exists():
+        return []
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def write_rows(path, rows):
+    """Write ``rows`` (dicts) as a CSV, atomically; the columns are the union of the rows' keys, in order."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    columns = list(dict.fromkeys(key for row in rows for key in row))
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with tmp.open("w", newline="") as handle:
+            writer = csv.DictWriter(handle, fieldnames=columns, restval="")
+            writer.writeheader()
+            writer.writerows(rows)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def stale_rows(cells, rows, datasets=None):
+    """Keys of the rows of ``cells`` computed on other data than the data those cells now load."""
+    from ..dataset import content_hash
+
+    by_key = {row["key"]: row for row in rows}
+    hashes, stale = {}, set()
+    for cell in cells:
+        row = by_key.get(row_key(cell))
+        if row is None:
+            continue
+        data_id = (cell["dataset_id"], cell.get("rewards", "original") or "original")
+        if data_id not in hashes:
+            hashes[data_id] = content_hash(cell_dataset(cell, datasets))
+        if row.get("data_sha256") != hashes[data_id]:
+            stale.add(row["key"])
+    return stale
+
+
+def run_grid(cells, out, progress=True, on_stale="refuse", client=None):
+    """Run every cell not yet in ``out`` (CSV) and add its row.
+
+    Parameters
+    ----------
+    cells : list of dict (see the module docstring)
+    out : path of the CSV
+    progress : bool, a progress bar of cells done / total
+    on_stale : ``"refuse"`` (raise if rows of these cells were computed on other data) or ``"recompute"``
+    client : ``distributed.Client`` or None
+        With a client, cells run as tasks on its cluster (:mod:`dtp_course.experiments.distributed`);
+        rows come back here and only this process writes the CSV.
+
+    Returns
+    -------
+    pandas.DataFrame of the whole CSV.
+    """
+    import pandas as pd
+    from tqdm.auto import tqdm
+
+    if on_stale not in ("refuse", "recompute"):
+        raise InvalidInputError(f"on_stale must be 'refuse' or 'recompute' (got {on_stale!r})")
+    out = Path(out)
+    rows = read_rows(out)
+    datasets = {}
+    stale = stale_rows(cells, rows, datasets)
+    if stale and on_stale == "refuse":
+        raise DTPError(f"{out} holds {len(stale)} rows of this grid computed on other data than the datasets "
+                       f"now give (their data_sha256 differs or is missing). Re-run with --recompute-stale "
+                       f"(the old rows move to {out.stem}_stale.csv), or write to another --out")
+    if stale:
+        write_rows(out.with_name(f"{out.stem}_stale.csv"),
+                   read_rows(out.with_name(f"{out.stem}_stale.csv")) + [r for r in rows if r["key"] in stale])
+        rows = [r for r in rows if r["key"] not in stale]
+        write_rows(out, rows)
+    done = {row["key"] for row in rows}
+    todo, seen = [], set()
+    for cell in cells:
+        key = row_key(cell)
+        if key not in done and key not in seen:
+            todo.append(cell)
+            seen.add(key)
+    bar = tqdm(total=len(todo), desc=out.stem, unit="cell", disable=not progress)
+    if client is None:
+        results = _run_here(todo, datasets)
+    else:
+        from .distributed import run_on_cluster
+
+        results = run_on_cluster(client, todo)
+    for row in results:
+        rows.append(row)
+        write_rows(out, rows)
+        bar.update(1)
+    bar.close()
+    return pd.read_csv(out) if out.exists() else pd.DataFrame()
+
+
+def _run_here(cells, datasets):
+    memo = FitMemo()
+    for cell in cells:
+        yield run_cell(cell, datasets, memo)

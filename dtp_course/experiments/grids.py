@@ -1,0 +1,107 @@
+"""The cells of each experiment grid (``dtp-course reproduce GRID``), and where each grid's CSV lives.
+
+    table1   both policies on the twelve locomotion datasets       -> results/table1.csv
+    delayed  hopper with all reward at the episode's last step     -> results/delayed_rewards.csv
+    p-sweep  RWDTP's return power p on walker2d                    -> results/p_sweep.csv
+    trees    RWDTP's trees K x depth D on walker2d medium-replay   -> results/trees_sweep.csv
+    iql      trees with an IQL critic choosing among actions       -> results/iql_guided.csv
+    maze2d   trees against %BC and DT on the three mazes           -> results/maze2d.csv
+    adroit   both policies on the four Adroit expert sets          -> results/adroit.csv
+    kitchen  both policies on complete, partial and mixed          -> results/kitchen.csv
+"""
+
+from . import settings as S
+
+ROBOTS = ("halfcheetah", "hopper", "walker2d")
+KINDS = ("medium", "medium-replay", "medium-expert", "expert")
+ADROIT_TASKS = ("door", "hammer", "relocate", "pen")
+KITCHEN_KINDS = ("complete", "partial", "mixed")
+MAZES = ("umaze", "medium", "large")
+
+
+def _rcdtp_target(domain, algorithm):
+    return {"target": domain.rcdtp_target} if algorithm == "rcdtp" and domain.rcdtp_target != "best" else {}
+
+
+def table1_cells(seeds, robots=ROBOTS, kinds=KINDS, algorithms=("rwdtp", "rcdtp")):
+    """The paper's Table 1: both policies on the twelve locomotion datasets."""
+    return [{"dataset_id": f"dtp/{robot}/{kind}-v0", "algorithm": algorithm, "seed": seed,
+             **_rcdtp_target(S.LOCOMOTION, algorithm)}
+            for robot in robots for kind in kinds for seed in seeds for algorithm in algorithms]
+
+
+def delayed_cells(seeds, kinds=KINDS, algorithms=("dtp-bc", "rwdtp", "rcdtp")):
+    """The paper's delayed-reward test on the four hopper datasets (RCDTP starts as in Table 1)."""
+    return [{"dataset_id": f"dtp/hopper/{kind}-v0", "algorithm": algorithm, "seed": seed, "rewards": rewards,
+             **_rcdtp_target(S.LOCOMOTION, algorithm)}
+            for kind in kinds for algorithm in algorithms
+            for rewards in ("original", "delayed") for seed in seeds]
+
+
+def p_sweep_cells(seeds, ps=(0, 1, 2, 4, 5), kinds=KINDS):
+    """RWDTP on the four walker2d datasets against the return power p (p = 4 is Table 1's fit)."""
+    return [{"dataset_id": f"dtp/walker2d/{kind}-v0", "algorithm": "rwdtp", "seed": seed, "p": float(p)}
+            for kind in kinds for p in ps for seed in seeds]
+
+
+def trees_sweep_cells(seeds, n_estimators=(25, 50, 100, 200), max_depths=(4, 7, 11, 14)):
+    """RWDTP on walker2d medium-replay against the number of trees K and their depth D."""
+    return [{"dataset_id": "dtp/walker2d/medium-replay-v0", "algorithm": "rwdtp", "seed": seed,
+             "n_estimators": k, "max_depth": d}
+            for k in n_estimators for d in max_depths for seed in seeds]
+
+
+def iql_cells(seeds, robots=ROBOTS, kinds=("medium", "medium-replay"),
+              algorithms=("rwdtp", "rwdtp+iql", "rcdtp", "rcdtp+iql", "iql")):
+    """The appendix's critic-guided trees on the non-expert locomotion sets."""
+    return [{"dataset_id": f"dtp/{robot}/{kind}-v0", "algorithm": algorithm, "seed": seed}
+            for robot in robots for kind in kinds for seed in seeds for algorithm in algorithms]
+
+
+def maze2d_cells(seeds, mazes=MAZES, bc_fractions=(0.1, 0.5, 1.0), with_dt=True):
+    """Tree policies against behaviour cloning on the three mazes (DTP-BC carries RWDTP's settings, p set to 0)."""
+    cells = []
+    for maze in mazes:
+        dataset_id = f"dtp/maze2d/{maze}-v0"
+        rwdtp = {**S.MAZE2D.rwdtp, **S.MAZE2D.rwdtp_per_task.get(maze, {})}
+        for seed in seeds:
+            cells += [{"dataset_id": dataset_id, "algorithm": "rwdtp", "seed": seed, **rwdtp},
+                      {"dataset_id": dataset_id, "algorithm": "rcdtp", "seed": seed},
+                      {"dataset_id": dataset_id, "algorithm": "dtp-bc", "seed": seed, **S.MAZE2D.rwdtp}]
+            cells += [{"dataset_id": dataset_id, "algorithm": "bc", "seed": seed, "top": top} for top in bc_fractions]
+            if with_dt:
+                cells.append({"dataset_id": dataset_id, "algorithm": "dt", "seed": seed})
+    return cells
+
+
+def adroit_rwdtp_settings(task):
+    """RWDTP overrides of an Adroit task (the domain's, then the task's own)."""
+    return {**S.ADROIT.rwdtp, **S.ADROIT.rwdtp_per_task.get(task, {})}
+
+
+def adroit_cells(seeds, tasks=ADROIT_TASKS, algorithms=("rwdtp", "rcdtp")):
+    """Adroit expert-v0: both policies with :data:`dtp_course.experiments.settings.ADROIT`."""
+    return [{"dataset_id": f"dtp/{task}/expert-v0", "algorithm": algorithm, "seed": seed,
+             **(adroit_rwdtp_settings(task) if algorithm == "rwdtp"
+                else {**S.ADROIT.rcdtp, **_rcdtp_target(S.ADROIT, algorithm)})}
+            for task in tasks for seed in seeds for algorithm in algorithms]
+
+
+def kitchen_cells(seeds, kinds=KITCHEN_KINDS, algorithms=("rwdtp", "rcdtp")):
+    """dtp/kitchen/{complete,partial,mixed}-v0: both tree policies, the paper's K and D, RWDTP with p = 1."""
+    return [{"dataset_id": f"dtp/kitchen/{kind}-v0", "algorithm": algorithm, "seed": seed,
+             **(S.KITCHEN.rwdtp if algorithm == "rwdtp" else S.KITCHEN.rcdtp)}
+            for kind in kinds for seed in seeds for algorithm in algorithms]
+
+
+GRIDS = {
+    "table1": (table1_cells, "table1.csv"),
+    "delayed": (delayed_cells, "delayed_rewards.csv"),
+    "p-sweep": (p_sweep_cells, "p_sweep.csv"),
+    "trees": (trees_sweep_cells, "trees_sweep.csv"),
+    "iql": (iql_cells, "iql_guided.csv"),
+    "maze2d": (maze2d_cells, "maze2d.csv"),
+    "adroit": (adroit_cells, "adroit.csv"),
+    "kitchen": (kitchen_cells, "kitchen.csv"),
+}
+GRID_NAMES = tuple(GRIDS)

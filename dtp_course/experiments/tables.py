@@ -1,0 +1,94 @@
+"""Report tables of the grid CSVs: mean and spread per cell, with the paper's numbers beside ours."""
+
+import json
+
+import numpy as np
+
+from . import paper
+from .grids import ADROIT_TASKS, KINDS, KITCHEN_KINDS, MAZES, ROBOTS
+
+
+def summarize(frame, by=("dataset_id", "algorithm")):
+    """Mean and std over seeds of ``score`` and ``fit_seconds``."""
+    table = frame.groupby(list(by)).agg(score=("score", "mean"), score_std=("score", "std"),
+                                        fit_seconds=("fit_seconds", "mean"), seeds=("seed", "nunique"))
+    return table.round(2).reset_index()
+
+
+def with_paper(table, paper_score, order):
+    """A :func:`summarize` table with a ``paper`` column, sorted.
+
+    ``paper_score(row)`` gives the paper's score for a row (a dict), NaN where the paper has none;
+    ``order(row)`` gives the sort key.
+    """
+    table = table.copy()
+    rows = table.to_dict("records")
+    table["paper"] = [paper_score(row) for row in rows]
+    table["_order"] = [order(row) for row in rows]
+    return table.sort_values("_order").drop(columns="_order").reset_index(drop=True)
+
+
+def _index(names, name):
+    return names.index(name) if name in names else len(names)
+
+
+def table1_with_paper(frame):
+    """:func:`summarize` of a table1 CSV plus the paper's score for each cell.
+
+    Returns
+    -------
+    DataFrame with columns robot, kind, dataset ("hopper medium"...), algorithm,
+    score, score_std, paper, fit_seconds, seeds.
+    """
+    table = summarize(frame)
+    table = table.join(table["dataset_id"].str.extract(r"dtp/(?P<robot>[a-z0-9]+)/(?P<kind>[a-z-]+)-v0"))
+    table["dataset"] = table["robot"] + " " + table["kind"]
+    table = with_paper(table,
+                       lambda row: paper.tree_score(paper.TABLE1.get((row["robot"], row["kind"])), row["algorithm"]),
+                       order=lambda row: (_index(ROBOTS, row["robot"]), _index(KINDS, row["kind"]),
+                                          row["algorithm"] != "rwdtp", row["algorithm"]))
+    return table[["robot", "kind", "dataset", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
+
+
+def maze2d_with_paper(frame):
+    """Mean score over seeds per (maze, method) of a maze2d CSV, with the paper's score.
+
+    ``method`` is the algorithm, with the BC share of episodes: ``bc-10``, ``bc-50``, ``bc-100``.
+
+    Returns
+    -------
+    DataFrame with columns maze, method, score, score_std, paper, fit_seconds, seeds.
+    """
+    frame = frame.copy()
+    tops = [json.loads(s).get("top") for s in frame["settings"]]
+    frame["method"] = [f"{a}-{round(100 * t)}" if a == "bc" else a for a, t in zip(frame["algorithm"], tops)]
+    frame["maze"] = frame["dataset_id"].str.extract(r"dtp/maze2d/([a-z]+)-v0", expand=False)
+    table = summarize(frame, by=("maze", "method"))
+    methods = ("rwdtp", "rcdtp", "dtp-bc", "bc-10", "bc-50", "bc-100", "dt")
+    table = with_paper(table, lambda row: paper.MAZE2D[row["method"]][MAZES.index(row["maze"])]
+                       if row["method"] in paper.MAZE2D and row["maze"] in MAZES else np.nan,
+                       order=lambda row: (_index(MAZES, row["maze"]), _index(methods, row["method"])))
+    return table[["maze", "method", "score", "score_std", "paper", "fit_seconds", "seeds"]]
+
+
+def kitchen_with_paper(frame):
+    """:func:`summarize` of a kitchen CSV with the paper's score (D4RL data) beside ours.
+
+    Returns
+    -------
+    DataFrame with columns data, algorithm, score, score_std, paper, fit_seconds, seeds.
+    """
+    table = summarize(frame)
+    table["data"] = table["dataset_id"].str.extract(r"dtp/kitchen/([a-z]+)-v0", expand=False)
+    table = with_paper(table, lambda row: paper.tree_score(paper.KITCHEN.get(row["data"]), row["algorithm"]),
+                       order=lambda row: (_index(KITCHEN_KINDS, row["data"]), row["algorithm"] != "rwdtp"))
+    return table[["data", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
+
+
+def adroit_with_paper(frame):
+    """:func:`summarize` of an Adroit CSV with the paper's score (D4RL data) beside ours."""
+    table = summarize(frame)
+    table["task"] = table["dataset_id"].str.extract(r"dtp/([a-z]+)/expert-v0", expand=False)
+    table = with_paper(table, lambda row: paper.tree_score(paper.ADROIT.get(row["task"]), row["algorithm"]),
+                       order=lambda row: (_index(ADROIT_TASKS, row["task"]), row["algorithm"] != "rwdtp"))
+    return table[["task", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]

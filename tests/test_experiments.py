@@ -1,0 +1,131 @@
+"""The experiment grids: settings, resumable CSVs, stale rows, and models shared by a dataset's cells."""
+
+import importlib
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from dtp_course import experiments, load_dataset
+from dtp_course.cli import main
+from dtp_course.errors import DTPError, InvalidInputError
+from dtp_course.experiments import grid, settings
+from dtp_course.experiments.grid import Algorithm, cell_settings
+from dtp_course.guided import CriticGuided
+
+PENDULUM = "dtp/pendulum/medium-v0"
+
+
+def test_settings_of_each_algorithm():
+    cell = {"dataset_id": PENDULUM, "seed": 0}
+    assert cell_settings({**cell, "algorithm": "dtp-bc"})["p"] == 0.0
+    assert cell_settings({**cell, "algorithm": "rwdtp"})["p"] == settings.TREE_DEFAULTS["rwdtp"]["p"]
+    assert cell_settings({**cell, "algorithm": "rcdtp", "max_depth": 3})["max_depth"] == 3
+    guided = cell_settings({**cell, "algorithm": "rcdtp+iql"})
+    assert guided["n_estimators"] == settings.TREE_DEFAULTS["rcdtp"]["n_estimators"]
+    assert guided["n_samples"] == 10 and guided["std"] == 0.2
+    assert guided["steps"] == settings.QUICK_IQL_BUDGET.steps  # tests run in quick mode
+
+
+def test_algorithm_names_parse_into_their_parts():
+    assert Algorithm.parse("rcdtp+iql") == Algorithm(tree="rcdtp", critic="iql")
+    assert Algorithm.parse("bc") == Algorithm(neural="bc")
+    assert Algorithm.parse("dtp-bc") == Algorithm(tree="dtp-bc")
+    for bad in ("rwdtp+", "iql+rwdtp", "cql", "dt+iql", 3):
+        with pytest.raises(InvalidInputError, match="unknown algorithm"):
+            Algorithm.parse(bad)
+
+
+def test_grid_writes_rows_and_resumes(store, tmp_path, monkeypatch):
+    cells = [{"dataset_id": PENDULUM, "algorithm": algorithm, "seed": 0, "n_estimators": 5, "max_depth": 3}
+             for algorithm in ("rwdtp", "dtp-bc")]
+    out = tmp_path / "grid.csv"
+    frame = experiments.run_grid(cells, out, progress=False)
+    assert list(frame["algorithm"]) == ["rwdtp", "dtp-bc"] and frame["score"].notna().all()
+    assert frame["episodes"].tolist() == [2, 2]  # quick mode: two evaluation episodes
+    assert frame["data_sha256"].str.len().eq(64).all()
+
+    calls = []
+    monkeypatch.setattr(grid, "run_cell", lambda *a, **k: calls.append(a) or {})
+    again = experiments.run_grid(cells, out, progress=False)
+    assert calls == [] and len(again) == 2  # nothing re-run: the keys hold the full settings
+    changed = [{**cells[0], "max_depth": 4}]
+    experiments.run_grid(cells + changed, out, progress=False)
+    assert len(calls) == 1  # only the cell with new settings runs
+
+
+def test_rows_computed_on_other_data_are_refused_then_recomputed(store, tmp_path):
+    cells = [{"dataset_id": PENDULUM, "algorithm": "rwdtp", "seed": 0, "n_estimators": 5, "max_depth": 3}]
+    out = tmp_path / "grid.csv"
+    experiments.run_grid(cells, out, progress=False)
+    frame = pd.read_csv(out)
+    frame.loc[0, "data_sha256"] = "0" * 64   # as if the dataset had been remade since
+    frame.to_csv(out, index=False)
+    with pytest.raises(DTPError, match="other data"):
+        experiments.run_grid(cells, out, progress=False)
+    again = experiments.run_grid(cells, out, progress=False, on_stale="recompute")
+    assert len(again) == 1 and again["data_sha256"][0] != "0" * 64
+    assert pd.read_csv(tmp_path / "grid_stale.csv", dtype=str)["data_sha256"][0] == "0" * 64
+
+
+def test_a_datasets_cells_share_the_tree_and_the_critic(store, monkeypatch):
+    data = load_dataset(PENDULUM, progress=False)
+    trained = []
+
+    def fake_train(name, dataset, seed, progress, steps, seconds):
+        trained.append((name, dataset.dataset_id, steps, seconds))
+        value = SimpleNamespace(predict_value=lambda s, a: -np.abs(a).sum(axis=1))
+        return SimpleNamespace(algo_=value, fit_time_=1.5, reset=lambda target_return=None: None)
+
+    monkeypatch.setattr("dtp_course.baselines.train_baseline", fake_train)
+    memo = grid.FitMemo()
+    cell = {"dataset_id": PENDULUM, "seed": 0, "n_estimators": 5, "max_depth": 3}
+    tree, tree_seconds = grid.cell_policy(data, {**cell, "algorithm": "rwdtp"}, memo)
+    guided, guided_seconds = grid.cell_policy(data, {**cell, "algorithm": "rwdtp+iql"}, memo)
+    critic, _ = grid.cell_policy(data, {"dataset_id": PENDULUM, "seed": 0, "algorithm": "iql"}, memo)
+    assert isinstance(guided, CriticGuided) and guided.policy is tree and guided.critic is critic
+    assert guided_seconds == pytest.approx(tree_seconds + 1.5)
+    assert trained == [("iql", PENDULUM, 200, 60)]  # one critic for both cells
+
+
+def test_cli_filters_cells(store, tmp_path, capsys):
+    out = tmp_path / "t.csv"
+    code = main(["reproduce", "table1", "--seeds", "0", "--algorithm", "rcdtp", "--dataset", "no-such-robot",
+                 "--out", str(out)])
+    assert code == 2 and "no cells" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_paper_table_is_joined_by_cell():
+    frame = pd.DataFrame({"dataset_id": ["dtp/hopper/medium-v0"] * 2, "algorithm": ["rwdtp", "rcdtp"],
+                          "seed": [0, 0], "score": [60.0, 70.0], "fit_seconds": [1.0, 2.0]})
+    table = experiments.table1_with_paper(frame).set_index("algorithm")
+    assert table.loc["rwdtp", "paper"] == 55.01 and table.loc["rcdtp", "paper"] == 61.52
+
+
+def test_table1_rcdtp_starts_at_the_best_return_capped_at_the_expert(store, tmp_path, monkeypatch):
+    data = load_dataset(PENDULUM, progress=False)
+    best = float(data.episode_returns().max())
+    assert experiments.capped_target(data) == min(best, data.ref_max_score)
+    assert experiments.capped_target(data.with_rewards(data.rewards * 0 + 1e3)) == data.ref_max_score
+    for cells in (experiments.table1_cells, experiments.adroit_cells):
+        assert {c.get("target") for c in cells([0]) if c["algorithm"] == "rcdtp"} == {"capped"}
+
+    targets = []
+    monkeypatch.setattr(importlib.import_module("dtp_course.evaluate"), "evaluate", lambda policy, dataset, target_return=None, **kw:
+                        targets.append(target_return) or SimpleNamespace(mean_return=0.0, returns=[0.0],
+                                                                         mean_score=0.0))
+    cells = [{"dataset_id": PENDULUM, "algorithm": "rcdtp", "seed": 0, "n_estimators": 5, "max_depth": 3, **extra}
+             for extra in ({}, {"target": "capped"})]
+    frame = experiments.run_grid(cells, tmp_path / "grid.csv", progress=False)
+    assert targets == [None, experiments.capped_target(data)] and len(frame) == 2
+    assert "target" not in frame["settings"][1]  # the target is not a fit setting: both cells share one fit
+
+
+def test_the_seeds_of_a_cell_evaluate_different_episodes():
+    episodes = 10
+    blocks = [set(range(grid.evaluation_seed(s, episodes), grid.evaluation_seed(s, episodes) + episodes))
+              for s in range(5)]
+    assert all(not (a & b) for i, a in enumerate(blocks) for b in blocks[i + 1:])
+    assert grid.evaluation_seed(0, episodes) == 10_000  # seed 0 rows stay as they were
