@@ -10,3 +10,13 @@ import os
 os.environ["DTP_QUICK"] = "1"
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering for the notebooks that show MuJoCo frames  # no retries against a network we do not have
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every item ``notebook`` (an nbval cell) or ``unit`` (a test in tests/), so either runs alone:
+    ``pytest -m unit`` or ``pytest -m notebook``."""
+    import pytest
+
+    for item in items:
+        is_notebook = str(item.fspath).endswith(".ipynb")
+        item.add_marker(pytest.mark.notebook if is_notebook else pytest.mark.unit)

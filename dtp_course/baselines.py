@@ -188,6 +188,6 @@ class D3RLPolicy:
         return actions[0] if single else actions
 
     def observe(self, reward):
+        """Take the rewards of the last step (the Decision Transformer conditions on them)."""
         if self.name_ == "dt":
             self._rewards = np.broadcast_to(np.asarray(reward, dtype=float), (len(self._wrappers),)).copy()
-        return self

@@ -67,4 +67,3 @@ class CriticGuided:
 
     def observe(self, reward):
         self.policy.observe(reward)
-        return self
