@@ -12,7 +12,7 @@
     run_grid(table1_cells(seeds=[0]), "results/table1.csv")
 """
 
-from . import paper, settings
+from . import distributed, paper, settings
 from .grid import capped_target, cell_settings, results_dir, run_cell, run_grid, start_target
 from .grids import GRIDS, adroit_cells, adroit_rwdtp_settings, delayed_cells, iql_cells, kitchen_cells, \
     maze2d_cells, p_sweep_cells, table1_cells, trees_sweep_cells

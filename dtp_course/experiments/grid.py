@@ -128,8 +128,12 @@ class FitMemo:
         return self._fits[key]
 
 
-def cell_policy(dataset, cell, memo=None):
-    """The evaluable policy of a cell and its fit seconds (a guided tree counts its critic too)."""
+def cell_policy(dataset, cell, memo=None, n_jobs=None):
+    """The evaluable policy of a cell and its fit seconds (a guided tree counts its critic too).
+
+    ``n_jobs`` sets XGBoost's threads for a new fit (a Dask worker passes its own); it is not a setting of the
+    cell, so it names no fit and no row.
+    """
     from ..dataset import content_hash
     from ..fit_cache import fit_or_load, fit_path
     from ..policies import RCDTP, RWDTP
@@ -157,8 +161,9 @@ def cell_policy(dataset, cell, memo=None):
     base = "rcdtp" if algorithm.tree == "rcdtp" else "rwdtp"
     Policy = RCDTP if base == "rcdtp" else RWDTP
     path = fit_path(dataset, base, seed, settings)  # names the data, the settings, and the seed if it matters
+    threads = {} if n_jobs is None else {"n_jobs": n_jobs}
     tree = memo.get(dataset.dataset_id, str(path),
-                    lambda: fit_or_load(Policy(**settings, seed=seed, verbose=False), dataset, path))
+                    lambda: fit_or_load(Policy(**settings, **threads, seed=seed, verbose=False), dataset, path))
     if critic is None:
         return tree, tree.fit_time_
     from ..guided import CriticGuided
@@ -184,14 +189,14 @@ def cell_dataset(cell, datasets=None):
     return dataset
 
 
-def run_cell(cell, datasets=None, memo=None):
+def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     """Fit and evaluate one cell: its CSV row (dict)."""
     from ..dataset import content_hash
     from ..evaluate import evaluate
     from ..speed import machine
 
     dataset = cell_dataset(cell, datasets)
-    policy, fit_seconds = cell_policy(dataset, cell, memo)
+    policy, fit_seconds = cell_policy(dataset, cell, memo, n_jobs=n_jobs)
     episodes = S.evaluation_episodes()
     result = evaluate(policy, dataset, episodes=episodes, seed=evaluation_seed(cell["seed"], episodes),
                       target_return=start_target(dataset, cell.get("target")), progress=False)
