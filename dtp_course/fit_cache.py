@@ -21,6 +21,7 @@ datasets and, like them, git-ignored.
 import hashlib
 import json
 import os
+from pathlib import Path
 
 from .config import datasets_root, quick_mode
 from .dataset import content_hash
@@ -36,7 +37,9 @@ def seed_matters(settings):
 
 
 def models_root():
-    """Folder of the cached fits (next to the dataset store)."""
+    """Folder of the cached fits: ``DTP_MODELS_DIR`` if set, else next to the dataset store."""
+    if os.environ.get("DTP_MODELS_DIR"):
+        return Path(os.environ["DTP_MODELS_DIR"])
     return datasets_root().parent / ("models-quick" if quick_mode() else "models")
 
 
