@@ -250,29 +250,17 @@ def success_rate(maze, episodes=10, seed=0, noise=0.0):
 def rollout_positions(policy, maze, episodes=3, seed=0):
     """(x, y) paths of ``policy`` in evaluation episodes of ``maze``, for plots.
 
-    ``policy`` follows the evaluate protocol (``reset``, ``act``, ``observe``:
-    RWDTP, RCDTP, d3rlpy baselines) or is a plain ``action = policy(observation)``.
+    ``policy`` is a Policy (``reset``, ``act``, ``observe``: RWDTP, RCDTP, d3rlpy
+    baselines) or a Demonstrator (``action = policy(observation)``); see
+    :func:`dtp_course.rollout.run_episode`.
 
     Returns
     -------
     list of ndarray of shape (EPISODE_STEPS[maze] + 1, 2), in m; and the returns (episodes,).
     """
+    from ..rollout import run_episode
+
     env = gym.make(ENV_IDS[maze])
-    paths, returns = [], []
-    for episode in range(episodes):
-        observation, _ = env.reset(seed=seed + episode)
-        if hasattr(policy, "act"):
-            policy.reset()
-        path, total, done = [observation[:2]], 0.0, False
-        while not done:
-            action = policy.act(observation) if hasattr(policy, "act") else policy(observation)
-            observation, reward, terminated, truncated, _ = env.step(action)
-            if hasattr(policy, "observe"):
-                policy.observe(reward)
-            path.append(observation[:2])
-            total += reward
-            done = terminated or truncated
-        paths.append(np.asarray(path))
-        returns.append(total)
+    runs = [run_episode(policy, env, seed + episode) for episode in range(episodes)]
     env.close()
-    return paths, np.asarray(returns)
+    return [run.observations[:, :2] for run in runs], np.array([run.total_reward for run in runs])

@@ -375,18 +375,12 @@ CURVE_FIELDS = ("step", "episodes", "eval_return_mean", "eval_return_std", "trai
                 "q_loss", "actor_loss", "alpha", "q_mean", "wall_seconds")
 
 
-def evaluate_actor(env, actor, episodes, seed, horizon=1000):
+def evaluate_actor(env, actor, episodes, seed):
     """Mean and std of the deterministic policy's return over ``episodes`` (env seeds ``seed + i``)."""
-    returns = []
-    for i in range(episodes):
-        obs, _ = env.reset(seed=seed + i)
-        total = 0.0
-        for _ in range(horizon):
-            obs, reward, terminated, truncated, _ = env.step(numpy_actor_action(actor, obs))
-            total += float(reward)
-            if terminated or truncated:
-                break
-        returns.append(total)
+    from ..rollout import run_episode
+
+    returns = [run_episode(lambda obs: numpy_actor_action(actor, obs), env, seed + i).total_reward
+               for i in range(episodes)]
     return float(np.mean(returns)), float(np.std(returns))
 
 
