@@ -28,6 +28,8 @@ import gymnasium_robotics
 import mujoco
 import numpy as np
 
+from .kinematics import SiteKinematics, dls_step, dls_step_within_limits, limit_norm, orientation_error
+
 gym.register_envs(gymnasium_robotics)
 
 __all__ = ["HandKinematics", "AdroitDemonstrator", "DoorDemonstrator", "RelocateDemonstrator",
@@ -50,7 +52,7 @@ TASKS = {
 }
 
 
-class HandKinematics:
+class HandKinematics(SiteKinematics):
     """A private copy of an Adroit model for Jacobians and action scaling.
 
     Parameters
@@ -63,12 +65,11 @@ class HandKinematics:
 
     def __init__(self, env_id, arm_joints):
         env = gym.make(env_id)
-        self.model = env.unwrapped.model
+        super().__init__(env.unwrapped.model)
         self.act_mean = env.unwrapped.act_mean.copy()
         self.act_rng = env.unwrapped.act_rng.copy()
         env.close()
-        self.data = mujoco.MjData(self.model)
-        self.palm_site = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, "S_grasp")
+        self.palm_site = self.site("S_grasp")
         self.joint_names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)
                             for j in range(self.model.njnt)]
         # Actuator i drives joint i on every Adroit model (trnid), so joint targets are controls.
@@ -88,9 +89,7 @@ class HandKinematics:
 
     def palm(self, qpos_robot):
         """Palm position (m, world frame) of the robot joints ``qpos_robot`` (shape (nu,))."""
-        self.data.qpos[:self.n_actuators] = qpos_robot
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_comPos(self.model, self.data)  # the Jacobians need cdof
+        self.pose(qpos_robot)
         return self.data.site_xpos[self.palm_site].copy()
 
     def ik_step(self, qpos_robot, palm_now, palm_target, memory, palm_axes=None, turn_weight=0.3,
@@ -99,17 +98,17 @@ class HandKinematics:
         """Arm joint targets that move the palm from ``palm_now`` towards ``palm_target``.
 
         Damped least squares on the palm site's Jacobian ``J`` (arm joints),
-        ``dq = J^T (J J^T + damping^2 I)^-1 e``: ``e`` is the position error
-        ``palm_target - palm_now`` (m, at most ``max_step``) and, if
-        ``palm_axes`` (3 x 3 rotation matrix) is given, the orientation error
-        towards it (rad, weighted by ``turn_weight``); a small pull of the arm
-        towards 0 acts in the Jacobian's null space. The servo target is a PID
-        law, ``q + gain * dq + bias - damping_gain * (q - q_previous)``: the
-        bias integrates ``integral_gain * dq`` while the palm is within
-        ``integral_zone`` (m) of its target and works off gravity's sag, the
-        last term brakes the heavy, underdamped arm. ``memory`` (a dict, empty
-        at the start of an episode) keeps the bias and the previous ``q``.
-        ``limits`` (low, high), if given, replaces the joint limits the
+        ``dq = J^T (J J^T + damping^2 I)^-1 e`` (:func:`~.kinematics.dls_step_within_limits`):
+        ``e`` is the position error ``palm_target - palm_now`` (m, at most
+        ``max_step``) and, if ``palm_axes`` (3 x 3 rotation matrix) is given,
+        the orientation error towards it (rad, weighted by ``turn_weight``); a
+        small pull of the arm towards 0 acts in the Jacobian's null space. The
+        servo target is a PID law, ``q + gain * dq + bias - damping_gain * (q -
+        q_previous)``: the bias integrates ``integral_gain * dq`` while the palm
+        is within ``integral_zone`` (m) of its target and works off gravity's
+        sag, the last term brakes the heavy, underdamped arm. ``memory`` (a
+        dict, empty at the start of an episode) keeps the bias and the previous
+        ``q``. ``limits`` (low, high), if given, replaces the joint limits the
         targets are clipped to (the joints at a limit are still dropped).
 
         Returns
@@ -117,31 +116,16 @@ class HandKinematics:
         ndarray of shape (len(arm_joints),), arm joint targets (rad or m).
         """
         self.palm(qpos_robot)
-        jac_pos = np.zeros((3, self.model.nv))
-        jac_rot = np.zeros((3, self.model.nv))
-        mujoco.mj_jacSite(self.model, self.data, jac_pos, jac_rot, self.palm_site)
-        error = np.asarray(palm_target, dtype=float) - np.asarray(palm_now)
-        norm = np.linalg.norm(error)
-        if norm > max_step:
-            error *= max_step / norm
+        jac_pos, jac_rot = self.site_jacobians(self.palm_site)
+        error, norm = limit_norm(np.asarray(palm_target, dtype=float) - np.asarray(palm_now), max_step)
         jac = jac_pos[:, self.arm]
         if palm_axes is not None:
-            axes = self.data.site_xmat[self.palm_site].reshape(3, 3)
-            turn = 0.5 * sum(np.cross(axes[:, i], palm_axes[:, i]) for i in range(3))
+            turn = orientation_error(self.data.site_xmat[self.palm_site].reshape(3, 3), palm_axes)
             error = np.concatenate([error, turn_weight * np.clip(turn, -0.2, 0.2)])
             jac = np.vstack([jac, turn_weight * jac_rot[:, self.arm]])
         q = qpos_robot[self.arm]
         low, high = self.q_low[self.arm], self.q_high[self.arm]
-        free = np.ones(len(self.arm))
-        for _ in range(2):  # solve, then again without the joints that would push past a limit
-            jac_free = jac * free
-            inverse = jac_free.T @ np.linalg.inv(jac_free @ jac_free.T + damping**2 * np.eye(len(error)))
-            null = np.diag(free) - inverse @ jac_free
-            dq = inverse @ error + null @ (rest_gain * -q)
-            stuck = ((q <= low + 1e-3) & (dq < 0)) | ((q >= high - 1e-3) & (dq > 0))
-            if not stuck.any():
-                break
-            free[stuck] = 0.0
+        dq = dls_step_within_limits(jac, error, damping, q, low, high, null_step=rest_gain * -q, solves=2)
         near = norm < integral_zone  # integrate only near the target: no wind-up on long moves
         bias = np.clip(memory.get("bias", 0.0) + near * integral_gain * dq, -0.3, 0.3)
         velocity = q - memory.get("q", q)
@@ -162,10 +146,7 @@ class HandKinematics:
         which would sag the servo (stiffness 200 N/m) by 24 cm uncompensated.
         """
         self.palm(qpos_robot)
-        self.data.qvel[:] = 0.0
-        forces = np.zeros(self.model.nv)
-        mujoco.mj_rne(self.model, self.data, 0, forces)
-        return forces[:self.n_actuators]
+        return self.gravity_forces()[:self.n_actuators]
 
     def to_action(self, joint_targets, gravity=None):
         """Joint targets (rad or m, shape (nu,)) to the env's action in [-1, 1].
@@ -593,14 +574,10 @@ class HammerDemonstrator(AdroitDemonstrator):
         jac = jac[:, kin.arm]
         if self.phase >= 5:  # drive with the arm, the wrist only steering
             jac[:, 2:] *= self.drive_wrist_weight
-        error = face_target - s["face"]
-        norm = np.linalg.norm(error)
-        if norm > self.strike_step:
-            error *= self.strike_step / norm
-        inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(3))
+        error, _ = limit_norm(face_target - s["face"], self.strike_step)
         q = s["q"][kin.arm]
         posture = self.strike_posture + [self.posture_per_height * (s["nail"][2] - 0.2), 0.0, 0.0, 0.0]
-        dq = inverse @ error + (np.eye(len(q)) - inverse @ jac) @ (self.posture_gain * (posture - q))
+        dq = dls_step(jac, error, damping, null_step=self.posture_gain * (posture - q))
         bias = np.clip(self.memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
         velocity = q - self.memory.get("q", q)
         self.memory.update(bias=bias, q=q.copy())

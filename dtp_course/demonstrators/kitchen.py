@@ -38,8 +38,9 @@ the episode terminates when all four are done.
 """
 
 import gymnasium as gym
-import mujoco
 import numpy as np
+
+from .kinematics import SiteKinematics, dls_step_within_limits, limit_norm, orientation_error
 
 __all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenDemonstrator", "make_env",
            "completed_tasks", "measure_demonstrator", "OBSERVATION_NAMES"]
@@ -122,28 +123,21 @@ def turn_about_y(axes, angle):
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]) @ axes
 
 
-class KitchenKinematics:
+class KitchenKinematics(SiteKinematics):
     """A private copy of the kitchen model: end-effector pose, Jacobian, gravity, site positions."""
 
     def __init__(self):
         env = make_env()
-        self.model = env.unwrapped.model
+        super().__init__(env.unwrapped.model)
         env.close()
-        self.data = mujoco.MjData(self.model)
         self.ee_site = self.site("end_effector")
         self.kp = self.model.actuator_gainprm[:9, 0].copy()
         self.q_low = self.model.jnt_range[:9, 0] + 0.01
         self.q_high = self.model.jnt_range[:9, 1] - 0.01
 
-    def site(self, name):
-        return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
-
     def set(self, qpos):
         """Pose the private model at ``qpos`` (shape (30,)): kinematics and what the Jacobians need."""
-        self.data.qpos[:] = qpos
-        self.data.qvel[:] = 0.0
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_comPos(self.model, self.data)
+        self.pose(qpos)
 
     def site_pos(self, name, qpos):
         """World position (m) of site ``name`` at ``qpos``."""
@@ -160,46 +154,30 @@ class KitchenKinematics:
         """Arm joint targets (rad, shape (7,)) one damped least-squares step towards ``target``.
 
         ``dq = J^T (J J^T + damping^2 I)^-1 e`` on the end-effector site's
-        Jacobian (arm joints only); ``e`` is the position error (m, at most
-        ``max_step``) and, with ``axes``, the orientation error weighted by
-        ``turn_weight``. A pull towards the joint angles ``rest`` acts in the
-        null space (the arm has one spare degree of freedom).
+        Jacobian (arm joints only; :func:`~.kinematics.dls_step_within_limits`);
+        ``e`` is the position error (m, at most ``max_step``) and, with
+        ``axes``, the orientation error weighted by ``turn_weight``. A pull
+        towards the joint angles ``rest`` acts in the null space (the arm has
+        one spare degree of freedom).
         """
         self.set(qpos)
-        jac_pos = np.zeros((3, self.model.nv))
-        jac_rot = np.zeros((3, self.model.nv))
-        mujoco.mj_jacSite(self.model, self.data, jac_pos, jac_rot, self.ee_site)
-        error = np.asarray(target, dtype=float) - self.data.site_xpos[self.ee_site]
-        norm = np.linalg.norm(error)
-        if norm > max_step:
-            error *= max_step / norm
+        jac_pos, jac_rot = self.site_jacobians(self.ee_site)
+        error, _ = limit_norm(np.asarray(target, dtype=float) - self.data.site_xpos[self.ee_site], max_step)
         jac = jac_pos[:, :7]
         if axes is not None:
-            now = self.data.site_xmat[self.ee_site].reshape(3, 3)
-            turn = 0.5 * sum(np.cross(now[:, i], axes[:, i]) for i in range(3))
+            turn = orientation_error(self.data.site_xmat[self.ee_site].reshape(3, 3), axes)
             error = np.concatenate([error, turn_weight * np.clip(turn, -0.3, 0.3)])
             jac = np.vstack([jac, turn_weight * jac_rot[:, :7]])
         q = qpos[:7]
         low, high = self.q_low[:7], self.q_high[:7]
-        free = np.ones(7)
-        for _ in range(3):  # solve, then again without the joints that would push past a limit
-            jac_free = jac * free
-            inverse = jac_free.T @ np.linalg.inv(jac_free @ jac_free.T + damping**2 * np.eye(len(error)))
-            dq = inverse @ error
-            if rest is not None:
-                dq += (np.diag(free) - inverse @ jac_free) @ (rest_gain * (rest - q))
-            stuck = ((q <= low + 1e-3) & (dq < 0)) | ((q >= high - 1e-3) & (dq > 0))
-            if not (stuck & (free > 0)).any():
-                break
-            free[stuck] = 0.0
+        null_step = None if rest is None else rest_gain * (rest - q)
+        dq = dls_step_within_limits(jac, error, damping, q, low, high, null_step=null_step, solves=3)
         return np.clip(q + gain * dq, low, high)
 
     def gravity(self, qpos):
         """Joint forces (N m, shape (9,)) that hold the robot still against gravity at ``qpos``."""
         self.set(qpos)
-        forces = np.zeros(self.model.nv)
-        mujoco.mj_rne(self.model, self.data, 0, forces)
-        return forces[:9]
+        return self.gravity_forces()[:9]
 
     def to_action(self, observation, joint_targets):
         """Joint targets (shape (9,)) to the env's velocity action, with gravity feed-forward."""
