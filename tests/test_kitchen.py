@@ -56,7 +56,7 @@ def test_microwave_controller_grips_again_after_the_handle_is_torn_out():
     torn, done = 0, False
     for _ in range(250):
         action = demonstrator(observation)
-        if demonstrator.phase == 3 and observation[22] < -0.1 and torn < 6:  # door joint, pulling
+        if demonstrator.phase == kitchen.PartPhase.DRIVE and observation[22] < -0.1 and torn < 6:  # door joint
             action[7:], torn = 1.0, torn + 1  # fingers wide open: the handle leaves the hand
         observation, *_ = env.step(action)
         done = "microwave" in kitchen.completed_tasks(observation)

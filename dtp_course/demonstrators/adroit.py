@@ -23,6 +23,8 @@ keeps from earlier steps of the episode, so it is an ordinary
 ``action = demonstrator(observation)`` callable with ``reset(rng)``.
 """
 
+import enum
+
 import gymnasium as gym
 import gymnasium_robotics
 import mujoco
@@ -177,8 +179,9 @@ def grasp_pose(kinematics, flex=1.5, thumb=(0.5, 1.2, 0.0, 0.3, -0.6)):
 class AdroitDemonstrator:
     """A scripted Adroit controller: a little state machine of reach, grasp and move phases.
 
-    Subclasses say how to read the observation (:meth:`read`) and where the
-    palm should go in each phase (:meth:`plan`); this class runs the phases,
+    Subclasses list their phases in order as an ``enum.IntEnum`` ``Phase``
+    (numbered from 0), say how to read the observation (:meth:`read`) and
+    where the palm should go in each phase (:meth:`plan`); this class runs the phases,
     the inverse kinematics and the conversion to actions, and adds Gaussian
     action noise of std ``action_noise`` (drawn from the generator given to
     :meth:`reset`, so episodes are reproducible).
@@ -186,6 +189,7 @@ class AdroitDemonstrator:
 
     env_id = None
     arm_joints = ()
+    Phase = None  # an enum.IntEnum of the phases in the order they run, from 0
     keep_orientation = True
     arm_gain = 2.5
 
@@ -203,14 +207,15 @@ class AdroitDemonstrator:
     def reset(self, rng):
         """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
         self.rng = rng
-        self.phase, self.phase_steps, self.memory = 0, 0, {}
+        self.phase, self.phase_steps, self.memory = self.Phase(0), 0, {}
 
     def ik_settings(self):
         """Keyword arguments for :meth:`HandKinematics.ik_step` in the current phase."""
         return dict(gain=self.arm_gain)
 
     def next_phase(self):
-        self.phase, self.phase_steps = self.phase + 1, 0
+        """Go on to the phase after this one (its step count from 0)."""
+        self.phase, self.phase_steps = self.Phase(self.phase + 1), 0
 
     def __call__(self, observation):
         observation = np.asarray(observation, dtype=np.float64)
@@ -231,26 +236,40 @@ class AdroitDemonstrator:
         return action.astype(np.float32)
 
 
+class DoorPhase(enum.IntEnum):
+    """The door demonstrator's phases, in the order they run (see :class:`DoorDemonstrator`)."""
+
+    REACH = 0      # the grip point on the lever, open hand
+    GRIP = 1       # close the hand on the lever
+    PRESS = 2      # the lever down, until the latch is open
+    PULL = 3       # the door ajar by the lever, round the hinge
+    BACK_OUT = 4   # let go, back out in front of the door
+    PAST_EDGE = 5  # out past the door's free edge
+    BEHIND = 6     # in behind the door
+    PUSH = 7       # sweep the door open from inside
+
+
 class DoorDemonstrator(AdroitDemonstrator):
     """Door: press the lever down, pull the door ajar, go round its free edge and push it open from inside.
 
-    Phases: 0 reach the grip point (14.5 cm along the lever from its pivot;
-    the lever ends at 20 cm: the press needs torque against the latch's
-    friction, but gripped at 18 cm the press of low doors ran the hand into
-    the table; fast until 12 cm from it), 1 close the hand, 2 press: the palm
+    Phases (:class:`DoorPhase`): REACH the grip point (14.5 cm
+    along the lever from its pivot; the lever ends at 20 cm: the press needs
+    torque against the latch's friction, but gripped at 18 cm the press of
+    low doors ran the hand into the table; fast until 12 cm from it), GRIP:
+    close the hand, PRESS: the palm
     aims ahead along the lever's arc (never below 8 cm above the table)
     while the forearm (ARRz) rolls with the latch, until the latch passes
     1.3 rad (measured: the door swings freely from about 1.3 rad; at 1.2 the
-    bolt still drags), 3 pull the grip point,
+    bolt still drags), PULL the grip point,
     slid to 12 cm along the lever, round the hinge (aim 0.25 rad ahead, the
     palm yawing with the door) until the door is 0.25 rad open. Then the
     hand lets go and goes round the door's free edge, on waypoints fixed to
     the swinging door (door frame: origin at the hinge, x along the closed
     door's x, so the door lies at x < 0, y out of its outer face; at the
-    height the hand let go at, so it does not lift the lever): 4 back out
-    to 27 cm in front of the door (clear of the lever), 5 out past the free
-    edge (70 cm from the hinge), 6 in behind the
-    door (10 cm behind its plane), 7 push: the palm aims at a point 50 cm
+    height the hand let go at, so it does not lift the lever): BACK_OUT
+    to 27 cm in front of the door (clear of the lever), PAST_EDGE: out past
+    the free edge (70 cm from the hinge), BEHIND: in behind the
+    door (10 cm behind its plane), PUSH: the palm aims at a point 50 cm
     from the hinge, 9 cm behind the door and 0.3 rad ahead of it, so the
     back of the hand sweeps the door's inner face open. The push flings the
     door (up to 5 rad/s) against its 1.57 rad stop, where its hinge friction
@@ -273,6 +292,8 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+
+    Phase = DoorPhase
     grip_at = 0.145      # m from the lever's pivot while reaching and pressing (0.14-0.155: 44-48/50 successes)
     pull_grip_at = 0.12  # m from the pivot while pulling (at 0.14 the grip slipped in 6 of 20 noisy episodes)
     reach_tolerance = 0.04  # m: the reach ends this close to the grip point (the fingers meet the lever)
@@ -327,38 +348,39 @@ class DoorDemonstrator(AdroitDemonstrator):
         return np.r_[self.hinge[:2] + rotation @ np.asarray(point), self.round_height]
 
     def plan(self, s):
-        if self.phase == 0 and self.phase_steps == 1:
+        if self.phase == DoorPhase.REACH and self.phase_steps == 1:
             # The hinge is 0.31 m right of and 0.15 m behind the handle of the closed door (model geometry).
             self.hinge = s["handle"] + [0.31, 0.15, 0.0]
             self.handle_height = s["handle"][2]
         grasp = self.lever_point(s, self.grip_at)
         self.reach_distance = np.linalg.norm(s["palm"] - grasp)
         door = s["hinge"]
-        if self.phase == 0 and (self.reach_distance < self.reach_tolerance or self.phase_steps > 40):
+        if self.phase == DoorPhase.REACH and (self.reach_distance < self.reach_tolerance or self.phase_steps > 40):
             self.next_phase()
-        if self.phase == 1 and self.phase_steps > 6:
+        if self.phase == DoorPhase.GRIP and self.phase_steps > 6:
             self.next_phase()
-        if self.phase == 2 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
+        if self.phase == DoorPhase.PRESS and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
             self.next_phase()
-        if self.phase == 3 and door > self.release_at:
+        if self.phase == DoorPhase.PULL and door > self.release_at:
             self.next_phase()
             self.release_axes = self.kinematics.palm_axes(s["q"])
             self.round_height = s["palm"][2]  # the moves round the door keep the height the hand let go at
             self.memory.clear()  # the press's integral bias would fight the moves round the door
-        if 4 <= self.phase <= 6:
+        if DoorPhase.BACK_OUT <= self.phase <= DoorPhase.BEHIND:
             rotation = np.array([[np.cos(door), np.sin(door)], [-np.sin(door), np.cos(door)]])
             x, y = rotation @ (s["palm"][:2] - self.hinge[:2])  # the palm in the door's frame
-            passed = {4: y < self.back_out_done, 5: x < self.past_edge_done, 6: y > self.behind_done}[self.phase]
+            passed = {DoorPhase.BACK_OUT: y < self.back_out_done, DoorPhase.PAST_EDGE: x < self.past_edge_done,
+                      DoorPhase.BEHIND: y > self.behind_done}[self.phase]
             if passed or self.phase_steps > self.round_steps:
                 self.next_phase()
         # The palm rolls with the lever (about the world y axis; the forearm's ARRz does it).
         roll = min(s["latch"], self.max_roll)
         axes = np.array([[np.cos(roll), 0, np.sin(roll)], [0, 1, 0], [-np.sin(roll), 0, np.cos(roll)]]) @ self.start_axes
-        if self.phase == 0:
+        if self.phase == DoorPhase.REACH:
             return grasp, self.open_pose, axes, 0.3
-        if self.phase == 1:
+        if self.phase == DoorPhase.GRIP:
             return grasp, self.closed_pose, axes, 0.3
-        if self.phase == 2:  # press the lever down: first straight down, then aim further round the lever's arc
+        if self.phase == DoorPhase.PRESS:  # first straight down, then aim further round the lever's arc
             if s["latch"] < 0.8:
                 return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose, axes, 0.3
             # Aim ahead round the arc, nearer the pivot if the grip point would take the hand into the table.
@@ -366,27 +388,28 @@ class DoorDemonstrator(AdroitDemonstrator):
             reach = (self.handle_height - self.press_floor) / max(np.sin(ahead), 1e-3)
             distance = np.clip(reach, self.press_grip_min, self.grip_at)
             return self.lever_point(dict(s, latch=ahead), distance), self.closed_pose, axes, 0.3
-        if self.phase == 3:  # lead the grip point round the hinge, the palm also yawing with the door (about +z)
+        if self.phase == DoorPhase.PULL:  # lead the grip point round the hinge, the palm yawing with the door (+z)
             axes = np.array([[np.cos(door), -np.sin(door), 0], [np.sin(door), np.cos(door), 0], [0, 0, 1]]) @ axes
             grip = self.lever_point(s, self.pull_grip_at)
             radius = grip[:2] - self.hinge[:2]
             turn = self.pull_lead
             ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
             return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
-        if self.phase <= 6:
-            waypoint = {4: self.back_out, 5: self.past_edge, 6: self.behind}[self.phase]
+        if self.phase <= DoorPhase.BEHIND:
+            waypoint = {DoorPhase.BACK_OUT: self.back_out, DoorPhase.PAST_EDGE: self.past_edge,
+                        DoorPhase.BEHIND: self.behind}[self.phase]
             return self.door_point(waypoint, door), self.open_pose, self.release_axes, self.round_turn_weight
         return (self.door_point(self.push_point, door + self.push_lead), self.open_pose, self.release_axes,
                 self.round_turn_weight)
 
     def ik_settings(self):
-        if self.phase >= 4:  # round the door and push: fast moves, the slide driven with its full control range
+        if self.phase >= DoorPhase.BACK_OUT:  # round the door and push: fast moves, the slide at full control range
             return dict(gain=self.round_gain, max_step=self.round_step, limits=self.round_limits)
-        if self.phase == 3:  # the pull drags the door: longer palm steps
+        if self.phase == DoorPhase.PULL:  # the pull drags the door: longer palm steps
             return dict(gain=self.pull_gain, max_step=self.pull_step)
-        if self.phase == 2:  # the latch's friction (5 N m) needs the integral term at once
+        if self.phase == DoorPhase.PRESS:  # the latch's friction (5 N m) needs the integral term at once
             return dict(gain=self.arm_gain, integral_gain=0.2)
-        if self.phase == 0:
+        if self.phase == DoorPhase.REACH:
             if self.reach_distance > self.reach_slow_within:
                 return dict(gain=self.reach_fast_gain, max_step=self.reach_fast_step)
             return dict(gain=self.arm_gain, max_step=self.reach_step)
@@ -400,6 +423,15 @@ class DoorDemonstrator(AdroitDemonstrator):
         latch = s["latch"]
         pivot = s["handle"] - [0.15 * np.cos(latch), 0.0, -0.15 * np.sin(latch)]
         return pivot + [distance * np.cos(latch), -0.01, -distance * np.sin(latch)]
+
+
+class RelocatePhase(enum.IntEnum):
+    """The relocate demonstrator's phases, in the order they run (see :class:`RelocateDemonstrator`)."""
+
+    REACH = 0    # above the ball, open hand, palm tilted
+    DESCEND = 1  # down to the grasp point
+    GRASP = 2    # close the hand round the ball
+    CARRY = 3    # the ball to the target
 
 
 class RelocateDemonstrator(AdroitDemonstrator):
@@ -422,6 +454,7 @@ class RelocateDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandRelocate-v1"
     arm_joints = ("ARTx", "ARTy", "ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+    Phase = RelocatePhase
     reach_tilt = 0.45   # rad of ARRx in the reaching orientation
     grasp_offset = np.array([0.0, -0.035, 0.0])  # palm site relative to the ball (m)
 
@@ -440,18 +473,18 @@ class RelocateDemonstrator(AdroitDemonstrator):
     def plan(self, s):
         grasp = s["ball"] + self.grasp_offset
         above = grasp + [0.0, 0.0, 0.08]
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 50):
+        if self.phase == RelocatePhase.REACH and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 50):
             self.next_phase()
-        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.012 or self.phase_steps > 35):
+        if self.phase == RelocatePhase.DESCEND and (np.linalg.norm(s["palm"] - grasp) < 0.012 or self.phase_steps > 35):
             self.next_phase()
             self.grasp_axes = self.kinematics.palm_axes(s["q"])
-        if self.phase == 2 and self.phase_steps > 15:
+        if self.phase == RelocatePhase.GRASP and self.phase_steps > 15:
             self.next_phase()
-        if self.phase == 0:
+        if self.phase == RelocatePhase.REACH:
             return above, self.open_pose, self.reach_axes, 0.3
-        if self.phase == 1:
+        if self.phase == RelocatePhase.DESCEND:
             return grasp, self.open_pose, self.reach_axes, 0.3
-        if self.phase == 2:
+        if self.phase == RelocatePhase.GRASP:
             return grasp, self.closed_pose, self.grasp_axes, 0.5
         return s["palm"] + (s["target"] - s["ball"]), self.closed_pose, self.grasp_axes, 0.5
 
@@ -460,20 +493,31 @@ class RelocateDemonstrator(AdroitDemonstrator):
         return dict(gain=self.arm_gain, integral_gain=0.0, damping_gain=0.0)
 
 
+class HammerPhase(enum.IntEnum):
+    """The hammer demonstrator's phases, in the order they run (see :class:`HammerDemonstrator`)."""
+
+    REACH = 0     # the handle, open hand
+    GRASP = 1     # close the hand on it
+    LIFT = 2      # the hammer off the table
+    AIM_FAR = 3   # the face 8 cm in front of the nail head
+    AIM_NEAR = 4  # the face 4 cm in front of it
+    DRIVE = 5     # push the nail in
+
+
 class HammerDemonstrator(AdroitDemonstrator):
     """Hammer: grasp the handle near the head, lift, bring the head's flat face onto the nail, push it in.
 
-    Phases: 0 reach the handle (palm site 5 cm from its centre towards the
-    head, 4 cm behind and 2 cm above it: the curling fingers close round
-    it, and the grip sits near the hammer's centre of mass), 1 close the
-    hand, 2 lift, 3 and 4 aim: the head's face (computed from the observed
-    hammer pose) goes to points 8 cm, then 4 cm, in front of the nail head
-    on the nail's axis, 5 drive: the face aims 3 cm beyond the nail head
+    Phases (:class:`HammerPhase`): REACH the handle (palm site 5 cm from its
+    centre towards the head, 4 cm behind and 2 cm above it: the curling
+    fingers close round it, and the grip sits near the hammer's centre of
+    mass), GRASP: close the hand, LIFT, AIM_FAR and AIM_NEAR: the head's
+    face (computed from the observed hammer pose) goes to points 8 cm, then
+    4 cm, in front of the nail head on the nail's axis, DRIVE: the face aims 3 cm beyond the nail head
     (which moves as the nail goes in), so it keeps pushing against the
     nail's 2.5 N friction until the nail is in (9 cm).
     The arm has two rotations (ARRx, ARRy) plus the wrist (WRJ1, WRJ0): the
     palm never gets within 15 cm (in y) of the nail, so the hammer itself
-    reaches forward. From phase 3 inverse kinematics steers the face, a
+    reaches forward. From AIM_FAR on inverse kinematics steers the face, a
     point taken as fixed to the palm body (``mujoco.mj_jac``), with a
     preferred posture in the null space (wrist flexed and turned so the face
     points along the nail; ARRx set by the nail's height) that keeps the
@@ -487,6 +531,7 @@ class HammerDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandHammer-v1"
     arm_joints = ("ARRx", "ARRy", "WRJ1", "WRJ0")
+    Phase = HammerPhase
     keep_orientation = False
     grasp_offset = np.array([-0.05, -0.04, 0.02])  # palm site relative to the handle's centre (m)
     face_in_hammer = np.array([-0.24, 0.0, -0.04])  # centre of the head's flat face, hammer body frame (m)
@@ -523,32 +568,32 @@ class HammerDemonstrator(AdroitDemonstrator):
         grasp = s["hammer"] + self.grasp_offset
         far = s["nail"] - self.aim_far * self.nail_axis
         near = s["nail"] - self.aim_near * self.nail_axis
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
+        if self.phase == HammerPhase.REACH and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
             self.next_phase()
-        if self.phase == 1 and self.phase_steps > 15:
+        if self.phase == HammerPhase.GRASP and self.phase_steps > 15:
             self.next_phase()
-        if self.phase == 2 and self.phase_steps > 20:
+        if self.phase == HammerPhase.LIFT and self.phase_steps > 20:
             self.next_phase()
-        if self.phase == 3 and (np.linalg.norm(s["face"] - far) < 0.02 or self.phase_steps > 50):
+        if self.phase == HammerPhase.AIM_FAR and (np.linalg.norm(s["face"] - far) < 0.02 or self.phase_steps > 50):
             self.next_phase()
-        if self.phase == 4 and (np.linalg.norm(s["face"] - near) < 0.015 or self.phase_steps > 25):
+        if self.phase == HammerPhase.AIM_NEAR and (np.linalg.norm(s["face"] - near) < 0.015 or self.phase_steps > 25):
             self.next_phase()
-        if self.phase == 0:
+        if self.phase == HammerPhase.REACH:
             return grasp, self.open_pose
-        if self.phase == 1:
+        if self.phase == HammerPhase.GRASP:
             return grasp, self.closed_pose
-        if self.phase == 2:  # lift
+        if self.phase == HammerPhase.LIFT:
             return s["palm"] + [0.0, 0.0, 0.03], self.closed_pose
         # From here the target is the face's, not the palm's (see __call__).
-        if self.phase == 3:
+        if self.phase == HammerPhase.AIM_FAR:
             return far, self.closed_pose
-        if self.phase == 4:
+        if self.phase == HammerPhase.AIM_NEAR:
             return near, self.closed_pose
         return s["nail"] + self.drive_beyond * self.nail_axis, self.closed_pose
 
     def __call__(self, observation):
         observation = np.asarray(observation, dtype=np.float64)
-        if self.phase < 3:  # reach, grasp and lift steer the palm
+        if self.phase < HammerPhase.AIM_FAR:  # reach, grasp and lift steer the palm
             return super().__call__(observation)
         state = self.read(observation)
         self.phase_steps += 1
@@ -572,7 +617,7 @@ class HammerDemonstrator(AdroitDemonstrator):
         jac = np.zeros((3, kin.model.nv))
         mujoco.mj_jac(kin.model, kin.data, jac, None, s["face"], self.palm_body)
         jac = jac[:, kin.arm]
-        if self.phase >= 5:  # drive with the arm, the wrist only steering
+        if self.phase == HammerPhase.DRIVE:  # drive with the arm, the wrist only steering
             jac[:, 2:] *= self.drive_wrist_weight
         error, _ = limit_norm(face_target - s["face"], self.strike_step)
         q = s["q"][kin.arm]
@@ -585,6 +630,12 @@ class HammerDemonstrator(AdroitDemonstrator):
                        kin.q_low[kin.arm], kin.q_high[kin.arm])
 
 
+class PenPhase(enum.IntEnum):
+    """The pen demonstrator's one phase."""
+
+    HOLD = 0  # keep the hand open and still
+
+
 class PenDemonstrator(AdroitDemonstrator):
     """Pen: hold the pen still in the open hand (no reorientation strategy).
 
@@ -594,6 +645,7 @@ class PenDemonstrator(AdroitDemonstrator):
 
     env_id = PEN_ENV_ID
     arm_joints = ()
+    Phase = PenPhase
 
     def read(self, observation):
         return dict(q=observation[:24], palm=None)

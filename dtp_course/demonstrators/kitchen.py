@@ -37,6 +37,8 @@ for each target task the step completes (each counts once per episode), and
 the episode terminates when all four are done.
 """
 
+import enum
+
 import gymnasium as gym
 import numpy as np
 
@@ -207,7 +209,7 @@ def slipped(qpos):
     return qpos[7] + qpos[8] < 0.015
 
 
-AGAIN = "again"  # a phase's "done" value that sends its subtask back to phase 0
+AGAIN = "again"  # a phase's "done" value that sends its subtask back to its first phase
 
 
 def released(qpos):
@@ -215,8 +217,34 @@ def released(qpos):
     return qpos[7] + qpos[8] > 0.072
 
 
+class PartPhase(enum.IntEnum):
+    """The phases of a :class:`Part`'s controller, in the order they run."""
+
+    APPROACH = 0  # to a point in front of the part
+    MOVE_IN = 1   # to the contact point
+    CLOSE = 2     # close the fingers on a handle (levers: pushed with closed fingers, no wait)
+    DRIVE = 3     # move the part along its joint
+    LET_GO = 4    # open the fingers
+    BACK_OFF = 5  # back off the way the hand came
+
+
+class KettlePhase(enum.IntEnum):
+    """The phases of the :class:`Kettle` controller, in the order they run."""
+
+    APPROACH = 0  # 12 cm in front of the handle bar
+    MOVE_IN = 1   # fingers round the handle bar
+    CLOSE = 2     # close the fingers on it
+    LIFT = 3      # up by ``Kettle.lift``
+    CARRY = 4     # above the top left burner
+    SET_DOWN = 5  # onto the burner
+    LET_GO = 6    # open the fingers
+    BACK_OUT = 7  # straight back out of the handle
+
+
 class Part:
     """A jointed part driven by the gripper: where to touch it and how far to push its joint.
+
+    Its controller runs the phases :class:`PartPhase`.
 
     Parameters
     ----------
@@ -252,29 +280,31 @@ class Part:
         self.grip, self.twist, self.lead, self.axes, self.drive_steps = grip, twist, lead, axes, drive_steps
         self.move_in_step = move_in_step
 
+    Phase = PartPhase
+
     def passed(self, qpos):
         start = 0.0
         return (qpos[self.joint] - self.drive_to) * np.sign(self.drive_to - start) >= 0
 
     def plan(self, kin, qpos, phase, steps, memory):
-        """(target, axes, finger target, phase done?) for ``phase`` of this part."""
+        """(target, axes, finger target, phase done?) for ``phase`` (a :class:`PartPhase`) of this part."""
         site = kin.site_pos(self.site, qpos)
-        if phase == 0:
+        if phase == PartPhase.APPROACH:
             memory["site0"] = site
         contact = memory["site0"] + self.contact
         fingers = OPEN if self.grip else CLOSED
         ee, _ = kin.ee(qpos)
-        if phase == 0:  # approach: in front of the part
+        if phase == PartPhase.APPROACH:  # in front of the part
             target = contact + self.approach
             return target, self.axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
-        if phase == 1:  # move in
+        if phase == PartPhase.MOVE_IN:
             target = contact
             if self.move_in_step is not None and np.linalg.norm(contact - ee) > self.move_in_step:
                 target = ee + (contact - ee) * self.move_in_step / np.linalg.norm(contact - ee)
             return target, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
-        if phase == 2:  # close the fingers
+        if phase == PartPhase.CLOSE:
             return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
-        if phase == 3:  # drive the joint
+        if phase == PartPhase.DRIVE:
             if self.grip and slipped(qpos):  # the handle slipped out: start again from where the part is now
                 return contact, self.axes, OPEN, AGAIN
             sign = np.sign(self.drive_to)
@@ -285,49 +315,55 @@ class Part:
                 return contact, axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
             target = kin.site_pos(self.site, ahead) + self.contact + self.push
             return target, self.axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
-        if phase == 4:  # let go
+        if phase == PartPhase.LET_GO:
             axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else self.axes
             return ee, axes, OPEN, not self.grip or released(qpos) or steps > 8
-        # back off the way we came
+        # PartPhase.BACK_OFF: back the way the hand came
         target = ee + (self.approach if steps == 1 else 0.0)
         memory.setdefault("retreat", target)
         return memory["retreat"], None, OPEN, np.linalg.norm(ee - memory["retreat"]) < 0.03 or steps > 15
 
 
 class Kettle:
-    """Grip the kettle's handle bar from the front, lift it, carry it to the top left burner, set it down."""
+    """Grip the kettle's handle bar from the front, lift it, carry it to the top left burner, set it down.
+
+    Its controller runs the phases :class:`KettlePhase`.
+    """
 
     site, joint = "kettle_site", 23
     lift = 0.08       # m above the burners while carrying
     goal = np.array([-0.23, 0.75])  # the top left burner (the env's kettle goal x, y)
+    Phase = KettlePhase
 
     def plan(self, kin, qpos, phase, steps, memory):
+        """(target, axes, finger target, phase done?) for ``phase`` (a :class:`KettlePhase`)."""
         handle = kin.site_pos(self.site, qpos)
         ee, _ = kin.ee(qpos)
-        if phase == 0:
+        if phase == KettlePhase.APPROACH:
             memory["handle0"] = handle
             target = handle + [0.0, -0.12, 0.0]
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.02 or steps > 40
-        if phase == 1:
+        if phase == KettlePhase.MOVE_IN:
             target = handle + [0.0, 0.0, 0.005]  # the fingers' midpoint sits 5 mm off the site
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.012 or steps > 14
-        if phase == 2:
+        if phase == KettlePhase.CLOSE:
             return handle, KETTLE_AXES, CLOSED, gripped(qpos, memory) or steps > 10
-        if phase in (3, 4, 5) and slipped(qpos):  # nothing in the hand: start again from where the kettle is
+        # Nothing in the hand while lifting, carrying or setting down: start again from where the kettle is.
+        if KettlePhase.LIFT <= phase <= KettlePhase.SET_DOWN and slipped(qpos):
             return handle, KETTLE_AXES, OPEN, AGAIN
         start = memory["handle0"]
         above_goal = np.array([self.goal[0], self.goal[1], start[2] + self.lift])
-        if phase == 3:  # lift
+        if phase == KettlePhase.LIFT:
             target = start + [0.0, 0.0, self.lift]
             return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 20
-        if phase == 4:  # carry
+        if phase == KettlePhase.CARRY:
             return above_goal, KETTLE_AXES, CLOSED, np.linalg.norm(ee - above_goal) < 0.02 or steps > 35
-        if phase == 5:  # set down
+        if phase == KettlePhase.SET_DOWN:
             target = above_goal - [0.0, 0.0, self.lift - 0.01]
             return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 10
-        if phase == 6:
+        if phase == KettlePhase.LET_GO:
             return ee, KETTLE_AXES, OPEN, released(qpos) or steps > 8
-        # Straight back out of the handle: rising too would lift the kettle on the lower finger.
+        # KettlePhase.BACK_OUT, straight back out of the handle: rising too would lift the kettle on the lower finger.
         target = memory.setdefault("retreat", ee + [0.0, -0.15, 0.0])
         return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.03 or steps > 15
 
@@ -357,9 +393,6 @@ SUBTASKS = {
     "hinge cabinet": Part("hinge_site2", 21, 1.25, contact=[0.0, 0.0, 0.0], approach=[0.0, -0.12, 0.0], grip=True,
                           lead=0.25, move_in_step=0.02),
 }
-PHASES = {"kettle": 8}  # phases per subtask (Parts have 6)
-
-
 class KitchenDemonstrator:
     """Do ``tasks`` one after the other with the scripted subtask controllers.
 
@@ -372,7 +405,9 @@ class KitchenDemonstrator:
     speed : float
         Longest end-effector step per env step (m); the arm moves at most ``speed / 0.08`` m/s.
 
-    After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run;
+    ``phase`` is the current subtask's phase (its controller's ``Phase`` enum: :class:`PartPhase`,
+    :class:`KettlePhase`), None once every subtask is done; then the arm holds still. ``tasks_done`` lists the
+    subtasks whose phases have run;
     ``restarts`` counts the subtasks started again because a gripped handle slipped out of the fingers.
     """
 
@@ -398,7 +433,8 @@ class KitchenDemonstrator:
     def reset(self, rng):
         """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
         self.rng = rng
-        self.task_index, self.phase, self.phase_steps, self.memory = 0, 0, 0, {}
+        self.task_index, self.phase_steps, self.memory = 0, 0, {}
+        self.phase = self._first_phase()
         self.rest = None
         self.hold = None
         self.homing, self.homing_steps = False, 0
@@ -409,6 +445,12 @@ class KitchenDemonstrator:
     @property
     def tasks_done(self):
         return list(self.tasks[:self.task_index])
+
+    def _first_phase(self):
+        """The first phase of the current subtask's controller (None once every subtask is done)."""
+        if self.task_index < len(self.tasks):
+            return SUBTASKS[self.tasks[self.task_index]].Phase(0)
+        return None
 
     def __call__(self, observation):
         observation = np.asarray(observation, dtype=np.float64)
@@ -432,14 +474,18 @@ class KitchenDemonstrator:
         if self.task_index < len(self.tasks):
             task = self.tasks[self.task_index]
             self.memory["finger_speed"] = finger_speed
-            target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
+            controller = SUBTASKS[task]
+            target, axes, fingers, done = controller.plan(kin, qpos, self.phase, self.phase_steps, self.memory)
             if done is AGAIN:
-                self.phase, self.phase_steps, self.memory = 0, 0, {}
+                self.phase, self.phase_steps, self.memory = self._first_phase(), 0, {}
                 self.restarts += 1
             elif done:
-                self.phase, self.phase_steps = self.phase + 1, 0
-                if self.phase >= PHASES.get(task, 6):
-                    self.task_index, self.phase, self.memory = self.task_index + 1, 0, {}
+                self.phase_steps = 0
+                if self.phase < max(controller.Phase):
+                    self.phase = controller.Phase(self.phase + 1)
+                else:  # the subtask's last phase is over: on to the next subtask
+                    self.task_index, self.memory = self.task_index + 1, {}
+                    self.phase = self._first_phase()
                     self.homing = (self.task_index < len(self.tasks)
                                    and (task, self.tasks[self.task_index]) not in self.no_homing)
                     self.homing_steps = 0
