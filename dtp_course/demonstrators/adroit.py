@@ -10,7 +10,8 @@ those joint targets to actions (:meth:`HandKinematics.to_action`).
   the palm site ``S_grasp`` (``mujoco.mj_jacSite``) on a private copy of the
   model, set to the joint angles read from the observation. The hammer's
   inverse kinematics steers the hammer's face instead (``mujoco.mj_jac`` on
-  that point, held to the palm body).
+  that point, held to the palm body). The solver is shared with the kitchen
+  controllers (:mod:`.kinematics`).
 * The **fingers** follow grasp primitives: open, or closed around an object.
 
 Measured (50 seeded episodes, ``results/adroit_demonstrators.csv``): hammer
@@ -21,37 +22,26 @@ Each demonstrator reads only its observation (everything it needs, the
 handle, the hammer, the nail, the ball, is in there) plus a few numbers it
 keeps from earlier steps of the episode, so it is an ordinary
 ``action = demonstrator(observation)`` callable with ``reset(rng)``.
+
+The tasks' env ids, episode lengths and success rule (``TASKS``,
+``PEN_ENV_ID``, :func:`episode_success`) are :mod:`dtp_course.envs.adroit`;
+they are also importable from here.
 """
 
 import enum
 
 import gymnasium as gym
-import gymnasium_robotics
 import mujoco
 import numpy as np
 
+from ..envs.adroit import PEN_ENV_ID, TASKS, episode_success  # noqa: F401  (kept importable from here)
 from .kinematics import SiteKinematics, dls_step, dls_step_within_limits, limit_norm, orientation_error
 
-gym.register_envs(gymnasium_robotics)
-
 __all__ = ["HandKinematics", "AdroitDemonstrator", "DoorDemonstrator", "RelocateDemonstrator",
-           "HammerDemonstrator", "PenDemonstrator", "DEMONSTRATORS", "TASKS", "episode_success",
-           "measure_demonstrator"]
+           "HammerDemonstrator", "PenDemonstrator", "DoorPhase", "RelocatePhase", "HammerPhase", "PenPhase",
+           "DEMONSTRATORS", "TASKS", "episode_success", "measure_demonstrator"]
 
 FINGERS = ("FF", "MF", "RF", "LF")
-PEN_ENV_ID = "dtp/AdroitHandPen100-v1"  # AdroitHandPen-v1 cut to D4RL's 100 steps
-if PEN_ENV_ID not in gym.registry:
-    gym.register(PEN_ENV_ID, entry_point="gymnasium_robotics.envs.adroit_hand.adroit_pen:AdroitHandPenEnv",
-                 max_episode_steps=100)
-
-# Task -> (gymnasium id, steps per episode as in D4RL, steps with info["success"] an episode needs).
-# The success rule is DAPG's / D4RL's: the goal held for 25 steps (pen: 20).
-TASKS = {
-    "door": ("AdroitHandDoor-v1", 200, 25),
-    "hammer": ("AdroitHandHammer-v1", 200, 25),
-    "relocate": ("AdroitHandRelocate-v1", 200, 25),
-    "pen": (PEN_ENV_ID, 100, 20),
-}
 
 
 class HandKinematics(SiteKinematics):
@@ -656,11 +646,6 @@ class PenDemonstrator(AdroitDemonstrator):
 
 DEMONSTRATORS = {"door": DoorDemonstrator, "hammer": HammerDemonstrator,
                  "relocate": RelocateDemonstrator, "pen": PenDemonstrator}
-
-
-def episode_success(successes, task):
-    """DAPG/D4RL success: ``info["success"]`` held for at least the task's number of steps."""
-    return int(np.sum(successes)) >= TASKS[task][2]
 
 
 def measure_demonstrator(task, episodes=50, seed=0, action_noise=0.0, progress=False):

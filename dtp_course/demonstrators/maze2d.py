@@ -6,12 +6,10 @@ relabelled against the maze's *fixed* evaluation goal (1 within reach of it,
 else 0), and the observation holds no goal at all. We rebuild that on
 gymnasium-robotics' ``PointMaze_{UMaze,Medium,Large}-v3`` (same maps as D4RL):
 
-* **Envs** ``dtp/Maze2d_UMaze-v0``, ``dtp/Maze2d_Medium-v0``, ``dtp/Maze2d_Large-v0``:
-  PointMaze v3 (sparse reward 1 when within 0.45 m of the goal, continuing,
-  goal never moved) with the goal fixed in D4RL's goal cell (uniform noise of
-  +-0.25 m per axis, PointMaze's own) and a random start cell. The dict
-  observation is reduced to the flat ``OBSERVATION_NAMES``
-  (x, y, vx, vy), as in D4RL. Episodes last 300 / 600 / 800 steps.
+* **Envs** ``dtp/Maze2d_UMaze-v0``, ``dtp/Maze2d_Medium-v0``, ``dtp/Maze2d_Large-v0``
+  (:mod:`dtp_course.envs.maze2d`, whose names this module also exports):
+  PointMaze v3 with the goal fixed in D4RL's goal cell, a random start cell
+  and the flat observation (x, y, vx, vy). Episodes last 300 / 600 / 800 steps.
 * **Planner** :class:`MazePlanner`: breadth-first search over maze cells to
   the target cell, then PD control ``a = 10 (waypoint - pos) - 1 vel``
   (clipped to [-1, 1]) towards the centre of the next cell on the path, or of
@@ -28,65 +26,22 @@ from collections import deque
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
-MAZES = ("umaze", "medium", "large")
-ENV_IDS = {"umaze": "dtp/Maze2d_UMaze-v0", "medium": "dtp/Maze2d_Medium-v0", "large": "dtp/Maze2d_Large-v0"}
-EPISODE_STEPS = {"umaze": 300, "medium": 600, "large": 800}   # D4RL's maze2d evaluation lengths
-GOAL_CELLS = {"umaze": (1, 1), "medium": (6, 6), "large": (7, 9)}  # D4RL's evaluation goals (row, col)
-OBSERVATION_NAMES = ("x (m)", "y (m)", "x velocity (m/s)", "y velocity (m/s)")
+from ..envs import register_envs  # noqa: F401  (the ids are registered on import; kept for old callers)
+from ..envs.maze2d import (  # noqa: F401  (the env's names, kept importable from here)
+    ENV_IDS,
+    EPISODE_STEPS,
+    GOAL_CELLS,
+    MAZES,
+    OBSERVATION_NAMES,
+    FlatMazeObservation,
+    make_env,
+    maze_map,
+)
 
 P_GAIN, D_GAIN = 10.0, 1.0     # a = P_GAIN * (waypoint - pos) - D_GAIN * vel
 ACTION_NOISE = 0.5             # std of the Gaussian action noise in the data (actions clip to [-1, 1])
 REACHED = 0.25                 # m from the target cell's centre at which the data planner picks a new target
-
-
-def maze_map(maze):
-    """The maze as a list of rows, 1 = wall, 0 = free (gymnasium-robotics' maps, same as D4RL's)."""
-    from gymnasium_robotics.envs.maze import maps
-
-    layouts = {"umaze": maps.U_MAZE, "medium": maps.MEDIUM_MAZE, "large": maps.LARGE_MAZE}
-    if maze not in layouts:
-        raise ValueError(f"unknown maze {maze!r}; choose from {MAZES}")
-    return [list(row) for row in layouts[maze]]
-
-
-class FlatMazeObservation(gym.ObservationWrapper):
-    """Keep only PointMaze's ``observation`` entry: (x, y, vx, vy), float32, shape (4,)."""
-
-    def __init__(self, env):
-        super().__init__(env)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (4,), np.float32)
-
-    def observation(self, observation):
-        return np.asarray(observation["observation"], dtype=np.float32)
-
-
-def make_env(maze="umaze", render_mode=None):
-    """PointMaze v3 with the goal fixed in D4RL's goal cell and a flat observation.
-
-    Without a time limit; ``gym.make(ENV_IDS[maze])`` adds D4RL's episode length.
-    """
-    import gymnasium_robotics  # noqa: F401  (registers the robotics envs)
-    from gymnasium_robotics.envs.maze.point_maze import PointMazeEnv
-
-    layout = maze_map(maze)
-    row, col = GOAL_CELLS[maze]
-    layout[row][col] = "g"  # the only goal cell; every other free cell is a start cell
-    env = PointMazeEnv(maze_map=layout, reward_type="sparse", continuing_task=True, reset_target=False,
-                       render_mode=render_mode)
-    return FlatMazeObservation(env)
-
-
-def register_envs():
-    """Register ``dtp/Maze2d_*-v0`` with gymnasium (idempotent)."""
-    for maze, env_id in ENV_IDS.items():
-        if env_id not in gym.registry:
-            gym.register(env_id, entry_point="dtp_course.demonstrators.maze2d:make_env",
-                         kwargs={"maze": maze}, max_episode_steps=EPISODE_STEPS[maze])
-
-
-register_envs()
 
 
 # ----------------------------------------------------------------------------- planning
