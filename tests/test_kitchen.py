@@ -3,19 +3,46 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium import spaces
 
+from dtp_course import OfflineDataset
 from dtp_course.catalog import RECIPES
 from dtp_course.data import load_dataset
 from dtp_course.demonstrators import kitchen
 
+# FrankaKitchen-v1 adds uniform noise of robot_noise_ratio (0.01) x pos_noise_amp (at most 0.1) to each observed
+# position, so an observed position is within this of the true one (rad or m).
+OBSERVATION_NOISE = 0.01 * 0.1
 
-def test_env_observes_joint_positions_only_and_has_the_target_set():
+
+def test_flat_observation_is_the_30_joint_positions_in_qpos_order():
+    env = kitchen.make_env()
+    model_qpos = env.unwrapped.data.qpos
+    distinct = 0.01 * np.arange(1, 31)  # 10 x the noise apart: a swap of any two entries shows
+    env.unwrapped.robot_env.init_qpos = distinct.copy()  # where reset puts the model (robot 9, objects 21)
+    observation, _ = env.reset(seed=0)
+    np.testing.assert_array_equal(model_qpos, distinct)
+    assert observation.shape == (30,)
+    np.testing.assert_allclose(observation, distinct, atol=OBSERVATION_NOISE)
+    rng = np.random.default_rng(0)
+    for _ in range(5):  # and it follows the model as the arm moves
+        observation, *_ = env.step(rng.uniform(-1.0, 1.0, 9))
+    np.testing.assert_allclose(observation, model_qpos, atol=OBSERVATION_NOISE)
+    assert np.abs(model_qpos[:7] - distinct[:7]).max() > 0.05
+
+
+def test_velocity_action_round_trips_to_the_servo_target_plus_gravity_over_kp():
+    """a = (q_target + g / kp - q) / (2 dt): the env's servo target q + 2 a dt is then q_target + g / kp."""
+    kin = kitchen.KitchenKinematics()
     env = gym.make(kitchen.ENV_ID)
     observation, _ = env.reset(seed=0)
-    assert observation.shape == (30,) and env.action_space.shape == (9,)
-    assert set(env.unwrapped.tasks_to_complete) == set(kitchen.TARGET_TASKS)
-    assert env.spec.max_episode_steps == kitchen.EPISODE_STEPS
-    assert kitchen.completed_tasks(observation) == []
+    targets = np.r_[observation[:7] + [0.05, 0.08, 0.1, 0.06, -0.1, 0.12, -0.07], 0.02, 0.02]  # rad, m (fingers)
+    action = kin.to_action(observation, targets)
+    assert np.abs(action).max() < 1.0  # nothing clipped: a pure round trip
+    env.step(action)
+    feed_forward = kin.gravity(kitchen.object_qpos(observation)) / kin.kp
+    assert np.abs(feed_forward).max() > 0.01  # rad: the term is there to see (joint 3 sags by 0.026 rad)
+    np.testing.assert_allclose(env.unwrapped.data.ctrl[:9], targets + feed_forward, rtol=0, atol=1e-12)
 
 
 def test_gravity_feed_forward_holds_the_arm_where_zero_velocity_lets_it_sag():
@@ -101,10 +128,40 @@ def test_task_orders_follow_d4rl_definitions():
     assert all(sum(task not in target for task in order) == 1 for order in mixed)
 
 
-def test_kitchen_recipes_declare_the_d4rl_references():
+def test_target_chain_completes_the_four_targets_and_its_return_is_the_reference_maximum():
+    """The default chain on seed 0: each target task rewarded once, when it completes; the episode then ends.
+
+    The recipes' reference scores (0 and 4, D4RL's normalisation) are the returns of doing nothing and of this run.
+    """
+    env = gym.make(kitchen.ENV_ID)
+    demonstrator = kitchen.KitchenDemonstrator()
+    demonstrator.reset(np.random.default_rng(0))
+    observation, _ = env.reset(seed=0)
+    rewards, completed_at, terminated, truncated = [], {}, False, False
+    while not (terminated or truncated):
+        observation, reward, terminated, truncated, _ = env.step(demonstrator(observation))
+        rewards.append(reward)
+        for task in kitchen.completed_tasks(observation, kitchen.ALL_TASKS):
+            completed_at.setdefault(task, len(rewards))
+    assert terminated and not truncated and len(rewards) < 300
+    assert sorted(completed_at, key=completed_at.get) == list(kitchen.TARGET_TASKS)  # in D4RL's order, nothing else
+    assert list(np.flatnonzero(rewards) + 1) == [completed_at[task] for task in kitchen.TARGET_TASKS]
     for kind in ("complete", "partial", "mixed"):
         recipe = RECIPES[f"dtp/kitchen/{kind}-v0"]
-        assert recipe.references == (0.0, 4.0) and recipe.env_id == kitchen.ENV_ID
+        assert recipe.env_id == env.spec.id  # the env the data come from and the scores are measured in
+        assert recipe.references == (0.0, sum(rewards))
+
+
+def test_a_task_outside_the_target_set_is_done_but_not_rewarded():
+    env = gym.make(kitchen.ENV_ID)
+    demonstrator = kitchen.KitchenDemonstrator(["bottom burner"])
+    demonstrator.reset(np.random.default_rng(3))
+    observation, _ = env.reset(seed=3)
+    total = 0.0
+    for _ in range(60):
+        observation, reward, *_ = env.step(demonstrator(observation))
+        total += reward
+    assert kitchen.completed_tasks(observation) == ["bottom burner"] and total == 0.0
 
 
 def test_quick_datasets_complete_has_only_full_demos_and_mixed_none(store, monkeypatch):
@@ -119,11 +176,60 @@ def test_quick_datasets_complete_has_only_full_demos_and_mixed_none(store, monke
     assert np.all(complete.normalized_score(complete.episode_returns()) == 100.0)
 
 
-def test_kitchen_grid_fits_rwdtp_with_p_1_and_rcdtp_with_the_papers_settings():
+def _four_task_episode(steps_per_task=25, tail=5):
+    """One kitchen-like episode: 4 tasks in turn, a reward as each ends, ``tail`` steps after (return-to-go 0).
+
+    The observation (1-D) says which task is on; each task has its own action (shape (1,)).
+    """
+    task = np.repeat(np.arange(4), steps_per_task)
+    observations = np.r_[task + np.tile(np.linspace(0.0, 0.9, steps_per_task), 4), np.full(tail, 4.5)]
+    actions = np.r_[np.array([0.8, -0.6, 0.4, -0.9])[task], np.zeros(tail)]
+    rewards = np.zeros(len(observations))
+    rewards[np.arange(1, 5) * steps_per_task - 1] = 1.0
+    starts = np.zeros(len(observations), bool)
+    starts[0] = True
+    dataset = OfflineDataset.from_arrays(
+        observations[:, None].astype(np.float32), actions[:, None].astype(np.float32), rewards, starts,
+        spaces.Box(-1.0, 1.0, (1,), np.float32), env_id=kitchen.ENV_ID, dataset_id="test/four-tasks-v0",
+        observation_names=["task progress"])
+    last_task = task == 3
+    return dataset, observations[:len(task)][last_task][:, None].astype(np.float32), actions[:len(task)][last_task]
+
+
+def _grid_policy(cell):
+    """The tree policy a grid cell fits (one XGBoost thread: the same trees, without thread contention)."""
     from dtp_course import reproduce
 
-    cells = reproduce.kitchen_cells([0], kinds=("complete",))
-    settings = {cell["algorithm"]: reproduce.policy_settings(cell["algorithm"], **reproduce._settings(cell))
-                for cell in cells}
-    assert settings["rwdtp"]["p"] == 1.0 and settings["rwdtp"]["n_estimators"] == 100
-    assert settings["rcdtp"]["n_estimators"] == 1000 and settings["rcdtp"]["max_depth"] == 6
+    return reproduce.make_policy(cell["algorithm"], cell["seed"], **reproduce._settings(cell), n_jobs=1)
+
+
+def _kitchen_cell(algorithm):
+    from dtp_course import reproduce
+
+    return next(c for c in reproduce.kitchen_cells([0], kinds=("complete",)) if c["algorithm"] == algorithm)
+
+
+def test_kitchen_grid_rwdtp_fits_the_last_tasks_steps_where_the_locomotion_p_would_not():
+    """With one reward per task the last task's steps have a quarter of the first's return: p = 4 weighs them
+    (1/4)^4 = 1/256, too little for XGBoost's min_child_weight, p = 1 (the kitchen grid's) a quarter."""
+    dataset, last_observations, last_actions = _four_task_episode()
+    errors = {}
+    for name, cell in [("kitchen grid", _kitchen_cell("rwdtp")), ("locomotion p", {"algorithm": "rwdtp", "seed": 0})]:
+        policy = _grid_policy(cell).fit(dataset)
+        errors[name] = np.abs(policy.predict(last_observations)[:, 0] - last_actions).mean()
+    assert errors["kitchen grid"] < 0.1 and errors["locomotion p"] > 0.5, errors
+
+
+def test_kitchen_grid_rcdtp_grows_the_papers_1000_trees_of_depth_6():
+    rng = np.random.default_rng(0)
+    n = 60  # noise to fit: the trees split as deep as they may
+    dataset = OfflineDataset.from_arrays(
+        rng.normal(size=(n, 2)).astype(np.float32), rng.uniform(-1, 1, (n, 1)).astype(np.float32),
+        rng.integers(0, 2, n).astype(float), np.arange(n) % 20 == 0, spaces.Box(-1.0, 1.0, (1,), np.float32),
+        env_id=kitchen.ENV_ID, dataset_id="test/noise-v0", observation_names=["a", "b"])
+    policy = _grid_policy(_kitchen_cell("rcdtp")).fit(dataset)
+    trees = policy.model_.get_booster().get_dump()  # one text per tree, a node's line indented by its depth
+    leaf_depths = [len(line) - len(line.lstrip("\t"))
+                   for tree in trees for line in tree.splitlines() if "leaf=" in line]
+    assert len(trees) == 1000
+    assert max(leaf_depths) == 6  # the deepest leaf: the trees grow to the depth they are allowed, no deeper
