@@ -95,13 +95,11 @@ class HandKinematics(SiteKinematics):
         ``max_step``) and, if ``palm_axes`` (3 x 3 rotation matrix) is given,
         the orientation error towards it (rad, weighted by ``turn_weight``); a
         small pull of the arm towards 0 acts in the Jacobian's null space. The
-        servo target is a PID law, ``q + gain * dq + bias - damping_gain * (q -
-        q_previous)``: the bias integrates ``integral_gain * dq`` while the palm
-        is within ``integral_zone`` (m) of its target and works off gravity's
-        sag, the last term brakes the heavy, underdamped arm. ``memory`` (a
-        dict, empty at the start of an episode) keeps the bias and the previous
-        ``q``. ``limits`` (low, high), if given, replaces the joint limits the
-        targets are clipped to (the joints at a limit are still dropped).
+        servo target is the PID law of :func:`servo_targets` (``memory`` keeps
+        its state); its bias integrates only while the palm is within
+        ``integral_zone`` (m) of its target. ``limits`` (low, high), if given,
+        replaces the joint limits the targets are clipped to (the joints at a
+        limit are still dropped).
 
         Returns
         -------
@@ -118,13 +116,10 @@ class HandKinematics(SiteKinematics):
         q = qpos_robot[self.arm]
         low, high = self.q_low[self.arm], self.q_high[self.arm]
         dq = dls_step_within_limits(jac, error, damping, q, low, high, null_step=rest_gain * -q, solves=2)
-        near = norm < integral_zone  # integrate only near the target: no wind-up on long moves
-        bias = np.clip(memory.get("bias", 0.0) + near * integral_gain * dq, -0.3, 0.3)
-        velocity = q - memory.get("q", q)
-        memory.update(bias=bias, q=q.copy())
         if limits is not None:
             low, high = limits
-        return np.clip(q + gain * dq + bias - damping_gain * velocity, low, high)
+        near = norm < integral_zone  # integrate only near the target: no wind-up on long moves
+        return servo_targets(q, dq, memory, gain, near * integral_gain, damping_gain, low, high)
 
     def palm_axes(self, qpos_robot):
         """Palm site orientation (3 x 3, columns = site axes in the world) at ``qpos_robot``."""
@@ -150,6 +145,20 @@ class HandKinematics(SiteKinematics):
         if gravity is not None:
             ctrl = ctrl + gravity / self.model.actuator_gainprm[:, 0]
         return np.clip((ctrl - self.act_mean) / self.act_rng, -1.0, 1.0).astype(np.float32)
+
+
+def servo_targets(q, dq, memory, gain, integral_gain, damping_gain, low, high):
+    """PID servo targets (rad or m, clipped to [low, high]) for the joints at ``q`` and the IK step ``dq``.
+
+    ``q + gain * dq + bias - damping_gain * (q - q_previous)``: the bias
+    integrates ``integral_gain * dq`` (within +-0.3) and works off gravity's
+    sag, the last term brakes the heavy, underdamped arm. ``memory`` (a dict,
+    empty at the start of an episode) keeps the bias and the previous ``q``.
+    """
+    bias = np.clip(memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
+    velocity = q - memory.get("q", q)
+    memory.update(bias=bias, q=q.copy())
+    return np.clip(q + gain * dq + bias - damping_gain * velocity, low, high)
 
 
 def grasp_pose(kinematics, flex=1.5, thumb=(0.5, 1.2, 0.0, 0.3, -0.6)):
@@ -220,29 +229,24 @@ class AdroitDemonstrator:
             targets[self.kinematics.arm] = self.kinematics.ik_step(
                 state["q"], state["palm"], palm_target, self.memory, palm_axes=palm_axes, turn_weight=turn_weight,
                 **self.ik_settings())
-        action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
+        return self._action(targets, state["q"])
+
+    def _action(self, joint_targets, q):
+        """The action (float32, shape (nu,)) for ``joint_targets``: gravity feed-forward at ``q``, action noise."""
+        action = self.kinematics.to_action(joint_targets, self.kinematics.gravity(q))
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
         return action.astype(np.float32)
 
 
-class DoorPhase(enum.IntEnum):
-    """The door demonstrator's phases, in the order they run (see :class:`DoorDemonstrator`)."""
-
-    REACH = 0      # the grip point on the lever, open hand
-    GRIP = 1       # close the hand on the lever
-    PRESS = 2      # the lever down, until the latch is open
-    PULL = 3       # the door ajar by the lever, round the hinge
-    BACK_OUT = 4   # let go, back out in front of the door
-    PAST_EDGE = 5  # out past the door's free edge
-    BEHIND = 6     # in behind the door
-    PUSH = 7       # sweep the door open from inside
+# DoorDemonstrator's phases, in the order they run (its docstring says what each does).
+DoorPhase = enum.IntEnum("DoorPhase", "REACH GRIP PRESS PULL BACK_OUT PAST_EDGE BEHIND PUSH", start=0)
 
 
 class DoorDemonstrator(AdroitDemonstrator):
     """Door: press the lever down, pull the door ajar, go round its free edge and push it open from inside.
 
-    Phases (:class:`DoorPhase`): REACH the grip point (14.5 cm
+    Phases (:data:`DoorPhase`): REACH the grip point (14.5 cm
     along the lever from its pivot; the lever ends at 20 cm: the press needs
     torque against the latch's friction, but gripped at 18 cm the press of
     low doors ran the hand into the table; fast until 12 cm from it), GRIP:
@@ -415,17 +419,12 @@ class DoorDemonstrator(AdroitDemonstrator):
         return pivot + [distance * np.cos(latch), -0.01, -distance * np.sin(latch)]
 
 
-class RelocatePhase(enum.IntEnum):
-    """The relocate demonstrator's phases, in the order they run (see :class:`RelocateDemonstrator`)."""
-
-    REACH = 0    # above the ball, open hand, palm tilted
-    DESCEND = 1  # down to the grasp point
-    GRASP = 2    # close the hand round the ball
-    CARRY = 3    # the ball to the target
+# RelocateDemonstrator's phases, in the order they run (its docstring says what each does).
+RelocatePhase = enum.IntEnum("RelocatePhase", "REACH DESCEND GRASP CARRY", start=0)
 
 
 class RelocateDemonstrator(AdroitDemonstrator):
-    """Relocate: reach above the ball, descend, close the hand, carry the ball to the target.
+    """Relocate: REACH above the ball, DESCEND, GRASP (close the hand), CARRY the ball to the target.
 
     Observation (39): qpos[:30] (6 arm + 24 hand), palm - ball, palm - target,
     ball - target; the palm comes from the model's kinematics. The arm's
@@ -483,21 +482,14 @@ class RelocateDemonstrator(AdroitDemonstrator):
         return dict(gain=self.arm_gain, integral_gain=0.0, damping_gain=0.0)
 
 
-class HammerPhase(enum.IntEnum):
-    """The hammer demonstrator's phases, in the order they run (see :class:`HammerDemonstrator`)."""
-
-    REACH = 0     # the handle, open hand
-    GRASP = 1     # close the hand on it
-    LIFT = 2      # the hammer off the table
-    AIM_FAR = 3   # the face 8 cm in front of the nail head
-    AIM_NEAR = 4  # the face 4 cm in front of it
-    DRIVE = 5     # push the nail in
+# HammerDemonstrator's phases, in the order they run (its docstring says what each does).
+HammerPhase = enum.IntEnum("HammerPhase", "REACH GRASP LIFT AIM_FAR AIM_NEAR DRIVE", start=0)
 
 
 class HammerDemonstrator(AdroitDemonstrator):
     """Hammer: grasp the handle near the head, lift, bring the head's flat face onto the nail, push it in.
 
-    Phases (:class:`HammerPhase`): REACH the handle (palm site 5 cm from its
+    Phases (:data:`HammerPhase`): REACH the handle (palm site 5 cm from its
     centre towards the head, 4 cm behind and 2 cm above it: the curling
     fingers close round it, and the grip sits near the hammer's centre of
     mass), GRASP: close the hand, LIFT, AIM_FAR and AIM_NEAR: the head's
@@ -590,10 +582,7 @@ class HammerDemonstrator(AdroitDemonstrator):
         face_target, hand_pose = self.plan(state)
         targets = hand_pose.copy()
         targets[self.kinematics.arm] = self.face_step(state, face_target)
-        action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
-        if self.action_noise > 0:
-            action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
-        return action.astype(np.float32)
+        return self._action(targets, state["q"])
 
     def face_step(self, s, face_target, damping=0.05, damping_gain=3.0, integral_gain=0.05):
         """Arm and wrist joint targets (rad, shape (4,)) that move the hammer's face towards ``face_target``.
@@ -613,21 +602,16 @@ class HammerDemonstrator(AdroitDemonstrator):
         q = s["q"][kin.arm]
         posture = self.strike_posture + [self.posture_per_height * (s["nail"][2] - 0.2), 0.0, 0.0, 0.0]
         dq = dls_step(jac, error, damping, null_step=self.posture_gain * (posture - q))
-        bias = np.clip(self.memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
-        velocity = q - self.memory.get("q", q)
-        self.memory.update(bias=bias, q=q.copy())
-        return np.clip(q + self.strike_gain * dq + bias - damping_gain * velocity,
-                       kin.q_low[kin.arm], kin.q_high[kin.arm])
+        return servo_targets(q, dq, self.memory, self.strike_gain, integral_gain, damping_gain,
+                             kin.q_low[kin.arm], kin.q_high[kin.arm])
 
 
-class PenPhase(enum.IntEnum):
-    """The pen demonstrator's one phase."""
-
-    HOLD = 0  # keep the hand open and still
+# PenDemonstrator's phases, in the order they run (its docstring says what each does).
+PenPhase = enum.IntEnum("PenPhase", "HOLD", start=0)
 
 
 class PenDemonstrator(AdroitDemonstrator):
-    """Pen: hold the pen still in the open hand (no reorientation strategy).
+    """Pen: HOLD the pen still in the open hand (no reorientation strategy).
 
     Succeeds only when the random goal orientation happens to be close to
     the pen's starting orientation; a floor, not a solution.

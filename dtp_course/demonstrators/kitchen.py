@@ -159,34 +159,18 @@ def released(qpos):
     return qpos[7] + qpos[8] > 0.072
 
 
-class PartPhase(enum.IntEnum):
-    """The phases of a :class:`Part`'s controller, in the order they run."""
-
-    APPROACH = 0  # to a point in front of the part
-    MOVE_IN = 1   # to the contact point
-    CLOSE = 2     # close the fingers on a handle (levers: pushed with closed fingers, no wait)
-    DRIVE = 3     # move the part along its joint
-    LET_GO = 4    # open the fingers
-    BACK_OFF = 5  # back off the way the hand came
-
-
-class KettlePhase(enum.IntEnum):
-    """The phases of the :class:`Kettle` controller, in the order they run."""
-
-    APPROACH = 0  # 12 cm in front of the handle bar
-    MOVE_IN = 1   # fingers round the handle bar
-    CLOSE = 2     # close the fingers on it
-    LIFT = 3      # up by ``Kettle.lift``
-    CARRY = 4     # above the top left burner
-    SET_DOWN = 5  # onto the burner
-    LET_GO = 6    # open the fingers
-    BACK_OUT = 7  # straight back out of the handle
+# The phases of Part's and Kettle's controllers, in the order they run (their docstrings say what each does).
+PartPhase = enum.IntEnum("PartPhase", "APPROACH MOVE_IN CLOSE DRIVE LET_GO BACK_OFF", start=0)
+KettlePhase = enum.IntEnum("KettlePhase", "APPROACH MOVE_IN CLOSE LIFT CARRY SET_DOWN LET_GO BACK_OUT", start=0)
 
 
 class Part:
     """A jointed part driven by the gripper: where to touch it and how far to push its joint.
 
-    Its controller runs the phases :class:`PartPhase`.
+    Its controller's phases (:data:`PartPhase`): APPROACH a point in front of
+    the part, MOVE_IN to the contact point, CLOSE the fingers on a handle (a
+    lever is pushed with closed fingers: no wait), DRIVE the part along its
+    joint, LET_GO (open the fingers), BACK_OFF the way the hand came.
 
     Parameters
     ----------
@@ -229,7 +213,7 @@ class Part:
         return (qpos[self.joint] - self.drive_to) * np.sign(self.drive_to - start) >= 0
 
     def plan(self, kin, qpos, phase, steps, memory):
-        """(target, axes, finger target, phase done?) for ``phase`` (a :class:`PartPhase`) of this part."""
+        """(target, axes, finger target, phase done?) for ``phase`` (a :data:`PartPhase`) of this part."""
         site = kin.site_pos(self.site, qpos)
         if phase == PartPhase.APPROACH:
             memory["site0"] = site
@@ -269,7 +253,10 @@ class Part:
 class Kettle:
     """Grip the kettle's handle bar from the front, lift it, carry it to the top left burner, set it down.
 
-    Its controller runs the phases :class:`KettlePhase`.
+    Its controller's phases (:data:`KettlePhase`): APPROACH 12 cm in front of
+    the handle bar, MOVE_IN (fingers round the bar), CLOSE the fingers, LIFT
+    by ``lift``, CARRY to above the top left burner, SET_DOWN, LET_GO, and
+    BACK_OUT straight out of the handle.
     """
 
     site, joint = "kettle_site", 23
@@ -278,7 +265,7 @@ class Kettle:
     Phase = KettlePhase
 
     def plan(self, kin, qpos, phase, steps, memory):
-        """(target, axes, finger target, phase done?) for ``phase`` (a :class:`KettlePhase`)."""
+        """(target, axes, finger target, phase done?) for ``phase`` (a :data:`KettlePhase`)."""
         handle = kin.site_pos(self.site, qpos)
         ee, _ = kin.ee(qpos)
         if phase == KettlePhase.APPROACH:
@@ -347,8 +334,8 @@ class KitchenDemonstrator:
     speed : float
         Longest end-effector step per env step (m); the arm moves at most ``speed / 0.08`` m/s.
 
-    ``phase`` is the current subtask's phase (its controller's ``Phase`` enum: :class:`PartPhase`,
-    :class:`KettlePhase`), None once every subtask is done; then the arm holds still. ``tasks_done`` lists the
+    ``phase`` is the current subtask's phase (its controller's ``Phase`` enum: :data:`PartPhase`,
+    :data:`KettlePhase`), None once every subtask is done; then the arm holds still. ``tasks_done`` lists the
     subtasks whose phases have run;
     ``restarts`` counts the subtasks started again because a gripped handle slipped out of the fingers.
     """
