@@ -322,6 +322,8 @@ SUBTASKS = {
     "hinge cabinet": Part("hinge_site2", 21, 1.25, contact=[0.0, 0.0, 0.0], approach=[0.0, -0.12, 0.0], grip=True,
                           lead=0.25, move_in_step=0.02),
 }
+
+
 class KitchenDemonstrator:
     """Do ``tasks`` one after the other with the scripted subtask controllers.
 
