@@ -123,7 +123,7 @@ def _generate(recipe, root, staging, progress):
     import gymnasium as gym
 
     from .demonstrators import RandomPolicy
-    from .rollout import mean_return, rollout_episodes
+    from .rollout import rollout_episodes
 
     dataset_id = recipe.dataset_id
     action_space = gym.make(recipe.env_id).action_space

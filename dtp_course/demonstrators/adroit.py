@@ -10,7 +10,8 @@ those joint targets to actions (:meth:`HandKinematics.to_action`).
   the palm site ``S_grasp`` (``mujoco.mj_jacSite``) on a private copy of the
   model, set to the joint angles read from the observation. The hammer's
   inverse kinematics steers the hammer's face instead (``mujoco.mj_jac`` on
-  that point, held to the palm body).
+  that point, held to the palm body). The solver is shared with the kitchen
+  controllers (:mod:`.kinematics`).
 * The **fingers** follow grasp primitives: open, or closed around an object.
 
 Measured (50 seeded episodes, ``results/adroit_demonstrators.csv``): hammer
@@ -21,36 +22,29 @@ Each demonstrator reads only its observation (everything it needs, the
 handle, the hammer, the nail, the ball, is in there) plus a few numbers it
 keeps from earlier steps of the episode, so it is an ordinary
 ``action = demonstrator(observation)`` callable with ``start_episode(rng)``.
+
+The tasks' env ids, episode lengths and success rule (``TASKS``,
+``PEN_ENV_ID``, :func:`episode_success`) are :mod:`dtp_course.envs.adroit`;
+they are also importable from here.
 """
 
+import enum
+
 import gymnasium as gym
-import gymnasium_robotics
 import mujoco
 import numpy as np
 
-gym.register_envs(gymnasium_robotics)
+from ..envs.adroit import PEN_ENV_ID, TASKS, episode_success  # noqa: F401  (kept importable from here)
+from .kinematics import SiteKinematics, dls_step, dls_step_within_limits, limit_norm, orientation_error
 
 __all__ = ["HandKinematics", "AdroitDemonstrator", "DoorDemonstrator", "RelocateDemonstrator",
-           "HammerDemonstrator", "PenDemonstrator", "DEMONSTRATORS", "TASKS", "episode_success",
-           "measure_demonstrator"]
+           "HammerDemonstrator", "PenDemonstrator", "DoorPhase", "RelocatePhase", "HammerPhase", "PenPhase",
+           "DEMONSTRATORS", "TASKS", "episode_success", "measure_demonstrator"]
 
 FINGERS = ("FF", "MF", "RF", "LF")
-PEN_ENV_ID = "dtp/AdroitHandPen100-v1"  # AdroitHandPen-v1 cut to D4RL's 100 steps
-if PEN_ENV_ID not in gym.registry:
-    gym.register(PEN_ENV_ID, entry_point="gymnasium_robotics.envs.adroit_hand.adroit_pen:AdroitHandPenEnv",
-                 max_episode_steps=100)
-
-# Task -> (gymnasium id, steps per episode as in D4RL, steps with info["success"] an episode needs).
-# The success rule is DAPG's / D4RL's: the goal held for 25 steps (pen: 20).
-TASKS = {
-    "door": ("AdroitHandDoor-v1", 200, 25),
-    "hammer": ("AdroitHandHammer-v1", 200, 25),
-    "relocate": ("AdroitHandRelocate-v1", 200, 25),
-    "pen": (PEN_ENV_ID, 100, 20),
-}
 
 
-class HandKinematics:
+class HandKinematics(SiteKinematics):
     """A private copy of an Adroit model for Jacobians and action scaling.
 
     Parameters
@@ -63,12 +57,11 @@ class HandKinematics:
 
     def __init__(self, env_id, arm_joints):
         env = gym.make(env_id)
-        self.model = env.unwrapped.model
+        super().__init__(env.unwrapped.model)
         self.act_mean = env.unwrapped.act_mean.copy()
         self.act_rng = env.unwrapped.act_rng.copy()
         env.close()
-        self.data = mujoco.MjData(self.model)
-        self.palm_site = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, "S_grasp")
+        self.palm_site = self.site("S_grasp")
         self.joint_names = [mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_JOINT, j)
                             for j in range(self.model.njnt)]
         # Actuator i drives joint i on every Adroit model (trnid), so joint targets are controls.
@@ -88,9 +81,7 @@ class HandKinematics:
 
     def palm(self, qpos_robot):
         """Palm position (m, world frame) of the robot joints ``qpos_robot`` (shape (nu,))."""
-        self.data.qpos[:self.n_actuators] = qpos_robot
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_comPos(self.model, self.data)  # the Jacobians need cdof
+        self.pose(qpos_robot)
         return self.data.site_xpos[self.palm_site].copy()
 
     def ik_step(self, qpos_robot, palm_now, palm_target, memory, palm_axes=None, turn_weight=0.3,
@@ -99,56 +90,36 @@ class HandKinematics:
         """Arm joint targets that move the palm from ``palm_now`` towards ``palm_target``.
 
         Damped least squares on the palm site's Jacobian ``J`` (arm joints),
-        ``dq = J^T (J J^T + damping^2 I)^-1 e``: ``e`` is the position error
-        ``palm_target - palm_now`` (m, at most ``max_step``) and, if
-        ``palm_axes`` (3 x 3 rotation matrix) is given, the orientation error
-        towards it (rad, weighted by ``turn_weight``); a small pull of the arm
-        towards 0 acts in the Jacobian's null space. The servo target is a PID
-        law, ``q + gain * dq + bias - damping_gain * (q - q_previous)``: the
-        bias integrates ``integral_gain * dq`` while the palm is within
-        ``integral_zone`` (m) of its target and works off gravity's sag, the
-        last term brakes the heavy, underdamped arm. ``memory`` (a dict, empty
-        at the start of an episode) keeps the bias and the previous ``q``.
-        ``limits`` (low, high), if given, replaces the joint limits the
-        targets are clipped to (the joints at a limit are still dropped).
+        ``dq = J^T (J J^T + damping^2 I)^-1 e`` (:func:`~.kinematics.dls_step_within_limits`):
+        ``e`` is the position error ``palm_target - palm_now`` (m, at most
+        ``max_step``) and, if ``palm_axes`` (3 x 3 rotation matrix) is given,
+        the orientation error towards it (rad, weighted by ``turn_weight``); a
+        small pull of the arm towards 0 acts in the Jacobian's null space. The
+        servo target is the PID law of :func:`servo_targets` (``memory`` keeps
+        its state); its bias integrates only while the palm is within
+        ``integral_zone`` (m) of its target. ``limits`` (low, high), if given,
+        replaces the joint limits the targets are clipped to (the joints at a
+        limit are still dropped).
 
         Returns
         -------
         ndarray of shape (len(arm_joints),), arm joint targets (rad or m).
         """
         self.palm(qpos_robot)
-        jac_pos = np.zeros((3, self.model.nv))
-        jac_rot = np.zeros((3, self.model.nv))
-        mujoco.mj_jacSite(self.model, self.data, jac_pos, jac_rot, self.palm_site)
-        error = np.asarray(palm_target, dtype=float) - np.asarray(palm_now)
-        norm = np.linalg.norm(error)
-        if norm > max_step:
-            error *= max_step / norm
+        jac_pos, jac_rot = self.site_jacobians(self.palm_site)
+        error, norm = limit_norm(np.asarray(palm_target, dtype=float) - np.asarray(palm_now), max_step)
         jac = jac_pos[:, self.arm]
         if palm_axes is not None:
-            axes = self.data.site_xmat[self.palm_site].reshape(3, 3)
-            turn = 0.5 * sum(np.cross(axes[:, i], palm_axes[:, i]) for i in range(3))
+            turn = orientation_error(self.data.site_xmat[self.palm_site].reshape(3, 3), palm_axes)
             error = np.concatenate([error, turn_weight * np.clip(turn, -0.2, 0.2)])
             jac = np.vstack([jac, turn_weight * jac_rot[:, self.arm]])
         q = qpos_robot[self.arm]
         low, high = self.q_low[self.arm], self.q_high[self.arm]
-        free = np.ones(len(self.arm))
-        for _ in range(2):  # solve, then again without the joints that would push past a limit
-            jac_free = jac * free
-            inverse = jac_free.T @ np.linalg.inv(jac_free @ jac_free.T + damping**2 * np.eye(len(error)))
-            null = np.diag(free) - inverse @ jac_free
-            dq = inverse @ error + null @ (rest_gain * -q)
-            stuck = ((q <= low + 1e-3) & (dq < 0)) | ((q >= high - 1e-3) & (dq > 0))
-            if not stuck.any():
-                break
-            free[stuck] = 0.0
-        near = norm < integral_zone  # integrate only near the target: no wind-up on long moves
-        bias = np.clip(memory.get("bias", 0.0) + near * integral_gain * dq, -0.3, 0.3)
-        velocity = q - memory.get("q", q)
-        memory.update(bias=bias, q=q.copy())
+        dq = dls_step_within_limits(jac, error, damping, q, low, high, null_step=rest_gain * -q, solves=2)
         if limits is not None:
             low, high = limits
-        return np.clip(q + gain * dq + bias - damping_gain * velocity, low, high)
+        near = norm < integral_zone  # integrate only near the target: no wind-up on long moves
+        return servo_targets(q, dq, memory, gain, near * integral_gain, damping_gain, low, high)
 
     def palm_axes(self, qpos_robot):
         """Palm site orientation (3 x 3, columns = site axes in the world) at ``qpos_robot``."""
@@ -162,10 +133,7 @@ class HandKinematics:
         which would sag the servo (stiffness 200 N/m) by 24 cm uncompensated.
         """
         self.palm(qpos_robot)
-        self.data.qvel[:] = 0.0
-        forces = np.zeros(self.model.nv)
-        mujoco.mj_rne(self.model, self.data, 0, forces)
-        return forces[:self.n_actuators]
+        return self.gravity_forces()[:self.n_actuators]
 
     def to_action(self, joint_targets, gravity=None):
         """Joint targets (rad or m, shape (nu,)) to the env's action in [-1, 1].
@@ -177,6 +145,20 @@ class HandKinematics:
         if gravity is not None:
             ctrl = ctrl + gravity / self.model.actuator_gainprm[:, 0]
         return np.clip((ctrl - self.act_mean) / self.act_rng, -1.0, 1.0).astype(np.float32)
+
+
+def servo_targets(q, dq, memory, gain, integral_gain, damping_gain, low, high):
+    """PID servo targets (rad or m, clipped to [low, high]) for the joints at ``q`` and the IK step ``dq``.
+
+    ``q + gain * dq + bias - damping_gain * (q - q_previous)``: the bias
+    integrates ``integral_gain * dq`` (within +-0.3) and works off gravity's
+    sag, the last term brakes the heavy, underdamped arm. ``memory`` (a dict,
+    empty at the start of an episode) keeps the bias and the previous ``q``.
+    """
+    bias = np.clip(memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
+    velocity = q - memory.get("q", q)
+    memory.update(bias=bias, q=q.copy())
+    return np.clip(q + gain * dq + bias - damping_gain * velocity, low, high)
 
 
 def grasp_pose(kinematics, flex=1.5, thumb=(0.5, 1.2, 0.0, 0.3, -0.6)):
@@ -196,8 +178,9 @@ def grasp_pose(kinematics, flex=1.5, thumb=(0.5, 1.2, 0.0, 0.3, -0.6)):
 class AdroitDemonstrator:
     """A scripted Adroit controller: a little state machine of reach, grasp and move phases.
 
-    Subclasses say how to read the observation (:meth:`read`) and where the
-    palm should go in each phase (:meth:`plan`); this class runs the phases,
+    Subclasses list their phases in order as an ``enum.IntEnum`` ``Phase``
+    (numbered from 0), say how to read the observation (:meth:`read`) and
+    where the palm should go in each phase (:meth:`plan`); this class runs the phases,
     the inverse kinematics and the conversion to actions, and adds Gaussian
     action noise of std ``action_noise`` (drawn from the generator given to
     :meth:`reset`, so episodes are reproducible).
@@ -205,6 +188,7 @@ class AdroitDemonstrator:
 
     env_id = None
     arm_joints = ()
+    Phase = None  # an enum.IntEnum of the phases in the order they run, from 0
     keep_orientation = True
     arm_gain = 2.5
 
@@ -222,14 +206,15 @@ class AdroitDemonstrator:
     def start_episode(self, rng):
         """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
         self.rng = rng
-        self.phase, self.phase_steps, self.memory = 0, 0, {}
+        self.phase, self.phase_steps, self.memory = self.Phase(0), 0, {}
 
     def ik_settings(self):
         """Keyword arguments for :meth:`HandKinematics.ik_step` in the current phase."""
         return dict(gain=self.arm_gain)
 
     def next_phase(self):
-        self.phase, self.phase_steps = self.phase + 1, 0
+        """Go on to the phase after this one (its step count from 0)."""
+        self.phase, self.phase_steps = self.Phase(self.phase + 1), 0
 
     def __call__(self, observation):
         observation = np.asarray(observation, dtype=np.float64)
@@ -244,32 +229,41 @@ class AdroitDemonstrator:
             targets[self.kinematics.arm] = self.kinematics.ik_step(
                 state["q"], state["palm"], palm_target, self.memory, palm_axes=palm_axes, turn_weight=turn_weight,
                 **self.ik_settings())
-        action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
+        return self._action(targets, state["q"])
+
+    def _action(self, joint_targets, q):
+        """The action (float32, shape (nu,)) for ``joint_targets``: gravity feed-forward at ``q``, action noise."""
+        action = self.kinematics.to_action(joint_targets, self.kinematics.gravity(q))
         if self.action_noise > 0:
             action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
         return action.astype(np.float32)
 
 
+# DoorDemonstrator's phases, in the order they run (its docstring says what each does).
+DoorPhase = enum.IntEnum("DoorPhase", "REACH GRIP PRESS PULL BACK_OUT PAST_EDGE BEHIND PUSH", start=0)
+
+
 class DoorDemonstrator(AdroitDemonstrator):
     """Door: press the lever down, pull the door ajar, go round its free edge and push it open from inside.
 
-    Phases: 0 reach the grip point (14.5 cm along the lever from its pivot;
-    the lever ends at 20 cm: the press needs torque against the latch's
-    friction, but gripped at 18 cm the press of low doors ran the hand into
-    the table; fast until 12 cm from it), 1 close the hand, 2 press: the palm
+    Phases (:data:`DoorPhase`): REACH the grip point (14.5 cm
+    along the lever from its pivot; the lever ends at 20 cm: the press needs
+    torque against the latch's friction, but gripped at 18 cm the press of
+    low doors ran the hand into the table; fast until 12 cm from it), GRIP:
+    close the hand, PRESS: the palm
     aims ahead along the lever's arc (never below 8 cm above the table)
     while the forearm (ARRz) rolls with the latch, until the latch passes
     1.3 rad (measured: the door swings freely from about 1.3 rad; at 1.2 the
-    bolt still drags), 3 pull the grip point,
+    bolt still drags), PULL the grip point,
     slid to 12 cm along the lever, round the hinge (aim 0.25 rad ahead, the
     palm yawing with the door) until the door is 0.25 rad open. Then the
     hand lets go and goes round the door's free edge, on waypoints fixed to
     the swinging door (door frame: origin at the hinge, x along the closed
     door's x, so the door lies at x < 0, y out of its outer face; at the
-    height the hand let go at, so it does not lift the lever): 4 back out
-    to 27 cm in front of the door (clear of the lever), 5 out past the free
-    edge (70 cm from the hinge), 6 in behind the
-    door (10 cm behind its plane), 7 push: the palm aims at a point 50 cm
+    height the hand let go at, so it does not lift the lever): BACK_OUT
+    to 27 cm in front of the door (clear of the lever), PAST_EDGE: out past
+    the free edge (70 cm from the hinge), BEHIND: in behind the
+    door (10 cm behind its plane), PUSH: the palm aims at a point 50 cm
     from the hinge, 9 cm behind the door and 0.3 rad ahead of it, so the
     back of the hand sweeps the door's inner face open. The push flings the
     door (up to 5 rad/s) against its 1.57 rad stop, where its hinge friction
@@ -292,6 +286,8 @@ class DoorDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandDoor-v1"
     arm_joints = ("ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+
+    Phase = DoorPhase
     grip_at = 0.145      # m from the lever's pivot while reaching and pressing (0.14-0.155: 44-48/50 successes)
     pull_grip_at = 0.12  # m from the pivot while pulling (at 0.14 the grip slipped in 6 of 20 noisy episodes)
     reach_tolerance = 0.04  # m: the reach ends this close to the grip point (the fingers meet the lever)
@@ -346,38 +342,39 @@ class DoorDemonstrator(AdroitDemonstrator):
         return np.r_[self.hinge[:2] + rotation @ np.asarray(point), self.round_height]
 
     def plan(self, s):
-        if self.phase == 0 and self.phase_steps == 1:
+        if self.phase == DoorPhase.REACH and self.phase_steps == 1:
             # The hinge is 0.31 m right of and 0.15 m behind the handle of the closed door (model geometry).
             self.hinge = s["handle"] + [0.31, 0.15, 0.0]
             self.handle_height = s["handle"][2]
         grasp = self.lever_point(s, self.grip_at)
         self.reach_distance = np.linalg.norm(s["palm"] - grasp)
         door = s["hinge"]
-        if self.phase == 0 and (self.reach_distance < self.reach_tolerance or self.phase_steps > 40):
+        if self.phase == DoorPhase.REACH and (self.reach_distance < self.reach_tolerance or self.phase_steps > 40):
             self.next_phase()
-        if self.phase == 1 and self.phase_steps > 6:
+        if self.phase == DoorPhase.GRIP and self.phase_steps > 6:
             self.next_phase()
-        if self.phase == 2 and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
+        if self.phase == DoorPhase.PRESS and (s["latch"] > self.latch_open or self.phase_steps > self.press_steps):
             self.next_phase()
-        if self.phase == 3 and door > self.release_at:
+        if self.phase == DoorPhase.PULL and door > self.release_at:
             self.next_phase()
             self.release_axes = self.kinematics.palm_axes(s["q"])
             self.round_height = s["palm"][2]  # the moves round the door keep the height the hand let go at
             self.memory.clear()  # the press's integral bias would fight the moves round the door
-        if 4 <= self.phase <= 6:
+        if DoorPhase.BACK_OUT <= self.phase <= DoorPhase.BEHIND:
             rotation = np.array([[np.cos(door), np.sin(door)], [-np.sin(door), np.cos(door)]])
             x, y = rotation @ (s["palm"][:2] - self.hinge[:2])  # the palm in the door's frame
-            passed = {4: y < self.back_out_done, 5: x < self.past_edge_done, 6: y > self.behind_done}[self.phase]
+            passed = {DoorPhase.BACK_OUT: y < self.back_out_done, DoorPhase.PAST_EDGE: x < self.past_edge_done,
+                      DoorPhase.BEHIND: y > self.behind_done}[self.phase]
             if passed or self.phase_steps > self.round_steps:
                 self.next_phase()
         # The palm rolls with the lever (about the world y axis; the forearm's ARRz does it).
         roll = min(s["latch"], self.max_roll)
         axes = np.array([[np.cos(roll), 0, np.sin(roll)], [0, 1, 0], [-np.sin(roll), 0, np.cos(roll)]]) @ self.start_axes
-        if self.phase == 0:
+        if self.phase == DoorPhase.REACH:
             return grasp, self.open_pose, axes, 0.3
-        if self.phase == 1:
+        if self.phase == DoorPhase.GRIP:
             return grasp, self.closed_pose, axes, 0.3
-        if self.phase == 2:  # press the lever down: first straight down, then aim further round the lever's arc
+        if self.phase == DoorPhase.PRESS:  # first straight down, then aim further round the lever's arc
             if s["latch"] < 0.8:
                 return s["palm"] + [-0.02, 0.0, -0.05], self.closed_pose, axes, 0.3
             # Aim ahead round the arc, nearer the pivot if the grip point would take the hand into the table.
@@ -385,27 +382,28 @@ class DoorDemonstrator(AdroitDemonstrator):
             reach = (self.handle_height - self.press_floor) / max(np.sin(ahead), 1e-3)
             distance = np.clip(reach, self.press_grip_min, self.grip_at)
             return self.lever_point(dict(s, latch=ahead), distance), self.closed_pose, axes, 0.3
-        if self.phase == 3:  # lead the grip point round the hinge, the palm also yawing with the door (about +z)
+        if self.phase == DoorPhase.PULL:  # lead the grip point round the hinge, the palm yawing with the door (+z)
             axes = np.array([[np.cos(door), -np.sin(door), 0], [np.sin(door), np.cos(door), 0], [0, 0, 1]]) @ axes
             grip = self.lever_point(s, self.pull_grip_at)
             radius = grip[:2] - self.hinge[:2]
             turn = self.pull_lead
             ahead = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]]) @ radius
             return grip + np.r_[ahead - radius, 0.0], self.closed_pose, axes, self.pull_turn_weight
-        if self.phase <= 6:
-            waypoint = {4: self.back_out, 5: self.past_edge, 6: self.behind}[self.phase]
+        if self.phase <= DoorPhase.BEHIND:
+            waypoint = {DoorPhase.BACK_OUT: self.back_out, DoorPhase.PAST_EDGE: self.past_edge,
+                        DoorPhase.BEHIND: self.behind}[self.phase]
             return self.door_point(waypoint, door), self.open_pose, self.release_axes, self.round_turn_weight
         return (self.door_point(self.push_point, door + self.push_lead), self.open_pose, self.release_axes,
                 self.round_turn_weight)
 
     def ik_settings(self):
-        if self.phase >= 4:  # round the door and push: fast moves, the slide driven with its full control range
+        if self.phase >= DoorPhase.BACK_OUT:  # round the door and push: fast moves, the slide at full control range
             return dict(gain=self.round_gain, max_step=self.round_step, limits=self.round_limits)
-        if self.phase == 3:  # the pull drags the door: longer palm steps
+        if self.phase == DoorPhase.PULL:  # the pull drags the door: longer palm steps
             return dict(gain=self.pull_gain, max_step=self.pull_step)
-        if self.phase == 2:  # the latch's friction (5 N m) needs the integral term at once
+        if self.phase == DoorPhase.PRESS:  # the latch's friction (5 N m) needs the integral term at once
             return dict(gain=self.arm_gain, integral_gain=0.2)
-        if self.phase == 0:
+        if self.phase == DoorPhase.REACH:
             if self.reach_distance > self.reach_slow_within:
                 return dict(gain=self.reach_fast_gain, max_step=self.reach_fast_step)
             return dict(gain=self.arm_gain, max_step=self.reach_step)
@@ -421,8 +419,12 @@ class DoorDemonstrator(AdroitDemonstrator):
         return pivot + [distance * np.cos(latch), -0.01, -distance * np.sin(latch)]
 
 
+# RelocateDemonstrator's phases, in the order they run (its docstring says what each does).
+RelocatePhase = enum.IntEnum("RelocatePhase", "REACH DESCEND GRASP CARRY", start=0)
+
+
 class RelocateDemonstrator(AdroitDemonstrator):
-    """Relocate: reach above the ball, descend, close the hand, carry the ball to the target.
+    """Relocate: REACH above the ball, DESCEND, GRASP (close the hand), CARRY the ball to the target.
 
     Observation (39): qpos[:30] (6 arm + 24 hand), palm - ball, palm - target,
     ball - target; the palm comes from the model's kinematics. The arm's
@@ -441,6 +443,7 @@ class RelocateDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandRelocate-v1"
     arm_joints = ("ARTx", "ARTy", "ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
+    Phase = RelocatePhase
     reach_tilt = 0.45   # rad of ARRx in the reaching orientation
     grasp_offset = np.array([0.0, -0.035, 0.0])  # palm site relative to the ball (m)
 
@@ -459,18 +462,18 @@ class RelocateDemonstrator(AdroitDemonstrator):
     def plan(self, s):
         grasp = s["ball"] + self.grasp_offset
         above = grasp + [0.0, 0.0, 0.08]
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 50):
+        if self.phase == RelocatePhase.REACH and (np.linalg.norm(s["palm"] - above) < 0.02 or self.phase_steps > 50):
             self.next_phase()
-        if self.phase == 1 and (np.linalg.norm(s["palm"] - grasp) < 0.012 or self.phase_steps > 35):
+        if self.phase == RelocatePhase.DESCEND and (np.linalg.norm(s["palm"] - grasp) < 0.012 or self.phase_steps > 35):
             self.next_phase()
             self.grasp_axes = self.kinematics.palm_axes(s["q"])
-        if self.phase == 2 and self.phase_steps > 15:
+        if self.phase == RelocatePhase.GRASP and self.phase_steps > 15:
             self.next_phase()
-        if self.phase == 0:
+        if self.phase == RelocatePhase.REACH:
             return above, self.open_pose, self.reach_axes, 0.3
-        if self.phase == 1:
+        if self.phase == RelocatePhase.DESCEND:
             return grasp, self.open_pose, self.reach_axes, 0.3
-        if self.phase == 2:
+        if self.phase == RelocatePhase.GRASP:
             return grasp, self.closed_pose, self.grasp_axes, 0.5
         return s["palm"] + (s["target"] - s["ball"]), self.closed_pose, self.grasp_axes, 0.5
 
@@ -479,20 +482,24 @@ class RelocateDemonstrator(AdroitDemonstrator):
         return dict(gain=self.arm_gain, integral_gain=0.0, damping_gain=0.0)
 
 
+# HammerDemonstrator's phases, in the order they run (its docstring says what each does).
+HammerPhase = enum.IntEnum("HammerPhase", "REACH GRASP LIFT AIM_FAR AIM_NEAR DRIVE", start=0)
+
+
 class HammerDemonstrator(AdroitDemonstrator):
     """Hammer: grasp the handle near the head, lift, bring the head's flat face onto the nail, push it in.
 
-    Phases: 0 reach the handle (palm site 5 cm from its centre towards the
-    head, 4 cm behind and 2 cm above it: the curling fingers close round
-    it, and the grip sits near the hammer's centre of mass), 1 close the
-    hand, 2 lift, 3 and 4 aim: the head's face (computed from the observed
-    hammer pose) goes to points 8 cm, then 4 cm, in front of the nail head
-    on the nail's axis, 5 drive: the face aims 3 cm beyond the nail head
+    Phases (:data:`HammerPhase`): REACH the handle (palm site 5 cm from its
+    centre towards the head, 4 cm behind and 2 cm above it: the curling
+    fingers close round it, and the grip sits near the hammer's centre of
+    mass), GRASP: close the hand, LIFT, AIM_FAR and AIM_NEAR: the head's
+    face (computed from the observed hammer pose) goes to points 8 cm, then
+    4 cm, in front of the nail head on the nail's axis, DRIVE: the face aims 3 cm beyond the nail head
     (which moves as the nail goes in), so it keeps pushing against the
     nail's 2.5 N friction until the nail is in (9 cm).
     The arm has two rotations (ARRx, ARRy) plus the wrist (WRJ1, WRJ0): the
     palm never gets within 15 cm (in y) of the nail, so the hammer itself
-    reaches forward. From phase 3 inverse kinematics steers the face, a
+    reaches forward. From AIM_FAR on inverse kinematics steers the face, a
     point taken as fixed to the palm body (``mujoco.mj_jac``), with a
     preferred posture in the null space (wrist flexed and turned so the face
     points along the nail; ARRx set by the nail's height) that keeps the
@@ -506,6 +513,7 @@ class HammerDemonstrator(AdroitDemonstrator):
 
     env_id = "AdroitHandHammer-v1"
     arm_joints = ("ARRx", "ARRy", "WRJ1", "WRJ0")
+    Phase = HammerPhase
     keep_orientation = False
     grasp_offset = np.array([-0.05, -0.04, 0.02])  # palm site relative to the handle's centre (m)
     face_in_hammer = np.array([-0.24, 0.0, -0.04])  # centre of the head's flat face, hammer body frame (m)
@@ -542,42 +550,39 @@ class HammerDemonstrator(AdroitDemonstrator):
         grasp = s["hammer"] + self.grasp_offset
         far = s["nail"] - self.aim_far * self.nail_axis
         near = s["nail"] - self.aim_near * self.nail_axis
-        if self.phase == 0 and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
+        if self.phase == HammerPhase.REACH and (np.linalg.norm(s["palm"] - grasp) < 0.02 or self.phase_steps > 40):
             self.next_phase()
-        if self.phase == 1 and self.phase_steps > 15:
+        if self.phase == HammerPhase.GRASP and self.phase_steps > 15:
             self.next_phase()
-        if self.phase == 2 and self.phase_steps > 20:
+        if self.phase == HammerPhase.LIFT and self.phase_steps > 20:
             self.next_phase()
-        if self.phase == 3 and (np.linalg.norm(s["face"] - far) < 0.02 or self.phase_steps > 50):
+        if self.phase == HammerPhase.AIM_FAR and (np.linalg.norm(s["face"] - far) < 0.02 or self.phase_steps > 50):
             self.next_phase()
-        if self.phase == 4 and (np.linalg.norm(s["face"] - near) < 0.015 or self.phase_steps > 25):
+        if self.phase == HammerPhase.AIM_NEAR and (np.linalg.norm(s["face"] - near) < 0.015 or self.phase_steps > 25):
             self.next_phase()
-        if self.phase == 0:
+        if self.phase == HammerPhase.REACH:
             return grasp, self.open_pose
-        if self.phase == 1:
+        if self.phase == HammerPhase.GRASP:
             return grasp, self.closed_pose
-        if self.phase == 2:  # lift
+        if self.phase == HammerPhase.LIFT:
             return s["palm"] + [0.0, 0.0, 0.03], self.closed_pose
         # From here the target is the face's, not the palm's (see __call__).
-        if self.phase == 3:
+        if self.phase == HammerPhase.AIM_FAR:
             return far, self.closed_pose
-        if self.phase == 4:
+        if self.phase == HammerPhase.AIM_NEAR:
             return near, self.closed_pose
         return s["nail"] + self.drive_beyond * self.nail_axis, self.closed_pose
 
     def __call__(self, observation):
         observation = np.asarray(observation, dtype=np.float64)
-        if self.phase < 3:  # reach, grasp and lift steer the palm
+        if self.phase < HammerPhase.AIM_FAR:  # reach, grasp and lift steer the palm
             return super().__call__(observation)
         state = self.read(observation)
         self.phase_steps += 1
         face_target, hand_pose = self.plan(state)
         targets = hand_pose.copy()
         targets[self.kinematics.arm] = self.face_step(state, face_target)
-        action = self.kinematics.to_action(targets, self.kinematics.gravity(state["q"]))
-        if self.action_noise > 0:
-            action = np.clip(action + self.rng.normal(0.0, self.action_noise, action.shape), -1, 1)
-        return action.astype(np.float32)
+        return self._action(targets, state["q"])
 
     def face_step(self, s, face_target, damping=0.05, damping_gain=3.0, integral_gain=0.05):
         """Arm and wrist joint targets (rad, shape (4,)) that move the hammer's face towards ``face_target``.
@@ -591,25 +596,22 @@ class HammerDemonstrator(AdroitDemonstrator):
         jac = np.zeros((3, kin.model.nv))
         mujoco.mj_jac(kin.model, kin.data, jac, None, s["face"], self.palm_body)
         jac = jac[:, kin.arm]
-        if self.phase >= 5:  # drive with the arm, the wrist only steering
+        if self.phase == HammerPhase.DRIVE:  # drive with the arm, the wrist only steering
             jac[:, 2:] *= self.drive_wrist_weight
-        error = face_target - s["face"]
-        norm = np.linalg.norm(error)
-        if norm > self.strike_step:
-            error *= self.strike_step / norm
-        inverse = jac.T @ np.linalg.inv(jac @ jac.T + damping**2 * np.eye(3))
+        error, _ = limit_norm(face_target - s["face"], self.strike_step)
         q = s["q"][kin.arm]
         posture = self.strike_posture + [self.posture_per_height * (s["nail"][2] - 0.2), 0.0, 0.0, 0.0]
-        dq = inverse @ error + (np.eye(len(q)) - inverse @ jac) @ (self.posture_gain * (posture - q))
-        bias = np.clip(self.memory.get("bias", 0.0) + integral_gain * dq, -0.3, 0.3)
-        velocity = q - self.memory.get("q", q)
-        self.memory.update(bias=bias, q=q.copy())
-        return np.clip(q + self.strike_gain * dq + bias - damping_gain * velocity,
-                       kin.q_low[kin.arm], kin.q_high[kin.arm])
+        dq = dls_step(jac, error, damping, null_step=self.posture_gain * (posture - q))
+        return servo_targets(q, dq, self.memory, self.strike_gain, integral_gain, damping_gain,
+                             kin.q_low[kin.arm], kin.q_high[kin.arm])
+
+
+# PenDemonstrator's phases, in the order they run (its docstring says what each does).
+PenPhase = enum.IntEnum("PenPhase", "HOLD", start=0)
 
 
 class PenDemonstrator(AdroitDemonstrator):
-    """Pen: hold the pen still in the open hand (no reorientation strategy).
+    """Pen: HOLD the pen still in the open hand (no reorientation strategy).
 
     Succeeds only when the random goal orientation happens to be close to
     the pen's starting orientation; a floor, not a solution.
@@ -617,6 +619,7 @@ class PenDemonstrator(AdroitDemonstrator):
 
     env_id = PEN_ENV_ID
     arm_joints = ()
+    Phase = PenPhase
 
     def read(self, observation):
         return dict(q=observation[:24], palm=None)
@@ -627,11 +630,6 @@ class PenDemonstrator(AdroitDemonstrator):
 
 DEMONSTRATORS = {"door": DoorDemonstrator, "hammer": HammerDemonstrator,
                  "relocate": RelocateDemonstrator, "pen": PenDemonstrator}
-
-
-def episode_success(successes, task):
-    """DAPG/D4RL success: ``info["success"]`` held for at least the task's number of steps."""
-    return int(np.sum(successes)) >= TASKS[task][2]
 
 
 def measure_demonstrator(task, episodes=50, seed=0, action_noise=0.0, progress=False):

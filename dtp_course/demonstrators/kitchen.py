@@ -24,91 +24,36 @@ observation is read (it holds every object's joint), plus a few numbers kept
 from earlier steps, so it is an ordinary ``action = demonstrator(observation)``
 callable with ``start_episode(rng)``; with the same generator it repeats itself.
 
-The data env ``dtp/FrankaKitchen-v0`` is ``FrankaKitchen-v1`` with
-``tasks_to_complete`` = the target set (microwave, kettle, light switch,
-slide cabinet), 400 steps (D4RL: 280), and as its observation the 30 joint
-positions of the env's flat ``observation`` (robot 9, objects 21), without its
-29 velocities. D4RL's kitchen observation holds the same 30 positions (plus a
-constant 30-dim goal) and no velocities either. With the velocities, tree
-policies fitted to these data stall: a slow arm shows small velocities, and in
-the data small velocities go with small actions (RWDTP on *complete*: score 5
-with them, 50 without, same data otherwise). Its reward is the env's own: one
-for each target task the step completes (each counts once per episode), and
-the episode terminates when all four are done.
+The env, ``dtp/FrankaKitchen-v0`` (FrankaKitchen-v1 with the target set and
+its 30 joint positions as the observation), is :mod:`dtp_course.envs.kitchen`;
+its names are also importable from here.
 """
 
+import enum
+
 import gymnasium as gym
-import mujoco
 import numpy as np
 
-__all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenDemonstrator", "make_env",
-           "completed_tasks", "measure_demonstrator", "OBSERVATION_NAMES"]
+from ..envs.kitchen import (  # noqa: F401  (the env's names, kept importable from here)
+    _GOALS,
+    ALL_TASKS,
+    BONUS_THRESH,
+    DT,
+    ENV_ID,
+    EPISODE_STEPS,
+    OBSERVATION_NAMES,
+    POSITIONS,
+    TARGET_TASKS,
+    VELOCITY_SCALE,
+    FlatKitchen,
+    completed_tasks,
+    make_env,
+    object_qpos,
+)
+from .kinematics import SiteKinematics, dls_step_within_limits, limit_norm, orientation_error
 
-ENV_ID = "dtp/FrankaKitchen-v0"
-EPISODE_STEPS = 400  # D4RL evaluates 280 steps; our scripted chain needs about 270-300 for the four targets
-TARGET_TASKS = ("microwave", "kettle", "light switch", "slide cabinet")  # D4RL's target set, in D4RL's order
-ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet", "hinge cabinet")
-DT = 0.08            # s per env step (frame_skip 40 x 2 ms)
-VELOCITY_SCALE = 2.0  # rad/s per unit of action
-
-# qpos addresses (= observation index - 9 for the objects) of the parts, and what "done" means here:
-# the env's rule, distance to OBS_ELEMENT_GOALS < 0.3 (BONUS_THRESH), read from gymnasium-robotics 1.4.2.
-_GOALS = {
-    "bottom burner": ([11, 12], [-0.88, -0.01]),
-    "top burner": ([15, 16], [-0.92, -0.01]),
-    "light switch": ([17, 18], [-0.69, -0.05]),
-    "slide cabinet": ([19], [0.37]),
-    "hinge cabinet": ([20, 21], [0.0, 1.45]),
-    "microwave": ([22], [-0.75]),
-    "kettle": ([23, 24, 25, 26, 27, 28, 29], [-0.23, 0.75, 1.62, 0.99, 0.0, 0.0, -0.06]),
-}
-BONUS_THRESH = 0.3
-
-OBSERVATION_NAMES = tuple(
-    [f"joint {i} angle" for i in range(1, 8)] + ["finger 1", "finger 2"]
-    + ["bottom right knob", "bottom right burner", "bottom left knob", "bottom left burner",
-       "top right knob", "top right burner", "top left knob", "top left burner", "light switch", "light",
-       "slide cabinet", "left hinge door", "right hinge door", "microwave door",
-       "kettle x", "kettle y", "kettle z", "kettle qw", "kettle qx", "kettle qy", "kettle qz"])
-POSITIONS = np.r_[0:9, 18:39]  # the joint positions within FrankaKitchen-v1's flat 59-dim observation
-
-
-def object_qpos(observation):
-    """All 30 qpos of the model (robot 9, objects 21) from an observation (shape (30,)): they are the same."""
-    return np.asarray(observation, dtype=np.float64)[:30]
-
-
-def completed_tasks(observation, tasks=ALL_TASKS):
-    """The ``tasks`` whose parts are within the env's threshold of their goals in ``observation``."""
-    qpos = object_qpos(observation)
-    return [task for task in tasks
-            if np.linalg.norm(qpos[_GOALS[task][0]] - np.array(_GOALS[task][1])) < BONUS_THRESH]
-
-
-class FlatKitchen(gym.ObservationWrapper):
-    """``FrankaKitchen-v1`` seen through the 30 joint positions of its flat ``observation`` (shape (30,))."""
-
-    def __init__(self, env):
-        super().__init__(env)
-        flat = env.observation_space["observation"]
-        self.observation_space = gym.spaces.Box(flat.low[POSITIONS], flat.high[POSITIONS], dtype=np.float64)
-
-    def observation(self, observation):
-        return np.array(observation["observation"][POSITIONS], dtype=np.float64)
-
-
-def make_env(tasks_to_complete=TARGET_TASKS, render_mode=None, **kwargs):
-    """The kitchen with ``tasks_to_complete`` and a flat observation (no time limit; ``gym.make(ENV_ID)`` adds it)."""
-    import gymnasium_robotics  # noqa: F401
-    from gymnasium_robotics.envs.franka_kitchen.kitchen_env import KitchenEnv
-
-    env = KitchenEnv(tasks_to_complete=list(tasks_to_complete), render_mode=render_mode, **kwargs)
-    return FlatKitchen(env)
-
-
-if ENV_ID not in gym.registry:
-    gym.register(ENV_ID, entry_point="dtp_course.demonstrators.kitchen:make_env", max_episode_steps=EPISODE_STEPS)
-
+__all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenDemonstrator", "PartPhase",
+           "KettlePhase", "make_env", "completed_tasks", "measure_demonstrator", "OBSERVATION_NAMES"]
 
 # Gripper orientations (columns = the end-effector site's axes in the world; its z axis points out of the hand,
 # the fingers close along its y axis). FORWARD is the start pose's: pointing +y into the kitchen, fingers along x.
@@ -122,28 +67,21 @@ def turn_about_y(axes, angle):
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]) @ axes
 
 
-class KitchenKinematics:
+class KitchenKinematics(SiteKinematics):
     """A private copy of the kitchen model: end-effector pose, Jacobian, gravity, site positions."""
 
     def __init__(self):
         env = make_env()
-        self.model = env.unwrapped.model
+        super().__init__(env.unwrapped.model)
         env.close()
-        self.data = mujoco.MjData(self.model)
         self.ee_site = self.site("end_effector")
         self.kp = self.model.actuator_gainprm[:9, 0].copy()
         self.q_low = self.model.jnt_range[:9, 0] + 0.01
         self.q_high = self.model.jnt_range[:9, 1] - 0.01
 
-    def site(self, name):
-        return mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
-
     def set(self, qpos):
         """Pose the private model at ``qpos`` (shape (30,)): kinematics and what the Jacobians need."""
-        self.data.qpos[:] = qpos
-        self.data.qvel[:] = 0.0
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_comPos(self.model, self.data)
+        self.pose(qpos)
 
     def site_pos(self, name, qpos):
         """World position (m) of site ``name`` at ``qpos``."""
@@ -160,46 +98,30 @@ class KitchenKinematics:
         """Arm joint targets (rad, shape (7,)) one damped least-squares step towards ``target``.
 
         ``dq = J^T (J J^T + damping^2 I)^-1 e`` on the end-effector site's
-        Jacobian (arm joints only); ``e`` is the position error (m, at most
-        ``max_step``) and, with ``axes``, the orientation error weighted by
-        ``turn_weight``. A pull towards the joint angles ``rest`` acts in the
-        null space (the arm has one spare degree of freedom).
+        Jacobian (arm joints only; :func:`~.kinematics.dls_step_within_limits`);
+        ``e`` is the position error (m, at most ``max_step``) and, with
+        ``axes``, the orientation error weighted by ``turn_weight``. A pull
+        towards the joint angles ``rest`` acts in the null space (the arm has
+        one spare degree of freedom).
         """
         self.set(qpos)
-        jac_pos = np.zeros((3, self.model.nv))
-        jac_rot = np.zeros((3, self.model.nv))
-        mujoco.mj_jacSite(self.model, self.data, jac_pos, jac_rot, self.ee_site)
-        error = np.asarray(target, dtype=float) - self.data.site_xpos[self.ee_site]
-        norm = np.linalg.norm(error)
-        if norm > max_step:
-            error *= max_step / norm
+        jac_pos, jac_rot = self.site_jacobians(self.ee_site)
+        error, _ = limit_norm(np.asarray(target, dtype=float) - self.data.site_xpos[self.ee_site], max_step)
         jac = jac_pos[:, :7]
         if axes is not None:
-            now = self.data.site_xmat[self.ee_site].reshape(3, 3)
-            turn = 0.5 * sum(np.cross(now[:, i], axes[:, i]) for i in range(3))
+            turn = orientation_error(self.data.site_xmat[self.ee_site].reshape(3, 3), axes)
             error = np.concatenate([error, turn_weight * np.clip(turn, -0.3, 0.3)])
             jac = np.vstack([jac, turn_weight * jac_rot[:, :7]])
         q = qpos[:7]
         low, high = self.q_low[:7], self.q_high[:7]
-        free = np.ones(7)
-        for _ in range(3):  # solve, then again without the joints that would push past a limit
-            jac_free = jac * free
-            inverse = jac_free.T @ np.linalg.inv(jac_free @ jac_free.T + damping**2 * np.eye(len(error)))
-            dq = inverse @ error
-            if rest is not None:
-                dq += (np.diag(free) - inverse @ jac_free) @ (rest_gain * (rest - q))
-            stuck = ((q <= low + 1e-3) & (dq < 0)) | ((q >= high - 1e-3) & (dq > 0))
-            if not (stuck & (free > 0)).any():
-                break
-            free[stuck] = 0.0
+        null_step = None if rest is None else rest_gain * (rest - q)
+        dq = dls_step_within_limits(jac, error, damping, q, low, high, null_step=null_step, solves=3)
         return np.clip(q + gain * dq, low, high)
 
     def gravity(self, qpos):
         """Joint forces (N m, shape (9,)) that hold the robot still against gravity at ``qpos``."""
         self.set(qpos)
-        forces = np.zeros(self.model.nv)
-        mujoco.mj_rne(self.model, self.data, 0, forces)
-        return forces[:9]
+        return self.gravity_forces()[:9]
 
     def to_action(self, observation, joint_targets):
         """Joint targets (shape (9,)) to the env's velocity action, with gravity feed-forward."""
@@ -229,7 +151,7 @@ def slipped(qpos):
     return qpos[7] + qpos[8] < 0.015
 
 
-AGAIN = "again"  # a phase's "done" value that sends its subtask back to phase 0
+AGAIN = "again"  # a phase's "done" value that sends its subtask back to its first phase
 
 
 def released(qpos):
@@ -237,8 +159,18 @@ def released(qpos):
     return qpos[7] + qpos[8] > 0.072
 
 
+# The phases of Part's and Kettle's controllers, in the order they run (their docstrings say what each does).
+PartPhase = enum.IntEnum("PartPhase", "APPROACH MOVE_IN CLOSE DRIVE LET_GO BACK_OFF", start=0)
+KettlePhase = enum.IntEnum("KettlePhase", "APPROACH MOVE_IN CLOSE LIFT CARRY SET_DOWN LET_GO BACK_OUT", start=0)
+
+
 class Part:
     """A jointed part driven by the gripper: where to touch it and how far to push its joint.
+
+    Its controller's phases (:data:`PartPhase`): APPROACH a point in front of
+    the part, MOVE_IN to the contact point, CLOSE the fingers on a handle (a
+    lever is pushed with closed fingers: no wait), DRIVE the part along its
+    joint, LET_GO (open the fingers), BACK_OFF the way the hand came.
 
     Parameters
     ----------
@@ -274,29 +206,31 @@ class Part:
         self.grip, self.twist, self.lead, self.axes, self.drive_steps = grip, twist, lead, axes, drive_steps
         self.move_in_step = move_in_step
 
+    Phase = PartPhase
+
     def passed(self, qpos):
         start = 0.0
         return (qpos[self.joint] - self.drive_to) * np.sign(self.drive_to - start) >= 0
 
     def plan(self, kin, qpos, phase, steps, memory):
-        """(target, axes, finger target, phase done?) for ``phase`` of this part."""
+        """(target, axes, finger target, phase done?) for ``phase`` (a :data:`PartPhase`) of this part."""
         site = kin.site_pos(self.site, qpos)
-        if phase == 0:
+        if phase == PartPhase.APPROACH:
             memory["site0"] = site
         contact = memory["site0"] + self.contact
         fingers = OPEN if self.grip else CLOSED
         ee, _ = kin.ee(qpos)
-        if phase == 0:  # approach: in front of the part
+        if phase == PartPhase.APPROACH:  # in front of the part
             target = contact + self.approach
             return target, self.axes, fingers, np.linalg.norm(ee - target) < 0.02 or steps > 40
-        if phase == 1:  # move in
+        if phase == PartPhase.MOVE_IN:
             target = contact
             if self.move_in_step is not None and np.linalg.norm(contact - ee) > self.move_in_step:
                 target = ee + (contact - ee) * self.move_in_step / np.linalg.norm(contact - ee)
             return target, self.axes, fingers, np.linalg.norm(ee - contact) < 0.01 or steps > 20
-        if phase == 2:  # close the fingers
+        if phase == PartPhase.CLOSE:
             return contact, self.axes, CLOSED, not self.grip or gripped(qpos, memory) or steps > 10
-        if phase == 3:  # drive the joint
+        if phase == PartPhase.DRIVE:
             if self.grip and slipped(qpos):  # the handle slipped out: start again from where the part is now
                 return contact, self.axes, OPEN, AGAIN
             sign = np.sign(self.drive_to)
@@ -307,49 +241,58 @@ class Part:
                 return contact, axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
             target = kin.site_pos(self.site, ahead) + self.contact + self.push
             return target, self.axes, CLOSED, self.passed(qpos) or steps > self.drive_steps
-        if phase == 4:  # let go
+        if phase == PartPhase.LET_GO:
             axes = turn_about_y(self.axes, self.twist * qpos[self.joint]) if self.twist else self.axes
             return ee, axes, OPEN, not self.grip or released(qpos) or steps > 8
-        # back off the way we came
+        # PartPhase.BACK_OFF: back the way the hand came
         target = ee + (self.approach if steps == 1 else 0.0)
         memory.setdefault("retreat", target)
         return memory["retreat"], None, OPEN, np.linalg.norm(ee - memory["retreat"]) < 0.03 or steps > 15
 
 
 class Kettle:
-    """Grip the kettle's handle bar from the front, lift it, carry it to the top left burner, set it down."""
+    """Grip the kettle's handle bar from the front, lift it, carry it to the top left burner, set it down.
+
+    Its controller's phases (:data:`KettlePhase`): APPROACH 12 cm in front of
+    the handle bar, MOVE_IN (fingers round the bar), CLOSE the fingers, LIFT
+    by ``lift``, CARRY to above the top left burner, SET_DOWN, LET_GO, and
+    BACK_OUT straight out of the handle.
+    """
 
     site, joint = "kettle_site", 23
     lift = 0.08       # m above the burners while carrying
     goal = np.array([-0.23, 0.75])  # the top left burner (the env's kettle goal x, y)
+    Phase = KettlePhase
 
     def plan(self, kin, qpos, phase, steps, memory):
+        """(target, axes, finger target, phase done?) for ``phase`` (a :data:`KettlePhase`)."""
         handle = kin.site_pos(self.site, qpos)
         ee, _ = kin.ee(qpos)
-        if phase == 0:
+        if phase == KettlePhase.APPROACH:
             memory["handle0"] = handle
             target = handle + [0.0, -0.12, 0.0]
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.02 or steps > 40
-        if phase == 1:
+        if phase == KettlePhase.MOVE_IN:
             target = handle + [0.0, 0.0, 0.005]  # the fingers' midpoint sits 5 mm off the site
             return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.012 or steps > 14
-        if phase == 2:
+        if phase == KettlePhase.CLOSE:
             return handle, KETTLE_AXES, CLOSED, gripped(qpos, memory) or steps > 10
-        if phase in (3, 4, 5) and slipped(qpos):  # nothing in the hand: start again from where the kettle is
+        # Nothing in the hand while lifting, carrying or setting down: start again from where the kettle is.
+        if KettlePhase.LIFT <= phase <= KettlePhase.SET_DOWN and slipped(qpos):
             return handle, KETTLE_AXES, OPEN, AGAIN
         start = memory["handle0"]
         above_goal = np.array([self.goal[0], self.goal[1], start[2] + self.lift])
-        if phase == 3:  # lift
+        if phase == KettlePhase.LIFT:
             target = start + [0.0, 0.0, self.lift]
             return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 20
-        if phase == 4:  # carry
+        if phase == KettlePhase.CARRY:
             return above_goal, KETTLE_AXES, CLOSED, np.linalg.norm(ee - above_goal) < 0.02 or steps > 35
-        if phase == 5:  # set down
+        if phase == KettlePhase.SET_DOWN:
             target = above_goal - [0.0, 0.0, self.lift - 0.01]
             return target, KETTLE_AXES, CLOSED, np.linalg.norm(ee - target) < 0.02 or steps > 10
-        if phase == 6:
+        if phase == KettlePhase.LET_GO:
             return ee, KETTLE_AXES, OPEN, released(qpos) or steps > 8
-        # Straight back out of the handle: rising too would lift the kettle on the lower finger.
+        # KettlePhase.BACK_OUT, straight back out of the handle: rising too would lift the kettle on the lower finger.
         target = memory.setdefault("retreat", ee + [0.0, -0.15, 0.0])
         return target, KETTLE_AXES, OPEN, np.linalg.norm(ee - target) < 0.03 or steps > 15
 
@@ -379,7 +322,6 @@ SUBTASKS = {
     "hinge cabinet": Part("hinge_site2", 21, 1.25, contact=[0.0, 0.0, 0.0], approach=[0.0, -0.12, 0.0], grip=True,
                           lead=0.25, move_in_step=0.02),
 }
-PHASES = {"kettle": 8}  # phases per subtask (Parts have 6)
 
 
 class KitchenDemonstrator:
@@ -394,7 +336,9 @@ class KitchenDemonstrator:
     speed : float
         Longest end-effector step per env step (m); the arm moves at most ``speed / 0.08`` m/s.
 
-    After the last task the arm holds still. ``tasks_done`` lists the subtasks whose phases have run;
+    ``phase`` is the current subtask's phase (its controller's ``Phase`` enum: :data:`PartPhase`,
+    :data:`KettlePhase`), None once every subtask is done; then the arm holds still. ``tasks_done`` lists the
+    subtasks whose phases have run;
     ``restarts`` counts the subtasks started again because a gripped handle slipped out of the fingers.
     """
 
@@ -420,7 +364,8 @@ class KitchenDemonstrator:
     def start_episode(self, rng):
         """Start a new episode; ``rng`` (numpy Generator) draws the action noise."""
         self.rng = rng
-        self.task_index, self.phase, self.phase_steps, self.memory = 0, 0, 0, {}
+        self.task_index, self.phase_steps, self.memory = 0, 0, {}
+        self.phase = self._first_phase()
         self.rest = None
         self.hold = None
         self.homing, self.homing_steps = False, 0
@@ -431,6 +376,12 @@ class KitchenDemonstrator:
     @property
     def tasks_done(self):
         return list(self.tasks[:self.task_index])
+
+    def _first_phase(self):
+        """The first phase of the current subtask's controller (None once every subtask is done)."""
+        if self.task_index < len(self.tasks):
+            return SUBTASKS[self.tasks[self.task_index]].Phase(0)
+        return None
 
     def __call__(self, observation):
         observation = np.asarray(observation, dtype=np.float64)
@@ -454,14 +405,18 @@ class KitchenDemonstrator:
         if self.task_index < len(self.tasks):
             task = self.tasks[self.task_index]
             self.memory["finger_speed"] = finger_speed
-            target, axes, fingers, done = SUBTASKS[task].plan(kin, qpos, self.phase, self.phase_steps, self.memory)
+            controller = SUBTASKS[task]
+            target, axes, fingers, done = controller.plan(kin, qpos, self.phase, self.phase_steps, self.memory)
             if done is AGAIN:
-                self.phase, self.phase_steps, self.memory = 0, 0, {}
+                self.phase, self.phase_steps, self.memory = self._first_phase(), 0, {}
                 self.restarts += 1
             elif done:
-                self.phase, self.phase_steps = self.phase + 1, 0
-                if self.phase >= PHASES.get(task, 6):
-                    self.task_index, self.phase, self.memory = self.task_index + 1, 0, {}
+                self.phase_steps = 0
+                if self.phase < max(controller.Phase):
+                    self.phase = controller.Phase(self.phase + 1)
+                else:  # the subtask's last phase is over: on to the next subtask
+                    self.task_index, self.memory = self.task_index + 1, {}
+                    self.phase = self._first_phase()
                     self.homing = (self.task_index < len(self.tasks)
                                    and (task, self.tasks[self.task_index]) not in self.no_homing)
                     self.homing_steps = 0
