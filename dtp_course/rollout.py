@@ -66,7 +66,8 @@ class Episode:
 
 
 def run_episode(agent, env, seed, *, rng=None, target_return=None, max_steps=None, keep_infos=False,
-                on_step: Optional[Callable] = None):
+                on_step: Optional[Callable] = None, until: Optional[Callable] = None,
+                perturb: Optional[Callable] = None):
     """Run one seeded episode of ``agent`` in ``env`` (closed by the caller).
 
     Parameters
@@ -79,6 +80,9 @@ def run_episode(agent, env, seed, *, rng=None, target_return=None, max_steps=Non
     max_steps : int, optional: cut the episode there, marking its last step truncated
     keep_infos : bool, keep the env's info dicts
     on_step : callable, optional: ``on_step(env)`` after the reset and after every step, kept in ``extras``
+    until : callable, optional: ``until()`` after every step; True ends the episode there (not marked truncated)
+    perturb : callable, optional: ``perturb(action)`` is what the env steps with, while the episode records
+        ``action`` itself (DART-style data: perturbed rollouts, clean labels)
 
     Returns
     -------
@@ -96,7 +100,7 @@ def run_episode(agent, env, seed, *, rng=None, target_return=None, max_steps=Non
     done = False
     while not done:
         action = agent.act(np.asarray(observation)[None])[0] if is_policy else agent(observation)
-        observation, reward, terminated, truncated, info = env.step(action)
+        observation, reward, terminated, truncated, info = env.step(action if perturb is None else perturb(action))
         if is_policy:
             agent.observe(np.array([reward], dtype=np.float64))
         truncated = bool(truncated) or (max_steps is not None and len(rewards) + 1 >= max_steps and not terminated)
@@ -109,7 +113,7 @@ def run_episode(agent, env, seed, *, rng=None, target_return=None, max_steps=Non
             infos.append(info)
         if on_step:
             extras.append(on_step(env))
-        done = terminated or truncated
+        done = terminated or truncated or (until is not None and until())
     return Episode(observations=np.asarray(observations), actions=np.asarray(actions),
                    rewards=np.asarray(rewards, dtype=np.float64), terminations=np.asarray(terminations, bool),
                    truncations=np.asarray(truncations, bool), seed=seed, infos=infos, extras=extras)

@@ -640,22 +640,16 @@ def measure_demonstrator(task, episodes=50, seed=0, action_noise=0.0, progress=F
     """
     from tqdm.auto import tqdm
 
+    from ..rollout import run_episode
+
     env_id = TASKS[task][0]
     env = gym.make(env_id)
     demonstrator = DEMONSTRATORS[task](action_noise=action_noise)
     rng = np.random.default_rng(seed)
-    returns, successes = [], []
-    for index in tqdm(range(episodes), desc=f"{task} demonstrator", disable=not progress):
-        demonstrator.start_episode(rng)
-        observation, _ = env.reset(seed=seed + index)
-        total, flags, done = 0.0, [], False
-        while not done:
-            observation, reward, terminated, truncated, info = env.step(demonstrator(observation))
-            total += reward
-            flags.append(bool(info["success"]))
-            done = terminated or truncated
-        returns.append(total)
-        successes.append(episode_success(flags, task))
+    runs = [run_episode(demonstrator, env, seed + index, rng=rng, keep_infos=True)
+            for index in tqdm(range(episodes), desc=f"{task} demonstrator", disable=not progress)]
+    returns = [run.total_reward for run in runs]
+    successes = [episode_success([bool(info["success"]) for info in run.infos[1:]], task) for run in runs]
     env.close()
     return dict(success_rate=float(np.mean(successes)), mean_return=float(np.mean(returns)),
                 std_return=float(np.std(returns)), episodes=episodes)

@@ -442,26 +442,25 @@ class KitchenDemonstrator:
 
 
 def run_episode(demonstrator, seed, env=None, render=False, max_steps=EPISODE_STEPS, tasks_to_complete=None):
-    """One seeded episode; returns (tasks completed in order of completion, steps, frames)."""
+    """One seeded episode; returns (tasks completed in order of completion, steps, frames).
+
+    The episode ends at the env's end, after ``max_steps``, or one step after the demonstrator has nothing left to do.
+    """
+    from ..rollout import run_episode as run
+
     own = env is None
     if own:
         env = gym.make(ENV_ID, render_mode="rgb_array" if render else None, max_episode_steps=max_steps,
                        **({} if tasks_to_complete is None else {"tasks_to_complete": tasks_to_complete}))
-    demonstrator.start_episode(np.random.default_rng(seed))
-    observation, _ = env.reset(seed=seed)
-    done_order, frames, steps = [], [], 0
-    for steps in range(1, max_steps + 1):
-        observation, _, terminated, truncated, _ = env.step(demonstrator(observation))
-        for task in completed_tasks(observation):
-            if task not in done_order:
-                done_order.append(task)
-        if render:
-            frames.append(env.render())
-        if terminated or truncated or demonstrator.finished_steps > 1:  # done, or nothing left to try
-            break
+    episode = run(demonstrator, env, seed, rng=np.random.default_rng(seed), max_steps=max_steps,
+                  until=lambda: demonstrator.finished_steps > 1,
+                  on_step=(lambda e: e.render()) if render else None)
     if own:
         env.close()
-    return done_order, steps, frames
+    done_order = []
+    for observation in episode.observations[1:]:
+        done_order += [task for task in completed_tasks(observation) if task not in done_order]
+    return done_order, len(episode), episode.extras[1:]
 
 
 def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps=EPISODE_STEPS):
@@ -524,23 +523,22 @@ def record_episode(env, demonstrator, seed, index, rng, tail=5):
 
     Returns (buffer, target tasks completed).
     """
-    from ..minari_io import episode_buffer
+    from ..rollout import run_episode
 
-    demonstrator.start_episode(rng)
+    demonstrator.start_episode(rng)  # here, not in run_episode: the perturbation std is drawn after it
     std = rng.uniform(*PERTURBATION_STD)
     noise = np.zeros(9)
-    observation, _ = env.reset(seed=seed)
-    observations, actions, rewards, completed = [observation], [], [], []
-    terminated = truncated = False
-    while not (terminated or truncated or demonstrator.finished_steps > tail):
-        action = demonstrator(observation)
+
+    def perturb(action):
+        nonlocal noise
         noise = perturbation_step(noise, rng, std)
-        observation, reward, terminated, truncated, info = env.step(np.clip(action + noise, -1.0, 1.0))
-        observations.append(observation)
-        actions.append(action)
-        rewards.append(reward)
-        completed = list(info["episode_task_completions"])
-    return episode_buffer(index, observations, actions, rewards, terminated, seed=seed), completed
+        return np.clip(action + noise, -1.0, 1.0)
+
+    episode = run_episode(demonstrator.__call__, env, seed, keep_infos=True, perturb=perturb,
+                          until=lambda: demonstrator.finished_steps > tail)
+    episode.truncations[-1] = not episode.terminations[-1]   # an episode we end early counts as truncated
+    completed = list(episode.infos[-1]["episode_task_completions"]) if len(episode) else []
+    return episode.to_buffer(index), completed
 
 
 def make_episodes(kind, seed, progress=True):
