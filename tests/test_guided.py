@@ -62,11 +62,24 @@ def test_bad_settings_and_discrete_policies_are_refused():
 
 
 def test_with_a_real_iql_critic_on_pendulum(tmp_path, monkeypatch):
+    """A real d3rlpy IQL critic: each chosen action is the candidate the critic values most, and the guided
+    policy's actions differ from the tree's (the critic changes what the tree would do)."""
     from dtp_course import RWDTP
 
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     data = load_dataset("dtp/pendulum/medium-v0", progress=False)
     tree = RWDTP(gamma=0.99, p=4.0, n_estimators=20, max_depth=6, verbose=False).fit(data)
     critic = train_baseline("iql", data, steps=50, seconds=60, batch_size=64, progress=False)
-    result = evaluate(CriticGuided(tree, critic), data, episodes=2, seed=0, progress=False)
+    guided = CriticGuided(tree, critic, n_samples=10, std=0.2, seed=3)
+    states = np.asarray(data.observations[:64])
+    chosen = guided.reset().act(states)
+
+    rng = np.random.default_rng(3)   # the candidates CriticGuided drew: same seed, same order
+    proposal = tree.act(states)
+    candidates = np.clip(proposal[:, None, :] + 0.2 * rng.normal(size=(64, 10, 1)), -2.0, 2.0).astype(np.float32)
+    values = critic.algo_.predict_value(np.repeat(states, 10, axis=0), candidates.reshape(640, 1)).reshape(64, 10)
+    np.testing.assert_array_equal(chosen, candidates[np.arange(64), values.argmax(axis=1)])
+    assert np.abs(chosen - proposal).max() > 0.01
+
+    result = evaluate(guided, data, episodes=2, seed=0, progress=False)
     assert result.returns.shape == (2,) and np.all(result.lengths == 200)

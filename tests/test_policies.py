@@ -1,6 +1,7 @@
 import json
 
 import numpy as np
+from gymnasium import spaces
 import pytest
 
 from dtp_course import RCDTP, RWDTP, evaluate, load_dataset, load_policy
@@ -40,10 +41,20 @@ def test_return_weighting_prefers_high_return_actions(line_dataset):
 
 
 def test_continuous_actions_are_clipped_to_the_action_space(line_dataset):
-    policy = RWDTP(p=0.0, **FAST).fit(line_dataset)
-    actions = policy.predict(np.linspace(-50, 50, 11, dtype=np.float32)[:, None] * 0 + 1e3)
-    assert actions.shape == (11, 1) and actions.dtype == np.float32
-    assert (actions <= 1.0).all() and (actions >= -1.0).all()
+    """The trees fitted on a = +-x predict up to about 1; a narrower space must cut them to its bounds."""
+    import dataclasses
+
+    narrow = spaces.Box(-0.5, 0.5, (1,), np.float32)
+    data = dataclasses.replace(line_dataset, actions=np.clip(line_dataset.actions, -1.0, 1.0))
+    policy = RWDTP(p=4.0, **FAST).fit(data)
+    states = np.linspace(-1, 1, 41, dtype=np.float32)[:, None]
+    raw = policy.model_.predict(states).reshape(-1, 1)
+    assert np.abs(raw).max() > 0.6   # unclipped, the trees leave the narrow box
+    policy.action_space_ = narrow
+    policy._flat_trees = None
+    for actions in (policy.predict(states), policy.act(states)):
+        assert actions.shape == (41, 1) and actions.dtype == np.float32
+        np.testing.assert_allclose(actions, np.clip(raw, -0.5, 0.5), rtol=0, atol=1e-6)
 
 
 def test_fitted_attributes_are_set(line_dataset):
