@@ -103,19 +103,11 @@ class Rollout(NamedTuple):
 
 
 def rollout(env, policy, seed, horizon):
-    """Run ``policy`` for at most ``horizon`` steps from ``env.reset(seed=seed)``."""
-    observation, _ = env.reset(seed=seed)
-    observations, actions, rewards, terminated = [observation], [], [], False
-    for _ in range(horizon):
-        action = policy(observation)
-        observation, reward, terminated, _, _ = env.step(action)
-        observations.append(observation)
-        actions.append(action)
-        rewards.append(reward)
-        if terminated:
-            break
-    return Rollout(np.asarray(observations), np.asarray(actions), np.asarray(rewards, dtype=np.float64),
-                   bool(terminated), seed)
+    """Run ``policy`` for at most ``horizon`` steps from ``env.reset(seed=seed)`` (:func:`dtp_course.rollout.run_episode`)."""
+    from ..rollout import run_episode
+
+    episode = run_episode(policy, env, seed, max_steps=horizon)
+    return Rollout(episode.observations, episode.actions, episode.rewards, episode.terminated, seed)
 
 
 def episode_returns(env, policy, n_episodes, seed, horizon):
