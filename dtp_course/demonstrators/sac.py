@@ -516,3 +516,54 @@ def _read_curve(path, up_to):
         return []
     with open(path, newline="") as f:
         return [row for row in csv.DictReader(f) if int(row["step"]) <= up_to]
+
+
+def export_progress(checkpoint_dir, destination, name):
+    """Copy the small parts of a run into the repo: its learning curve and its best evaluated actor so far.
+
+    Writes ``<destination>/<name>-sac-curve.csv`` and ``<name>-sac-best.npz`` (the actor, a few hundred kB),
+    each atomically. The checkpoint itself (networks, optimizers, replay buffer) stays where it is.
+
+    Returns
+    -------
+    dict with the best row of the curve (``step``, ``eval_return_mean``) and the paths written.
+    """
+    import shutil
+
+    checkpoint_dir, destination = Path(checkpoint_dir), Path(destination)
+    rows = _read_curve(checkpoint_dir / "curve.csv", up_to=10**12)
+    if not rows:
+        raise DTPError(f"{checkpoint_dir} has no evaluations yet: nothing to export")
+    best = max(rows, key=lambda row: float(row["eval_return_mean"]))
+    destination.mkdir(parents=True, exist_ok=True)
+    curve, actor = destination / f"{name}-sac-curve.csv", destination / f"{name}-sac-best.npz"
+    for source, target in ((checkpoint_dir / "curve.csv", curve),
+                           (checkpoint_dir / "actors" / f"step_{int(best['step']):07d}.npz", actor)):
+        tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+        shutil.copyfile(source, tmp)
+        os.replace(tmp, target)
+    return {"step": int(best["step"]), "eval_return_mean": float(best["eval_return_mean"]),
+            "curve": str(curve), "actor": str(actor)}
+
+
+def plot_curves(curves, path):
+    """One figure of evaluation return against env steps for several runs; ``curves`` maps a name to a curve CSV."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name, csv_path in curves.items():
+        frame = pd.read_csv(csv_path)
+        ax.plot(frame["step"] / 1e3, frame["eval_return_mean"], label=name)
+        ax.fill_between(frame["step"] / 1e3, frame["eval_return_mean"] - frame["eval_return_std"],
+                        frame["eval_return_mean"] + frame["eval_return_std"], alpha=0.2)
+    ax.set(xlabel="env steps (thousands)", ylabel="return of the deterministic policy",
+           title="SAC demonstrators: mean ± std over 5 evaluation episodes")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return Path(path)
