@@ -129,3 +129,26 @@ def test_the_seeds_of_a_cell_evaluate_different_episodes():
               for s in range(5)]
     assert all(not (a & b) for i, a in enumerate(blocks) for b in blocks[i + 1:])
     assert grid.evaluation_seed(0, episodes) == 10_000  # seed 0 rows stay as they were
+
+
+def test_held_out_protocol_rows_name_their_block_and_fit_and_fits_differ_by_data(store, tmp_path):
+    cells = [{"dataset_id": PENDULUM, "algorithm": "rwdtp", "seed": 0, "n_estimators": 5, "max_depth": 3,
+              "block": block, "fit": fit} for block in ("validation", "test") for fit in (0, 1, 2)]
+    frame = experiments.run_grid(cells, tmp_path / "grid.csv", progress=False)
+    assert list(frame["block"]) == ["validation"] * 3 + ["test"] * 3
+    test = frame[frame["block"] == "test"]
+    assert test["data_sha256"].nunique() == 3          # fit 0 the data, fits 1 and 2 two bootstrap resamples
+    assert set(frame["first_env_seed"]) == {grid.BLOCKS["validation"][0], grid.BLOCKS["test"][0]}
+    summary = experiments.tables.summarize_fits(frame)
+    assert summary.loc[0, "fits"] == 3 and summary.loc[0, "episodes"] == 2   # quick mode: 2 test episodes
+    with pytest.raises(InvalidInputError, match="unknown evaluation block"):
+        grid.evaluation_plan({"seed": 0, "block": "train"})
+
+
+def test_a_bootstrap_resample_keeps_whole_episodes_and_is_seeded(store):
+    data = load_dataset(PENDULUM, progress=False)
+    a, b = grid.bootstrap_episodes(data, 1), grid.bootstrap_episodes(data, 1)
+    np.testing.assert_array_equal(a.observations, b.observations)
+    assert a.n_episodes == data.n_episodes and len(a) == len(data)      # pendulum episodes all last 200 steps
+    assert grid.bootstrap_episodes(data, 0) is data
+    assert not np.array_equal(a.observations, grid.bootstrap_episodes(data, 2).observations)

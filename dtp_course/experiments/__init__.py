@@ -16,6 +16,7 @@ from . import distributed, paper, settings
 from .grid import capped_target, cell_settings, results_dir, run_cell, run_grid, start_target
 from .grids import GRIDS, adroit_cells, adroit_rwdtp_settings, delayed_cells, iql_cells, kitchen_cells, \
     maze2d_cells, p_sweep_cells, table1_cells, trees_sweep_cells
+from . import tables
 from .tables import adroit_with_paper, kitchen_with_paper, maze2d_with_paper, summarize, table1_with_paper, \
     with_paper
 

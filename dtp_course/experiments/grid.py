@@ -10,6 +10,14 @@ was computed on (``data_sha256``); a grid whose data changed since refuses to
 mix old and new rows (``on_stale="recompute"`` moves the old rows to
 ``<name>_stale.csv`` and computes them again).
 
+**The held-out protocol** (``data/cards`` and the method sheet): a cell with ``block`` is evaluated on a fixed
+block of env seeds, ``"validation"`` (choose settings there) or ``"test"`` (report there, at least 50 episodes),
+both disjoint from the demonstrators' seeds and from each other; its ``fit`` (0, 1, 2, ...) picks the data it is
+fitted on: fit 0 the dataset as stored, fit k > 0 a bootstrap resample of its episodes drawn with seed k, so the
+fits of a cell differ by their data and its spread shows training variance as well as evaluation noise. Rows
+then carry ``block``, ``fit``, the standard error over the block's episodes (``score_sem``) and the resample's
+own ``data_sha256``. Cells without ``block`` keep the older scheme: their ``seed`` picks a block of 10 episodes.
+
 The CSV is rewritten whole, atomically (temporary file, then ``os.replace``)
 after every row: it is never torn, and only this process writes it.
 """
@@ -28,7 +36,7 @@ from ..config import REPO_ROOT, quick_mode
 from ..errors import DTPError, InvalidInputError
 from . import settings as S
 
-CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target")
+CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target", "block", "fit")
 TREE_ALGORITHMS = ("rwdtp", "rcdtp", "dtp-bc")
 NEURAL_ALGORITHMS = ("bc", "dt", "iql")
 
@@ -104,6 +112,35 @@ def capped_target(dataset):
     """min(best episode return in ``dataset``, its expert reference return)."""
     best = float(dataset.episode_returns().max())
     return best if dataset.ref_max_score is None else min(best, float(dataset.ref_max_score))
+
+
+# First env seed and episodes (full, quick) of each evaluation block; seeds far from every dataset's own.
+BLOCKS = {"validation": (20_000_000, (20, 2)), "test": (30_000_000, (50, 2))}
+
+
+def evaluation_plan(cell):
+    """(first env seed, episodes) of a cell's evaluation: its ``block``'s, or the older per-seed block."""
+    from ..config import pick
+
+    block = cell.get("block")
+    if block is None or block == "":
+        episodes = S.evaluation_episodes()
+        return evaluation_seed(cell["seed"], episodes), episodes
+    if block not in BLOCKS:
+        raise InvalidInputError(f"unknown evaluation block {block!r}: use {' or '.join(map(repr, BLOCKS))}")
+    first, sizes = BLOCKS[block]
+    return first, pick(*sizes)
+
+
+def bootstrap_episodes(dataset, fit):
+    """Fit ``fit``'s data: the dataset itself for 0, else its episodes resampled with replacement (seed ``fit``)."""
+    if not (isinstance(fit, (int, np.integer)) and fit >= 0):
+        raise InvalidInputError(f"fit must be an integer >= 0 (got {fit!r}); 0 fits the data as stored")
+    if fit == 0:
+        return dataset
+    rng = np.random.default_rng([fit, 0xB007])
+    picked = np.sort(rng.integers(0, dataset.n_episodes, dataset.n_episodes))
+    return dataset.select_episodes(picked, suffix=f"[bootstrap {fit}]")
 
 
 def evaluation_seed(seed, episodes):
@@ -186,7 +223,7 @@ def cell_dataset(cell, datasets=None):
         dataset = dataset.with_rewards(delay_rewards(dataset.rewards, dataset.episode_starts))
     elif rewards != "original":
         raise InvalidInputError(f"unknown rewards {rewards!r}: use 'original' or 'delayed'")
-    return dataset
+    return bootstrap_episodes(dataset, cell.get("fit", 0) or 0)
 
 
 def run_cell(cell, datasets=None, memo=None, n_jobs=None):
@@ -197,10 +234,16 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
 
     dataset = cell_dataset(cell, datasets)
     policy, fit_seconds = cell_policy(dataset, cell, memo, n_jobs=n_jobs)
-    episodes = S.evaluation_episodes()
-    result = evaluate(policy, dataset, episodes=episodes, seed=evaluation_seed(cell["seed"], episodes),
+    first_seed, episodes = evaluation_plan(cell)
+    result = evaluate(policy, dataset, episodes=episodes, seed=first_seed,
                       target_return=start_target(dataset, cell.get("target")), progress=False)
+    protocol = {}
+    if cell.get("block"):
+        protocol = {"block": cell["block"], "fit": cell.get("fit", 0), "first_env_seed": first_seed,
+                    "score_sem": round(float(np.std(result.normalized_scores, ddof=1) / np.sqrt(episodes)), 2)
+                    if episodes > 1 else ""}
     return {"key": row_key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
+            **protocol,
             "settings": json.dumps(cell_settings(cell), sort_keys=True),
             "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),

@@ -15,6 +15,16 @@ def summarize(frame, by=("dataset_id", "algorithm")):
     return table.round(2).reset_index()
 
 
+def summarize_fits(frame, by=("dataset_id", "algorithm")):
+    """The held-out protocol's summary of test-block rows: per cell, the mean score over its fits, the std over
+    fits (training variance and evaluation noise), the mean standard error over the block's episodes, and counts."""
+    test = frame[frame["block"] == "test"] if "block" in frame else frame.iloc[0:0]
+    table = test.groupby(list(by)).agg(score=("score", "mean"), score_std_over_fits=("score", "std"),
+                                       score_sem=("score_sem", "mean"), fits=("fit", "nunique"),
+                                       episodes=("episodes", "first"), fit_seconds=("fit_seconds", "mean"))
+    return table.round(2).reset_index()
+
+
 def with_paper(table, paper_score, order):
     """A :func:`summarize` table with a ``paper`` column, sorted.
 
