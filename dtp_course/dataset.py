@@ -16,6 +16,7 @@ each Box flattened in C order and each Discrete as one integer column;
 
 import dataclasses
 import hashlib
+import math
 from dataclasses import dataclass
 from typing import Optional
 
@@ -100,26 +101,51 @@ class OfflineDataset:
         """
         if not isinstance(action_space, spaces.Space):
             raise InvalidInputError(f"action_space must be a gymnasium space (got {type(action_space).__name__})")
+        if not isinstance(dataset_id, str) or not dataset_id:
+            raise InvalidInputError(f"dataset_id must be a non-empty string (got {dataset_id!r})")
+        if env_id is not None and not isinstance(env_id, str):
+            raise InvalidInputError(f"env_id must be a gymnasium id (a string) or None (got {env_id!r})")
+        _check_references(ref_min_score, ref_max_score)
         observations = _numeric(observations, "observations", np.float32)
-        starts = np.asarray(episode_starts, dtype=bool)
+        starts = _flags(episode_starts, "episode_starts")
         n = len(starts)
         if n == 0:
             raise InvalidInputError(f"dataset {dataset_id!r} is empty: it has no steps")
         if observations.ndim == 1 and observations.size == n:
             observations = observations.reshape(n, 1)
-        if observations.ndim != 2 or len(observations) != n:
-            raise InvalidInputError(f"observations must have shape ({n}, obs_dim), one row per step "
-                                    f"(got {observations.shape})")
+        if observations.ndim != 2 or len(observations) != n or observations.shape[1] == 0:
+            raise InvalidInputError(f"observations must have shape ({n}, obs_dim) with obs_dim >= 1, one row per "
+                                    f"step (got {observations.shape})")
+        if observation_names is not None:
+            if isinstance(observation_names, str) or not hasattr(observation_names, "__len__") \
+                    or len(observation_names) != observations.shape[1] \
+                    or not all(isinstance(name, str) for name in observation_names):
+                raise InvalidInputError(f"observation_names must hold one string per observation column, "
+                                        f"{observations.shape[1]} in all (got {observation_names!r})")
         last = np.append(starts[1:], True)
-        terminations = np.zeros(n, bool) if terminations is None else np.asarray(terminations, bool)
+        terminations = np.zeros(n, bool) if terminations is None else _flags(terminations, "terminations")
+        if len(terminations) != n:
+            raise InvalidInputError(f"terminations must have shape ({n},), one flag per step "
+                                    f"(got {terminations.shape})")
         next_index = np.where(last, np.arange(n), np.arange(n) + 1)
-        actions = _numeric(actions, "actions", np.float32)
+        actions = _numeric(actions, "actions", np.float64)
+        if actions.ndim == 0 or len(actions) != n:
+            raise InvalidInputError(f"actions must have one row per step, shape ({n}, act_dim) or ({n},) "
+                                    f"(got {actions.shape})")
+        if not np.isfinite(actions).all():
+            raise InvalidInputError(f"actions of dataset {dataset_id!r} contain NaN or inf; "
+                                    "drop or repair those steps before training")
         if isinstance(action_space, spaces.Discrete):
             if not np.all(actions == np.round(actions)):
                 raise InvalidInputError("actions of a Discrete action space must be whole numbers")
+            start, size = int(action_space.start), int(action_space.n)
+            outside = (actions < start) | (actions >= start + size)  # checked before the cast to int64 wraps
+            if outside.any():
+                raise InvalidInputError(f"{int(outside.sum())} actions lie outside Discrete({size}, start={start}), "
+                                        f"e.g. {actions[outside][0]:g}; labels must be in [{start}, {start + size})")
             actions = actions.astype(np.int64).reshape(-1)
         else:
-            actions = actions.reshape(len(actions), -1)
+            actions = actions.astype(np.float32).reshape(n, -1)
         return cls(
             dataset_id=dataset_id, env_id=env_id, observations=observations, actions=actions,
             rewards=_numeric(rewards, "rewards", np.float64), next_observations=observations[next_index],
@@ -127,7 +153,8 @@ class OfflineDataset:
             timesteps=R.episode_timesteps(starts),
             observation_space=spaces.Box(-np.inf, np.inf, observations.shape[1:], np.float32),
             action_space=action_space,
-            observation_names=tuple(observation_names or flat_names(spaces.Box(-1, 1, observations.shape[1:]))),
+            observation_names=tuple(observation_names if observation_names is not None
+                                    else flat_names(spaces.Box(-1, 1, observations.shape[1:]))),
             ref_min_score=ref_min_score, ref_max_score=ref_max_score,
         )
 
@@ -198,9 +225,39 @@ def _numeric(values, name, dtype):
         array = np.asarray(values)
         if array.dtype.kind not in "biuf":
             raise TypeError(f"dtype {array.dtype}")
-        return array.astype(dtype, copy=False)
-    except (TypeError, ValueError) as error:
+        with np.errstate(over="ignore", invalid="ignore"):  # too large for float32 becomes inf, refused later
+            return array.astype(dtype, copy=False)
+    except (TypeError, ValueError, OverflowError) as error:
         raise InvalidInputError(f"{name} must be numbers ({error})") from None
+
+
+def _flags(values, name):
+    """A 1-D bool array from bools or 0/1 numbers; raises InvalidInputError for anything else."""
+    array = _numeric(values, name, np.float64)
+    if array.ndim != 1 or not np.isin(array, (0.0, 1.0)).all():
+        raise InvalidInputError(f"{name} must be a 1-D array of True/False, one per step "
+                                f"(got shape {array.shape}{'' if array.ndim != 1 else ' with other values'})")
+    return array.astype(bool)
+
+
+def _finite(value):
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int beyond the float range
+        return False
+
+
+def _check_references(ref_min_score, ref_max_score):
+    for name, value in (("ref_min_score", ref_min_score), ("ref_max_score", ref_max_score)):
+        if value is not None and (isinstance(value, (bool, np.bool_))
+                                  or not isinstance(value, (int, float, np.integer, np.floating))
+                                  or not _finite(value)):
+            raise InvalidInputError(f"{name} must be a finite number or None (got {value!r})")
+    if (ref_min_score is None) != (ref_max_score is None):
+        raise InvalidInputError("give both ref_min_score and ref_max_score (random and expert returns), or neither")
+    if ref_min_score is not None and ref_min_score == ref_max_score:
+        raise InvalidInputError(f"ref_min_score and ref_max_score are both {ref_min_score}: the normalized score "
+                                "would divide by zero; give the random and the expert return")
 
 
 def _check_arrays(data):
@@ -212,16 +269,32 @@ def _check_arrays(data):
         raise InvalidInputError(f"dataset {data.dataset_id!r} is empty: it has no steps")
     for name in ARRAY_FIELDS:
         array = getattr(data, name)
-        if not isinstance(array, np.ndarray):
-            raise InvalidInputError(f"{name} must be an ndarray (got {type(array).__name__})")
+        if not isinstance(array, np.ndarray) or array.ndim == 0:
+            raise InvalidInputError(f"{name} must be an ndarray with one row per step (got {type(array).__name__}"
+                                    f"{' of shape ()' if isinstance(array, np.ndarray) else ''})")
         if len(array) != n:
             raise InvalidInputError(f"{name} has {len(array)} rows but rewards has {n}; "
                                     "every array needs one row per step")
         if array.dtype.kind not in "biuf":
             raise InvalidInputError(f"{name} must hold numbers (got dtype {array.dtype})")
+    for name in ("terminations", "truncations", "episode_starts"):
+        if getattr(data, name).dtype != bool or getattr(data, name).ndim != 1:
+            raise InvalidInputError(f"{name} must be a 1-D bool array, one flag per step "
+                                    f"(got {getattr(data, name).dtype} of shape {getattr(data, name).shape})")
+    if data.timesteps.dtype.kind not in "iu" or data.timesteps.ndim != 1:
+        raise InvalidInputError(f"timesteps must be a 1-D integer array (got {data.timesteps.dtype} "
+                                f"of shape {data.timesteps.shape})")
     for name in ("observations", "next_observations"):
-        if getattr(data, name).ndim != 2:
-            raise InvalidInputError(f"{name} must have shape (n_steps, obs_dim) (got {getattr(data, name).shape})")
+        if getattr(data, name).ndim != 2 or getattr(data, name).shape[1] == 0:
+            raise InvalidInputError(f"{name} must have shape (n_steps, obs_dim), obs_dim >= 1 "
+                                    f"(got {getattr(data, name).shape})")
+    if data.next_observations.shape != data.observations.shape:
+        raise InvalidInputError(f"next_observations have shape {data.next_observations.shape} but observations "
+                                f"{data.observations.shape}; they must match")
+    names = data.observation_names
+    if isinstance(names, str) or not hasattr(names, "__len__") or len(names) != data.observations.shape[1]:
+        raise InvalidInputError(f"observation_names must hold one name per observation column, "
+                                f"{data.observations.shape[1]} in all (got {names!r})")
     for name in ("observations", "next_observations", "actions", "rewards"):
         if not np.isfinite(getattr(data, name)).all():
             raise InvalidInputError(f"{name} of dataset {data.dataset_id!r} contain NaN or inf; "

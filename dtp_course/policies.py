@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 from sklearn.base import BaseEstimator
 
+from .dataset import OfflineDataset
 from .errors import CorruptFileError, EnvironmentMismatchError, InvalidInputError, NotFittedError
 from .fast_trees import FlatTrees, all_finite
 from .returns import discounted_returns, return_weights, returns_to_go
@@ -54,6 +55,8 @@ __all__ = ["RWDTP", "RCDTP", "rwdtp_weights", "rcdtp_features", "load_policy"]
 FILE_FORMAT = "dtp-course/policy"
 FILE_VERSION = 2      # 2 added the model's SHA-256 and the class labels; version 1 files still load
 READS_VERSIONS = (1, 2)
+MAX_SEED = 2 ** 63 - 1  # XGBoost's random_state is a C long
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 # ----------------------------------------------------------------------------- the data steps
@@ -164,7 +167,7 @@ class _TreePolicy(BaseEstimator):
         """Type and range of every hyperparameter (called by ``fit``); raises InvalidInputError."""
         _check_int(self.n_estimators, "n_estimators", low=1)
         _check_int(self.max_depth, "max_depth", low=1)
-        _check_int(self.seed, "seed", low=0)
+        _check_int(self.seed, "seed", low=0, high=MAX_SEED)
         if not isinstance(self.verbose, (bool, np.bool_)):
             raise InvalidInputError(f"verbose must be True or False (got {self.verbose!r})")
         self._check_xgb_names(self.xgb_params)
@@ -172,8 +175,6 @@ class _TreePolicy(BaseEstimator):
     # -- fitting
 
     def _fit_trees(self, dataset, features, weights):
-        from .dataset import OfflineDataset
-
         if not isinstance(dataset, OfflineDataset):
             raise InvalidInputError(f"fit takes an OfflineDataset (from load_dataset or OfflineDataset.from_arrays), "
                                     f"not {type(dataset).__name__}")
@@ -299,26 +300,74 @@ class _TreePolicy(BaseEstimator):
             )
 
 
-def _check_int(value, name, low):
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < low:
+def _check_int(value, name, low, high=None):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < low \
+            or (high is not None and value > high):
         what = "a positive integer" if low == 1 else f"an integer >= {low}"
+        if high is not None:
+            what = f"an integer in [{low}, {high}]"
         raise InvalidInputError(f"{name} must be {what} (got {value!r})")
 
 
 def _check_real(value, name):
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value):
+            or not _finite(value):
         raise InvalidInputError(f"{name} must be a finite number (got {value!r})")
 
 
-def _float_array(values, name):
+def _finite(value):
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int beyond the float range
+        return False
+
+
+def _float_array(values, name, dtype=np.float32):
     try:
         array = np.asarray(values)
         if array.dtype.kind not in "biuf":
             raise TypeError(f"dtype {array.dtype}")
-        return array.astype(np.float32, copy=False)
-    except (TypeError, ValueError) as error:
+        with np.errstate(over="ignore", invalid="ignore"):  # too large for float32 becomes inf, refused by callers
+            return array.astype(dtype, copy=False)
+    except (TypeError, ValueError, OverflowError) as error:
         raise InvalidInputError(f"{name} must be numbers ({error})") from None
+
+
+def _check_loaded_state(policy):
+    """Types and ranges of the fitted state read from a file; raises ValueError (the file is damaged)."""
+    if policy.observation_dim_ < 1 or not all(isinstance(name, str) for name in policy.feature_names_):
+        raise ValueError("observation_dim must be >= 1 and feature names strings")
+    for name in ("env_id_", "dataset_id_"):
+        if getattr(policy, name) is not None and not isinstance(getattr(policy, name), str):
+            raise ValueError(f"{name.rstrip('_')} must be a string or null (got {getattr(policy, name)!r})")
+    for name in ("ref_min_score_", "ref_max_score_", "max_return_"):
+        value = getattr(policy, name, None)
+        if (value is not None or name == "max_return_" and hasattr(policy, name)) and (
+                isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value)):
+            raise ValueError(f"{name.rstrip('_')} must be a finite number (got {value!r})")
+    if len(policy.feature_importances_) != len(policy.feature_names_):
+        raise ValueError(f"{len(policy.feature_importances_)} feature importances for "
+                         f"{len(policy.feature_names_)} features")
+
+
+def _check_model_outputs(policy, discrete, path):
+    """The trees must give what the action space takes: class scores for Discrete, act_dim values for a Box."""
+    learner = json.loads(policy.model_.get_booster().save_config())["learner"]
+    objective, params = learner["objective"]["name"], learner["learner_model_param"]
+    classifier = objective.startswith(("binary:", "multi:"))
+    if discrete:
+        space = policy.action_space_
+        n_classes = max(int(params["num_class"]), 2)
+        fits = classifier and n_classes == len(policy.classes_) and bool(np.all(
+            (policy.classes_ >= space.start) & (policy.classes_ < space.start + space.n)))
+        wanted = f"{len(policy.classes_)} classes inside {space}"
+    else:
+        size = int(np.prod(policy.action_space_.shape))
+        fits = not classifier and max(int(params["num_target"]), 1) == size
+        wanted = f"{size} action values"
+    if not fits:
+        raise CorruptFileError(f"{path}: its trees ({objective}) do not give {wanted}, as its action space "
+                               "says; the file is damaged: re-train and save it again")
 
 
 def load_policy(path, env_id=None):
@@ -352,8 +401,9 @@ def load_policy(path, env_id=None):
         if policy.observation_dim_ + len(cls._extra_feature_names) != len(policy.feature_names_):
             raise ValueError(f"observation_dim {policy.observation_dim_} does not match "
                              f"{len(policy.feature_names_)} feature names")
+        _check_loaded_state(policy)
         policy._check_params()
-    except (KeyError, TypeError, ValueError, InvalidInputError) as error:
+    except (KeyError, TypeError, ValueError, AssertionError, OverflowError, InvalidInputError) as error:
         raise CorruptFileError(f"{path} holds a damaged policy ({type(error).__name__}: {error}); "
                                "re-train and save it again") from None
     policy.model_ = model_from_text(document.get("model"), discrete, path, sha256=document.get("model_sha256"))
@@ -361,6 +411,7 @@ def load_policy(path, env_id=None):
     if n_features != len(policy.feature_names_):
         raise CorruptFileError(f"{path}: the trees read {n_features} features but the file names "
                                f"{len(policy.feature_names_)}; re-train and save it again")
+    _check_model_outputs(policy, discrete, path)
     if env_id is not None:
         policy.check_env(env_id)
     return policy
@@ -414,7 +465,13 @@ class RWDTP(_TreePolicy):
     def fit(self, dataset):
         """Fit to an :class:`~dtp_course.dataset.OfflineDataset`; returns ``self``."""
         self._check_params()
+        if not isinstance(dataset, OfflineDataset):
+            raise InvalidInputError(f"fit takes an OfflineDataset (from load_dataset or OfflineDataset.from_arrays), "
+                                    f"not {type(dataset).__name__}")
         weights = rwdtp_weights(dataset.rewards, dataset.episode_starts, self.gamma, self.p)
+        if not np.isfinite(weights).all():
+            raise InvalidInputError(f"the returns of {dataset.dataset_id!r} overflow (rewards up to "
+                                    f"{np.abs(dataset.rewards).max():g}); rescale the rewards before fitting")
         self._fit_trees(dataset, dataset.observations, weights)
         return self
 
@@ -477,8 +534,14 @@ class RCDTP(_TreePolicy):
     def fit(self, dataset):
         """Fit to an :class:`~dtp_course.dataset.OfflineDataset`; returns ``self``."""
         self._check_params()
+        if not isinstance(dataset, OfflineDataset):
+            raise InvalidInputError(f"fit takes an OfflineDataset (from load_dataset or OfflineDataset.from_arrays), "
+                                    f"not {type(dataset).__name__}")
         rtg = returns_to_go(dataset.rewards, dataset.episode_starts)
         features = rcdtp_features(dataset.observations, rtg, dataset.timesteps)
+        if not np.isfinite(features[:, -2]).all():  # float32 features: returns beyond 3e38 overflow
+            raise InvalidInputError(f"the returns-to-go of {dataset.dataset_id!r} overflow (rewards up to "
+                                    f"{np.abs(dataset.rewards).max():g}); rescale the rewards before fitting")
         self._fit_trees(dataset, features, weights=None)
         self.max_return_ = float(dataset.episode_returns().max())
         return self
@@ -496,6 +559,8 @@ class RCDTP(_TreePolicy):
         batch, _ = self._check_observations(observations)
         rtg = _finite_column(returns_to_go, len(batch), "returns_to_go")
         steps = _finite_column(timesteps, len(batch), "timesteps")
+        if (steps < 0).any():
+            raise InvalidInputError("timesteps must be >= 0: the step index within the episode")
         return self._actions(rcdtp_features(batch, rtg, steps))
 
     def reset(self, target_return=None):
@@ -504,16 +569,22 @@ class RCDTP(_TreePolicy):
         Parameters
         ----------
         target_return : float, or ndarray of shape (n_envs,) for side-by-side
-            episodes; finite. Default: ``max_return_``, the best return in the data.
+            episodes; finite and within the float32 range (the trees read float32). Default: ``max_return_``, the best return in the data.
             On expert data that best return can be a lucky outlier the policy
             cannot repeat; the experiment grids set a start-target rule of their
             own (:mod:`dtp_course.experiments`).
         """
         self._check_fitted()
         target = self.max_return_ if target_return is None else target_return
-        target = _float_array(target, "target_return").astype(np.float64).reshape(-1)
+        target = _float_array(target, "target_return", np.float64)
+        if target.ndim > 1:
+            raise InvalidInputError(f"target_return must be a number or a 1-D array, one per environment "
+                                    f"(got shape {target.shape})")
+        target = target.reshape(-1)
         if target.size == 0 or not np.isfinite(target).all():
             raise InvalidInputError(f"target_return must be a finite number or an array of them (got {target_return!r})")
+        if (np.abs(target) > FLOAT32_MAX).any():  # the trees read float32 features: it would become inf
+            raise InvalidInputError(f"target_return must lie within +-{FLOAT32_MAX:.3g} (got {target_return!r})")
         self.target_return = target
         self.timestep = np.zeros(self.target_return.shape, dtype=np.int64)
         return self
@@ -537,7 +608,10 @@ class RCDTP(_TreePolicy):
         """``target_{t+1} = target_t - r_t`` and ``t += 1``; ``reward`` float or shape (n_envs,), finite."""
         if not hasattr(self, "target_return"):
             raise InvalidInputError("observe() before reset(): call reset(target_return) at the episode's start")
-        reward = _float_array(reward, "reward").astype(np.float64)
+        reward = _float_array(reward, "reward", np.float64)
+        if reward.shape not in ((), self.target_return.shape):
+            raise InvalidInputError(f"reward must be a number or an array of shape {self.target_return.shape}, one "
+                                    f"per environment reset() started (got shape {reward.shape})")
         if not np.isfinite(reward).all():
             raise InvalidInputError(f"reward must be finite (got {reward})")
         self.target_return = self.target_return - reward

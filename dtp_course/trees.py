@@ -66,8 +66,21 @@ def fit_xgboost(features, actions, weights, discrete, n_estimators, max_depth, s
                                     "or more (the policy would be that one action)")
     model = Model(**params)
     start = time.perf_counter()
-    model.fit(features, actions, sample_weight=weights)
+    try:
+        model.fit(features, actions, sample_weight=weights)
+    except (xgb.core.XGBoostError, ValueError, TypeError) as error:  # a parameter XGBoost refuses
+        raise InvalidInputError(f"XGBoost refused the fit: {first_line(error)}. Check the XGBoost "
+                                f"parameters ({', '.join(sorted(xgb_params)) or 'none given'})") from None
     return model, time.perf_counter() - start, classes
+
+
+def first_line(error):
+    """The first line of an error's message (XGBoost appends a stack trace to its own)."""
+    import re
+
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    # XGBoost's own start "[12:34:56] /path/to/source.cc:29: "; the path means nothing to a user.
+    return re.sub(r"^\[[\d:]+\] \S+:\d+: ", "", lines[0]) if lines else type(error).__name__
 
 
 def predict_actions(model, features, action_space, flat=None, classes=None):
@@ -82,6 +95,10 @@ def predict_actions(model, features, action_space, flat=None, classes=None):
     ndarray of shape (n,) int64 for ``Discrete`` (``classes[index]``), else
     (n, act_dim) float32 clipped to the space's bounds.
     """
+    if len(features) == 0:  # XGBoost cannot predict no rows; the answer is no actions
+        if isinstance(action_space, spaces.Discrete):
+            return np.empty(0, dtype=np.int64)
+        return np.empty((0, int(np.prod(action_space.shape))), dtype=np.float32)
     if flat is not None:
         raw = flat.predict(features)
     else:
@@ -137,10 +154,11 @@ def model_bytes(model):
 def model_from_text(text, discrete, path, sha256=None):
     """The XGBoost model stored by :func:`model_to_text`.
 
-    XGBoost aborts the whole process (SIGABRT, which kills a Jupyter kernel) on
-    some damaged models, an empty or truncated one among them, so the bytes are
-    checked first: against ``sha256`` when the file has one, else for the
-    UBJSON object's opening and closing braces.
+    XGBoost aborts or crashes the whole process (SIGABRT, SIGSEGV: a Jupyter
+    kernel dies) on some damaged models, so the bytes are checked first:
+    against ``sha256`` when the file has one. A file without one (version 1)
+    has its model read once in a child process (:func:`_loads_in_child`), and
+    only if that child survives is it read here.
     """
     import hashlib
 
@@ -148,8 +166,10 @@ def model_from_text(text, discrete, path, sha256=None):
         raw = base64.b64decode(text, validate=True) if isinstance(text, str) else b""
     except ValueError:
         raw = b""
-    intact = hashlib.sha256(raw).hexdigest() == sha256 if sha256 is not None else (
-        len(raw) > 2 and raw[:1] == b"{" and raw[-1:] == b"}")
+    if sha256 is not None:
+        intact = hashlib.sha256(raw).hexdigest() == sha256
+    else:
+        intact = len(raw) > 2 and raw[:1] == b"{" and raw[-1:] == b"}" and _loads_in_child(raw)
     if not intact:
         raise CorruptFileError(f"{path}: the tree model inside is damaged or missing; re-train and save the "
                                "policy again")
@@ -158,6 +178,30 @@ def model_from_text(text, discrete, path, sha256=None):
         model.load_model(bytearray(raw))
     except Exception as error:
         raise CorruptFileError(
-            f"{path}: the tree model inside cannot be read ({error}); re-train and save the policy again"
-        ) from error
+            f"{path}: the tree model inside cannot be read ({first_line(error)}); re-train and save the policy again"
+        ) from None
     return model
+
+
+_CHILD_CHECK = """
+import sys
+import numpy as np
+import xgboost as xgb
+booster = xgb.Booster()
+booster.load_model(bytearray(sys.stdin.buffer.read()))
+booster.save_raw("json")
+booster.inplace_predict(np.zeros((2, booster.num_features()), dtype=np.float32))
+"""
+
+
+def _loads_in_child(raw, timeout=300):
+    """True if a child process can load and run the model ``raw`` without dying or raising."""
+    import subprocess
+    import sys
+
+    try:
+        result = subprocess.run([sys.executable, "-c", _CHILD_CHECK], input=raw, capture_output=True,
+                                timeout=timeout)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return result.returncode == 0
