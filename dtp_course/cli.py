@@ -229,7 +229,7 @@ def _reproduce(args):
     from . import experiments
     from .experiments.grid import row_key
 
-    make_cells, filename = experiments.GRIDS[args.grid]
+    make_cells, filename = experiments.grids.GRIDS[args.grid]
     out = Path(args.out) if args.out else experiments.results_dir() / filename
     if out.is_dir():
         raise DTPError(f"--out {out} is a folder; give a CSV file name")
@@ -242,12 +242,38 @@ def _reproduce(args):
     _check_writable_file(out, "--out")
     done = {row.get("key") for row in experiments.grid.read_rows(out)}
     todo = sum(row_key(cell) not in done for cell in cells)
-    frame = experiments.run_grid(cells, out, progress=_progress())
+    on_stale = "recompute" if args.recompute_stale else "refuse"
+    if todo and (args.workers or args.scheduler):
+        frame = _reproduce_on_cluster(args, cells, out, on_stale)
+    else:
+        frame = experiments.run_grid(cells, out, progress=_progress(), on_stale=on_stale)
     if not todo:
         print(f"nothing left to do: the {len(cells)} cells are all in {out}")
     if len(frame):
         print(experiments.summarize(frame).to_string(index=False))
     print(f"rows in {out}")
+
+
+def _reproduce_on_cluster(args, cells, out, on_stale):
+    """The grid on a Dask cluster: a LocalCluster of --workers single-thread processes, or --scheduler's."""
+    from . import experiments
+    from .experiments.distributed import connect, local_cluster
+
+    if args.scheduler:
+        client, cluster = connect(args.scheduler), None
+    else:
+        from distributed import Client
+
+        cluster = local_cluster(args.workers)
+        client = Client(cluster)
+    try:
+        print(f"Dask dashboard: {client.dashboard_link}" if client.dashboard_link else "Dask: no dashboard",
+              flush=True)
+        return experiments.run_grid(cells, out, progress=_progress(), on_stale=on_stale, client=client)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
 
 
 # ----------------------------------------------------------------------------- the parser
@@ -305,6 +331,13 @@ def build_parser():
     reproduce.add_argument("--out", help="CSV to append to (default results/<grid>.csv)")
     reproduce.add_argument("--algorithm", nargs="+", help="only these algorithms (rwdtp, rcdtp, dtp-bc)")
     reproduce.add_argument("--dataset", nargs="+", help="only datasets whose id contains one of these")
+    cluster = reproduce.add_mutually_exclusive_group()
+    cluster.add_argument("--workers", type=_int(1), help="run on a Dask LocalCluster of N single-thread workers")
+    cluster.add_argument("--scheduler", help="run on the Dask cluster whose scheduler is at ADDRESS "
+                                             "(e.g. tcp://host:8786)")
+    reproduce.add_argument("--recompute-stale", action="store_true",
+                           help="recompute rows made on other data than the datasets now give (old rows move to "
+                                "<name>_stale.csv) instead of refusing")
     reproduce.set_defaults(run=_reproduce)
     return parser
 

@@ -64,14 +64,21 @@ def test_a_killed_worker_loses_no_row_and_doubles_none(store, tmp_path):
 
 
 def test_cli_workers_flag_runs_the_grid(store, tmp_path, capsys, monkeypatch):
+    import dtp_course.cli
+
     monkeypatch.setattr(experiments.grids, "GRIDS", {**experiments.grids.GRIDS,
                                                      "tiny": (lambda seeds: tiny_cells(len(seeds)), "tiny.csv")})
+    monkeypatch.setattr(dtp_course.cli, "GRID_NAMES", (*dtp_course.cli.GRID_NAMES, "tiny"))
     out = tmp_path / "tiny.csv"
     assert main(["reproduce", "tiny", "--seeds", "0", "--workers", "2", "--out", str(out)]) == 0
     assert len(pd.read_csv(out)) == 4
     assert "dashboard" in capsys.readouterr().out
 
 
-def test_a_scheduler_that_does_not_answer_is_one_line():
+def test_a_scheduler_that_does_not_answer_is_one_line(store, capsys):
     with pytest.raises(DTPError, match="no Dask scheduler answers"):
         experiments.distributed.connect("tcp://127.0.0.1:1", timeout=2)
+    assert main(["reproduce", "table1", "--seeds", "0", "--dataset", "hopper/medium-v0", "--algorithm", "rwdtp",
+                 "--scheduler", "tcp://127.0.0.1:1", "--out", str(store.parent / "t.csv")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("dtp-course: error: no Dask scheduler answers")
