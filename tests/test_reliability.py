@@ -580,8 +580,10 @@ def test_help_is_fast_and_imports_nothing_heavy(tmp_path):
                    if line.startswith("import time:")}
         imported = {module.split(".")[0] for module in modules}
         assert not heavy & imported, f"{argv} imported {heavy & imported}"
-        # Of the package, only what parsing needs (the package itself registers its env ids with gymnasium).
-        ours = {module for module in modules if module.startswith("dtp_course")}
+        # Of the package, only what parsing needs (the package itself registers its env ids with gymnasium, from
+        # the light tables of dtp_course.envs and its submodules: string entry points, no simulator).
+        ours = {module for module in modules if module.startswith("dtp_course") and
+                not module.startswith("dtp_course.envs.")}
         assert ours <= {"dtp_course", "dtp_course.envs", "dtp_course.errors", "dtp_course.cli"}, ours
         assert "tqdm" not in imported and "pandas" not in imported
     # CPU time, not wall time: the machine running the tests may be busy with other jobs.
