@@ -1,4 +1,4 @@
-"""Neural offline-RL baselines from d3rlpy, on any :class:`~dtp_course.data.OfflineDataset`.
+"""Neural offline-RL baselines from d3rlpy, on any :class:`~dtp_course.dataset.OfflineDataset`.
 
     policy = train_baseline("iql", dataset, steps=20_000, seconds=300)
     evaluate(policy, dataset)
