@@ -53,3 +53,21 @@ def test_checkpoints_of_another_env_other_settings_or_damaged_are_refused(tmp_pa
     (folder / "checkpoint.npz").write_bytes(before[: len(before) // 2])
     with pytest.raises(CorruptFileError, match="unreadable"):
         train_sac("Hopper-v5", TINY, seed=0, checkpoint_dir=folder, progress=False)
+
+
+def test_export_picks_expert_and_medium_and_keeps_the_replay_prefix(tmp_path, monkeypatch):
+    from dtp_course.demonstrators import sac_robots
+
+    monkeypatch.setattr(sac_robots, "CHECKPOINTS", tmp_path / "checkpoints")
+    monkeypatch.setitem(sac_robots.ROBOTS, "hopper", sac_robots.SACRobot("Hopper-v5", 100.0, TINY))
+    train_sac("Hopper-v5", TINY, seed=0, checkpoint_dir=sac_robots.checkpoint_dir("hopper"), progress=False)
+    summary = sac_robots.export("hopper", candidates=2, episodes=2, destination=tmp_path / "out")
+    assert summary["medium"]["step"] <= summary["expert"]["step"]
+    assert summary["expert"]["return_mean"] == max(summary["expert"]["candidates"].values())
+    with np.load(tmp_path / "out" / "hopper-sac-replay.npz") as replay:
+        assert len(replay["rewards"]) == summary["medium"]["step"] == summary["replay"]["steps"]
+        assert replay["terminated"].sum() + replay["truncated"].sum() == summary["replay"]["episodes"]
+        with np.load(sac_robots.checkpoint_dir("hopper") / "checkpoint.npz") as checkpoint:
+            np.testing.assert_array_equal(replay["actions"], checkpoint["buffer/actions"][:len(replay["actions"])])
+    with np.load(tmp_path / "out" / "hopper-sac.npz") as actors:
+        assert {key.split("/")[0] for key in actors.files} == {"expert", "medium"}

@@ -28,7 +28,7 @@ from ..config import REPO_ROOT
 from ..errors import CorruptFileError, DTPError, InvalidInputError
 from .sac import CHECKPOINT_VERSION, SACConfig
 
-__all__ = ["ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status"]
+__all__ = ["ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export"]
 
 MAX_SEED = 2 ** 31 - 1  # JAX's PRNGKey takes a 32-bit seed
 
@@ -234,4 +234,89 @@ def status(robot):
             rows = list(csv.DictReader(handle))
         if rows:
             summary["last_eval"] = {"step": int(rows[-1]["step"]), "return_mean": float(rows[-1]["eval_return_mean"])}
+    return summary
+
+
+# ----------------------------------------------------------------------------- from a run to committed demonstrators
+
+DEMONSTRATORS = REPO_ROOT / "data" / "demonstrators"
+CARD_SEED = 5_000_000        # env seeds of the noise-free evaluations on the card, as for the ARS runs
+CARD_EPISODES = 20
+MEDIUM_FRACTION = 1 / 3      # D4RL's medium policies: about a third of the expert's return
+
+
+def _evaluate(spec, actor, episodes):
+    import gymnasium as gym
+
+    from .sac import evaluate_actor
+
+    env = gym.make(spec.env_id, max_episode_steps=spec.config.episode_steps)
+    try:
+        return evaluate_actor(env, actor, episodes, seed=CARD_SEED)
+    finally:
+        env.close()
+
+
+def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
+    """Choose a run's expert and medium checkpoints and write the small files the datasets are made from.
+
+    * **expert**: of the ``candidates`` checkpoints with the best training-time evaluations (5 episodes each),
+      the one with the best mean return over ``episodes`` noise-free episodes (env seeds ``CARD_SEED + i``);
+    * **medium**: the first checkpoint whose training-time evaluation reached ``MEDIUM_FRACTION`` of the
+      expert's return, evaluated the same way;
+    * **replay**: every transition the run stored before the medium checkpoint, actions as taken.
+
+    Writes, each atomically, into ``destination`` (default ``data/demonstrators/``):
+    ``<robot>-sac.npz`` (both actors), ``<robot>-sac.json`` (steps and returns) and ``<robot>-sac-replay.npz``
+    (the replay prefix, compressed). Returns the summary written to the JSON file.
+    """
+    import numpy as np
+
+    from .sac import _atomic_savez, load_actor
+
+    spec = _robot(robot)
+    folder = checkpoint_dir(robot)
+    with open(folder / "curve.csv", newline="") as handle:
+        rows = [{"step": int(r["step"]), "eval": float(r["eval_return_mean"])} for r in csv.DictReader(handle)]
+    if len(rows) < 2:
+        raise DTPError(f"{folder} has {len(rows)} evaluations: train longer before exporting")
+    actors = {row["step"]: load_actor(folder / "actors" / f"step_{row['step']:07d}.npz") for row in rows}
+    scored = {}
+    for row in sorted(rows, key=lambda r: -r["eval"])[:candidates]:
+        scored[row["step"]] = _evaluate(spec, actors[row["step"]], episodes)
+    expert_step = max(scored, key=lambda step: scored[step][0])
+    expert_return = scored[expert_step][0]
+    reached = [row["step"] for row in rows if row["eval"] >= MEDIUM_FRACTION * expert_return]
+    medium_step = reached[0] if reached and reached[0] < expert_step else rows[0]["step"]
+    medium_return, medium_std = _evaluate(spec, actors[medium_step], episodes)
+
+    destination = Path(destination) if destination is not None else DEMONSTRATORS
+    prefix = destination / f"{robot}-sac"
+    arrays = {f"{level}/{key}": value for level, step in (("expert", expert_step), ("medium", medium_step))
+              for i, layer in enumerate(actors[step]) for key, value in ((f"{i}/w", layer["w"]), (f"{i}/b", layer["b"]))}
+    _atomic_savez(prefix.with_suffix(".npz"), **arrays)
+    with np.load(folder / "checkpoint.npz") as checkpoint:
+        replay = {name: checkpoint[f"buffer/{name}"][:medium_step]
+                  for name in ("observations", "actions", "rewards", "next_observations", "terminated", "truncated")}
+    replay["truncated"][-1] = not replay["terminated"][-1]   # the prefix ends where the medium checkpoint was taken
+    replay_path = prefix.parent / f"{robot}-sac-replay.npz"
+    tmp = replay_path.with_name(f".{replay_path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as handle:
+        np.savez_compressed(handle, **replay)
+    os.replace(tmp, replay_path)
+    summary = {"robot": robot, "env_id": spec.env_id, "method": "SAC", "seed": spec.seed,
+               "config": asdict(spec.config), "evaluation": {"episodes": episodes, "first_env_seed": CARD_SEED,
+                                                             "noise": "none (tanh of the mean action)"},
+               "expert": {"step": expert_step, "return_mean": round(expert_return, 1),
+                          "return_std": round(scored[expert_step][1], 1),
+                          "candidates": {str(step): round(value[0], 1) for step, value in scored.items()}},
+               "medium": {"step": medium_step, "return_mean": round(medium_return, 1),
+                          "return_std": round(medium_std, 1)},
+               "replay": {"steps": medium_step, "episodes": int(replay["terminated"].sum() + replay["truncated"].sum()),
+                          "bytes": replay_path.stat().st_size},
+               "target_return": spec.target, "target_met": bool(expert_return >= spec.target)}
+    json_path = prefix.with_suffix(".json")
+    tmp = json_path.with_name(f".{json_path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(summary, indent=2) + "\n")
+    os.replace(tmp, json_path)
     return summary
