@@ -12,7 +12,8 @@ summary. From that file:
 * the **medium-replay** data are the training rollouts of every iteration
   before the medium checkpoint, replayed exactly (:func:`.ars.replay_rollouts`).
 
-Command: ``dtp-course demonstrators train hopper`` (seeded, one core).
+Python only (``train(robot)``, seeded, one core): ``dtp-course demonstrators train`` now trains the SAC
+demonstrators (:mod:`.sac_robots`) that are to replace these.
 """
 
 import json
@@ -83,7 +84,7 @@ def write_summary(name, run=None):
 def load_run(name):
     path = run_path(name)
     if not path.exists():
-        raise FileNotFoundError(f"{path} is missing: run `dtp-course demonstrators train {name}`")
+        raise FileNotFoundError(f"{path} is missing: restore it from git (git checkout -- {path})")
     return ARSRun.load(path)
 
 
