@@ -152,3 +152,15 @@ def test_a_bootstrap_resample_keeps_whole_episodes_and_is_seeded(store):
     assert a.n_episodes == data.n_episodes and len(a) == len(data)      # pendulum episodes all last 200 steps
     assert grid.bootstrap_episodes(data, 0) is data
     assert not np.array_equal(a.observations, grid.bootstrap_episodes(data, 2).observations)
+
+
+def test_scores_on_d4rls_scale_use_d4rls_references():
+    from dtp_course.experiments import paper
+
+    assert paper.d4rl_references("dtp/walker2d/expert-v0") == (1.63, 4592.3)
+    assert paper.d4rl_references("dtp/maze2d/umaze-v0") == (23.85, 161.86)
+    assert paper.d4rl_references("dtp/cartpole/medium-v0") is None
+    np.testing.assert_allclose(paper.d4rl_score("dtp/walker2d/expert-v0", [1.63, 4592.3]), [0.0, 100.0])
+    assert np.isnan(paper.d4rl_score("dtp/cartpole/medium-v0", [500.0])).all()
+    # our walker "expert" of 688 is about 15 on D4RL's scale
+    assert round(float(paper.d4rl_score("dtp/walker2d/expert-v0", [688.3])[0]), 1) == 15.0

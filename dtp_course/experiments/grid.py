@@ -34,6 +34,7 @@ import numpy as np
 
 from ..config import REPO_ROOT, quick_mode
 from ..errors import DTPError, InvalidInputError
+from . import paper
 from . import settings as S
 
 CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target", "block", "fit")
@@ -247,6 +248,7 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
             "settings": json.dumps(cell_settings(cell), sort_keys=True),
             "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
+            "score_d4rl": round(float(paper.d4rl_score(cell["dataset_id"], result.returns).mean()), 2),
             "episodes": episodes, "data_sha256": content_hash(dataset), "quick_mode": quick_mode(),
             "machine": machine(), "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()),
             "date": time.strftime("%Y-%m-%d")}

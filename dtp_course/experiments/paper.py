@@ -43,3 +43,25 @@ def tree_score(pair, algorithm):
 
     column = {"rwdtp": 0, "rcdtp": 1}
     return pair[column[algorithm]] if pair is not None and algorithm in column else math.nan
+
+
+def d4rl_references(dataset_id):
+    """D4RL's (random, expert) returns for one of our dataset ids (``dtp/hopper/medium-v0`` -> hopper's), or None."""
+    parts = dataset_id.split("/")
+    if len(parts) < 3 or parts[0] != "dtp":
+        return None
+    domain, name = parts[1], parts[2].rsplit("-v", 1)[0]
+    key = f"maze2d-{name}" if domain == "maze2d" else domain
+    return D4RL_REFERENCES.get(key)
+
+
+def d4rl_score(dataset_id, returns):
+    """``returns`` on D4RL's normalized scale for this dataset's task (NaN where D4RL has no such task)."""
+    import numpy as np
+
+    references = d4rl_references(dataset_id)
+    returns = np.asarray(returns, dtype=np.float64)
+    if references is None:
+        return np.full_like(returns, np.nan)
+    low, high = references
+    return 100.0 * (returns - low) / (high - low)

@@ -9,8 +9,10 @@ from .grids import ADROIT_TASKS, KINDS, KITCHEN_KINDS, MAZES, ROBOTS
 
 
 def summarize(frame, by=("dataset_id", "algorithm")):
-    """Mean and std over seeds of ``score`` and ``fit_seconds``."""
-    table = frame.groupby(list(by)).agg(score=("score", "mean"), score_std=("score", "std"),
+    """Mean and std over seeds of ``score`` (our references), ``score_d4rl`` (D4RL's, where the CSV has it)
+    and ``fit_seconds``."""
+    extra = {"score_d4rl": ("score_d4rl", "mean")} if "score_d4rl" in frame else {}
+    table = frame.groupby(list(by)).agg(score=("score", "mean"), score_std=("score", "std"), **extra,
                                         fit_seconds=("fit_seconds", "mean"), seeds=("seed", "nunique"))
     return table.round(2).reset_index()
 
@@ -19,7 +21,8 @@ def summarize_fits(frame, by=("dataset_id", "algorithm")):
     """The held-out protocol's summary of test-block rows: per cell, the mean score over its fits, the std over
     fits (training variance and evaluation noise), the mean standard error over the block's episodes, and counts."""
     test = frame[frame["block"] == "test"] if "block" in frame else frame.iloc[0:0]
-    table = test.groupby(list(by)).agg(score=("score", "mean"), score_std_over_fits=("score", "std"),
+    extra = {"score_d4rl": ("score_d4rl", "mean")} if "score_d4rl" in test else {}
+    table = test.groupby(list(by)).agg(score=("score", "mean"), score_std_over_fits=("score", "std"), **extra,
                                        score_sem=("score_sem", "mean"), fits=("fit", "nunique"),
                                        episodes=("episodes", "first"), fit_seconds=("fit_seconds", "mean"))
     return table.round(2).reset_index()
