@@ -23,7 +23,7 @@ from .errors import InvalidInputError
 __all__ = ["from_minari", "write_minari_dataset", "episode_buffer", "minari_path", "HASH_KEY", "STAGING_PREFIX"]
 
 HASH_KEY = "dtp_content_sha256"   # metadata entry holding content_hash() of the dataset as written
-STAGING_PREFIX = ".making-"       # hidden folders of datasets being written: .making-<pid>-<random>
+STAGING_PREFIX = ".making-"       # hidden folders of datasets being written: .making-<host>-<pid>-<random>
 
 
 @contextlib.contextmanager
@@ -118,7 +118,13 @@ def new_staging_folder(root):
     """A hidden folder in ``root`` named after this process; raises OSError at once if ``root`` is read-only."""
     root = Path(root)
     root.mkdir(parents=True, exist_ok=True)
-    return Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{os.getpid()}-", dir=root))
+    return Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{_host()}-{os.getpid()}-", dir=root))
+
+
+def _host():
+    import socket
+
+    return socket.gethostname().replace("-", "_") or "host"
 
 
 def write_minari_dataset(root, dataset_id, episodes, env_id, ref_min_score, ref_max_score,
@@ -187,16 +193,19 @@ def _swap_into_place(new, final, staging):
 
 
 def remove_stale_staging(root):
-    """Delete staging folders left by processes that no longer run (a SIGKILL, a power cut)."""
+    """Delete staging folders left by processes of this host that no longer run (a SIGKILL, a power cut).
+
+    Folders of other hosts (a store on shared storage) are left alone: their processes cannot be seen from here.
+    """
     root = Path(root)
     if not root.is_dir():
         return
-    for folder in root.glob(f"{STAGING_PREFIX}*"):
+    for folder in root.glob(f"{STAGING_PREFIX}{_host()}-*"):
         try:
-            pid = int(folder.name[len(STAGING_PREFIX):].split("-", 1)[0])
+            pid = int(folder.name[len(f"{STAGING_PREFIX}{_host()}-"):].split("-", 1)[0])
         except ValueError:
-            pid = None
-        if pid is None or not _alive(pid):
+            continue
+        if not _alive(pid):
             shutil.rmtree(folder, ignore_errors=True)
 
 

@@ -164,3 +164,25 @@ def test_scores_on_d4rls_scale_use_d4rls_references():
     assert np.isnan(paper.d4rl_score("dtp/cartpole/medium-v0", [500.0])).all()
     # our walker "expert" of 688 is about 15 on D4RL's scale
     assert round(float(paper.d4rl_score("dtp/walker2d/expert-v0", [688.3])[0]), 1) == 15.0
+
+
+def test_dtp_bc_is_p_0_whatever_settings_its_cell_carries():
+    from dtp_course.experiments import maze2d_cells
+
+    for cell in maze2d_cells([0]):
+        if cell["algorithm"] == "dtp-bc":
+            assert cell_settings(cell)["p"] == 0.0 and cell["p"] != 0.0   # the cell carries RWDTP's p = 8
+
+
+def test_row_keys_ignore_default_fit_and_numpy_integers():
+    cell = {"dataset_id": PENDULUM, "algorithm": "rwdtp", "seed": 0}
+    assert grid.row_key(cell) == grid.row_key({**cell, "fit": 0}) == grid.row_key({**cell, "seed": np.int64(0)})
+    assert grid.row_key(cell) != grid.row_key({**cell, "fit": 1})
+
+
+def test_stale_check_hashes_each_fit_on_its_own_data(store, tmp_path):
+    cells = [{"dataset_id": PENDULUM, "algorithm": "rwdtp", "seed": 0, "n_estimators": 5, "max_depth": 3,
+              "block": "test", "fit": fit} for fit in (0, 1)]
+    out = tmp_path / "grid.csv"
+    experiments.run_grid(cells, out, progress=False)
+    assert len(experiments.run_grid(cells, out, progress=False)) == 2   # resumes: no row looks stale

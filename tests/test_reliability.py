@@ -637,12 +637,15 @@ def test_main_stale_staging_folders_of_dead_processes_are_removed(store):
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     store.mkdir(parents=True)
-    stale = store / f"{STAGING_PREFIX}{dead.pid}-abc"
-    live = store / f"{STAGING_PREFIX}{os.getppid()}-xyz"  # a running process's folder stays
-    stale.mkdir()
-    live.mkdir()
+    from dtp_course.minari_io import _host
+
+    stale = store / f"{STAGING_PREFIX}{_host()}-{dead.pid}-abc"
+    live = store / f"{STAGING_PREFIX}{_host()}-{os.getppid()}-xyz"  # a running process's folder stays
+    other_host = store / f"{STAGING_PREFIX}otherhost-{dead.pid}-abc"  # another machine's: not ours to judge
+    for folder in (stale, live, other_host):
+        folder.mkdir()
     make_dataset(CARTPOLE, progress=False)
-    assert not stale.exists() and live.exists()
+    assert not stale.exists() and live.exists() and other_host.exists()
 
 
 def test_main_content_hash_is_checked_on_load(store):

@@ -403,6 +403,10 @@ def train_sac(env_id, config, seed, checkpoint_dir, progress=True, stop_after=No
     stop_after : int or None
         Stop at the first checkpoint at or after this many steps (tests use it
         to simulate an interrupted run).
+
+    A run resumed with the ``total_steps`` it started with continues exactly. A
+    *finished* run extended with a larger ``total_steps`` does not equal one
+    started with that budget: the last episode was cut at the old budget.
     """
     import gymnasium as gym
     import jax
@@ -427,8 +431,10 @@ def train_sac(env_id, config, seed, checkpoint_dir, progress=True, stop_after=No
         batch_rng.bit_generator.state = meta["batch_rng"]
         counters = meta["counters"]
     checkpoint_dir.mkdir(parents=True, exist_ok=True)
-    (checkpoint_dir / "config.json").write_text(json.dumps({"env_id": env_id, "seed": seed,
-                                                            "config": asdict(config)}, indent=2) + "\n")
+    config_json = checkpoint_dir / "config.json"
+    tmp = config_json.with_name(f".config.json.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps({"env_id": env_id, "seed": seed, "config": asdict(config)}, indent=2) + "\n")
+    os.replace(tmp, config_json)
     update, act = make_update(config, act_dim), make_act()
     curve_path = checkpoint_dir / "curve.csv"
     rows = _read_curve(curve_path, up_to=counters["step"])

@@ -105,7 +105,18 @@ def run_on_cluster(client, cells):
             for dataset_id in dict.fromkeys(cell["dataset_id"] for cell in cells)}
     futures = [client.submit(_run_cells, group, made[group[0]["dataset_id"]], pure=False)
                for group in _tasks(cells)]
-    for future in as_completed(futures):
-        rows = future.result()
-        future.release()
-        yield from rows
+    failed = []
+    try:
+        for future in as_completed(futures):
+            if future.status == "error":   # one cell's error must not drop the rows of the others
+                failed.append(future)
+                continue
+            rows = future.result()
+            future.release()
+            yield from rows
+    finally:
+        client.cancel([f for f in futures if not f.done()])
+    if failed:
+        error = failed[0].exception()
+        raise DTPError(f"{len(failed)} of {len(futures)} grid tasks failed; the others' rows are written. "
+                       f"First error: {type(error).__name__}: {error}") from error

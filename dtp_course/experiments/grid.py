@@ -92,11 +92,22 @@ def cell_settings(cell):
     if algorithm.critic:
         budget = S.iql_budget()
         settings.update(steps=budget.steps, seconds=budget.seconds, **S.GUIDED)
-    return {**settings, **overrides}
+    settings = {**settings, **overrides}
+    if algorithm.tree == "dtp-bc":
+        settings["p"] = 0.0   # whatever the cell carries: DTP-BC is RWDTP with p = 0
+    return settings
+
+
+def _plain(value):
+    return value.item() if isinstance(value, np.generic) else value
 
 
 def row_key(cell):
-    return json.dumps({**cell, **cell_settings(cell)}, sort_keys=True)
+    """The cell and its full settings as one JSON string; a default ``fit`` (0) or an empty ``block`` or
+    ``target`` is left out, so equal cells spelled differently share a key."""
+    cell = {k: _plain(v) for k, v in cell.items()
+            if not ((k == "fit" and v == 0) or (k in ("block", "target") and v in (None, "")))}
+    return json.dumps({**cell, **{k: _plain(v) for k, v in cell_settings(cell).items()}}, sort_keys=True)
 
 
 def start_target(dataset, rule):
@@ -292,7 +303,7 @@ def stale_rows(cells, rows, datasets=None):
         row = by_key.get(row_key(cell))
         if row is None:
             continue
-        data_id = (cell["dataset_id"], cell.get("rewards", "original") or "original")
+        data_id = (cell["dataset_id"], cell.get("rewards", "original") or "original", cell.get("fit", 0) or 0)
         if data_id not in hashes:
             hashes[data_id] = content_hash(cell_dataset(cell, datasets))
         if row.get("data_sha256") != hashes[data_id]:
