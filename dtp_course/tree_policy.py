@@ -10,12 +10,12 @@ list of fitted attributes.
 import hashlib
 import json
 import math
-import os
 from pathlib import Path
 
 import numpy as np
 from sklearn.base import BaseEstimator
 
+from .atomic import atomic_target
 from .dataset import OfflineDataset
 from .errors import CorruptFileError, EnvironmentMismatchError, InvalidInputError, NotFittedError
 from .fast_trees import FlatTrees, all_finite
@@ -217,12 +217,8 @@ class TreePolicy(BaseEstimator):
         path = Path(path)
         if not path.parent.is_dir():
             raise InvalidInputError(f"cannot save to {path}: folder {path.parent} does not exist")
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
+        with atomic_target(path) as tmp:
             tmp.write_text(json.dumps(document))
-            os.replace(tmp, path)
-        finally:
-            tmp.unlink(missing_ok=True)
         return path
 
     @classmethod

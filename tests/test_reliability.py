@@ -598,7 +598,7 @@ def test_help_is_fast_and_imports_nothing_heavy(tmp_path):
 # ----------------------------------------------------------------------------- already fixed on main, checked once
 
 def test_main_policy_save_is_atomic(line_dataset, tmp_path, monkeypatch):
-    from dtp_course import tree_policy
+    from dtp_course import atomic
 
     path = tmp_path / "p.json"
     RWDTP(n_estimators=2, max_depth=2, verbose=False).fit(line_dataset).save(path)
@@ -607,7 +607,7 @@ def test_main_policy_save_is_atomic(line_dataset, tmp_path, monkeypatch):
     def full_disk(*args, **kwargs):   # the new file is written in full, then the move fails
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(tree_policy.os, "replace", full_disk)
+    monkeypatch.setattr(atomic.os, "replace", full_disk)
     with pytest.raises(OSError):
         RWDTP(n_estimators=3, max_depth=2, verbose=False).fit(line_dataset).save(path)
     assert path.read_bytes() == before

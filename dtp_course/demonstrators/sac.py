@@ -43,6 +43,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from ..atomic import atomic_target  # noqa: E402
 from ..errors import CorruptFileError, DTPError  # noqa: E402
 
 LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0
@@ -315,13 +316,8 @@ def _atomic_savez(path, **arrays):
     """``np.savez`` to a temporary file beside ``path``, then ``os.replace``: an old file survives any failure."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with open(tmp, "wb") as f:
-            np.savez(f, **arrays)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    with atomic_target(path) as tmp, open(tmp, "wb") as f:
+        np.savez(f, **arrays)
     return path
 
 
@@ -431,10 +427,8 @@ def train_sac(env_id, config, seed, checkpoint_dir, progress=True, stop_after=No
         batch_rng.bit_generator.state = meta["batch_rng"]
         counters = meta["counters"]
     checkpoint_dir.mkdir(parents=True, exist_ok=True)
-    config_json = checkpoint_dir / "config.json"
-    tmp = config_json.with_name(f".config.json.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps({"env_id": env_id, "seed": seed, "config": asdict(config)}, indent=2) + "\n")
-    os.replace(tmp, config_json)
+    with atomic_target(checkpoint_dir / "config.json") as tmp:
+        tmp.write_text(json.dumps({"env_id": env_id, "seed": seed, "config": asdict(config)}, indent=2) + "\n")
     update, act = make_update(config, act_dim), make_act()
     curve_path = checkpoint_dir / "curve.csv"
     rows = _read_curve(curve_path, up_to=counters["step"])
@@ -509,12 +503,10 @@ def load_actor(path):
 
 
 def _write_curve(path, rows):
-    tmp = Path(path).with_name(f".{Path(path).name}.tmp-{os.getpid()}")
-    with open(tmp, "w", newline="") as f:
+    with atomic_target(path) as tmp, open(tmp, "w", newline="") as f:
         writer = csv.DictWriter(f, CURVE_FIELDS)
         writer.writeheader()
         writer.writerows(rows)
-    os.replace(tmp, path)
 
 
 def _read_curve(path, up_to):
@@ -545,9 +537,8 @@ def export_progress(checkpoint_dir, destination, name):
     curve, actor = destination / f"{name}-sac-curve.csv", destination / f"{name}-sac-best.npz"
     for source, target in ((checkpoint_dir / "curve.csv", curve),
                            (checkpoint_dir / "actors" / f"step_{int(best['step']):07d}.npz", actor)):
-        tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-        shutil.copyfile(source, tmp)
-        os.replace(tmp, target)
+        with atomic_target(target) as tmp:
+            shutil.copyfile(source, tmp)
     return {"step": int(best["step"]), "eval_return_mean": float(best["eval_return_mean"]),
             "curve": str(curve), "actor": str(actor)}
 

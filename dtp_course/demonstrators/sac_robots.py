@@ -24,6 +24,7 @@ import os
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
+from ..atomic import atomic_target
 from ..config import REPO_ROOT
 from ..errors import CorruptFileError, DTPError, InvalidInputError
 from .sac import CHECKPOINT_VERSION, SACConfig
@@ -300,10 +301,8 @@ def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
                   for name in ("observations", "actions", "rewards", "next_observations", "terminated", "truncated")}
     replay["truncated"][-1] = not replay["terminated"][-1]   # the prefix ends where the medium checkpoint was taken
     replay_path = prefix.parent / f"{robot}-sac-replay.npz"
-    tmp = replay_path.with_name(f".{replay_path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as handle:
+    with atomic_target(replay_path) as tmp, open(tmp, "wb") as handle:
         np.savez_compressed(handle, **replay)
-    os.replace(tmp, replay_path)
     summary = {"robot": robot, "env_id": spec.env_id, "method": "SAC", "seed": spec.seed,
                "config": asdict(spec.config), "evaluation": {"episodes": episodes, "first_env_seed": CARD_SEED,
                                                              "noise": "none (tanh of the mean action)"},
@@ -315,8 +314,6 @@ def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
                "replay": {"steps": medium_step, "episodes": int(replay["terminated"].sum() + replay["truncated"].sum()),
                           "bytes": replay_path.stat().st_size},
                "target_return": spec.target, "target_met": bool(expert_return >= spec.target)}
-    json_path = prefix.with_suffix(".json")
-    tmp = json_path.with_name(f".{json_path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(summary, indent=2) + "\n")
-    os.replace(tmp, json_path)
+    with atomic_target(prefix.with_suffix(".json")) as tmp:
+        tmp.write_text(json.dumps(summary, indent=2) + "\n")
     return summary
