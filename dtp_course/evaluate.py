@@ -47,6 +47,16 @@ class EvaluationResult:
     def mean_score(self):
         return float(self.normalized_scores.mean())
 
+    @property
+    def return_sem(self):
+        """Standard error of :attr:`mean_return`: sample std (ddof 1) / sqrt(episodes); 0 for one episode."""
+        return _sem(self.returns)
+
+    @property
+    def score_sem(self):
+        """Standard error of :attr:`mean_score` over the episodes."""
+        return _sem(self.normalized_scores)
+
     def to_dict(self):
         """Summary with namespaced metric names, for tables and logs."""
         return {
@@ -54,6 +64,7 @@ class EvaluationResult:
             "eval/return_std": float(self.returns.std()),
             "eval/normalized_score": self.mean_score,
             "eval/normalized_score_std": float(self.normalized_scores.std()),
+            "eval/normalized_score_sem": self.score_sem,
             "eval/episode_length_mean": float(self.lengths.mean()),
             "eval/episodes": len(self.returns),
         }
@@ -61,9 +72,14 @@ class EvaluationResult:
     def __repr__(self):
         return (
             f"EvaluationResult({self.env_id}, {len(self.returns)} episodes, "
-            f"return {self.mean_return:.1f} ± {self.returns.std():.1f}, "
-            f"score {self.mean_score:.1f} ± {self.normalized_scores.std():.1f})"
+            f"return {self.mean_return:.1f} (sd {self.returns.std():.1f}, se {self.return_sem:.1f}), "
+            f"score {self.mean_score:.1f} (se {self.score_sem:.1f}))"
         )
+
+
+def _sem(values):
+    values = np.asarray(values, dtype=float)
+    return float(values.std(ddof=1) / np.sqrt(len(values))) if len(values) > 1 else 0.0
 
 
 def _make_vector_env(env, n):

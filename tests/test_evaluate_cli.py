@@ -71,3 +71,16 @@ def test_cli_lists_datasets(capsys):
 def test_cli_reports_errors_without_a_traceback(capsys):
     assert main(["datasets", "make", "nobody/nothing-v0"]) == 2
     assert "dtp-course: error: dtp-course cannot make 'nobody/nothing-v0'" in capsys.readouterr().err
+
+
+def test_standard_errors_are_sample_std_over_root_n():
+    from dtp_course.evaluate import EvaluationResult
+
+    result = EvaluationResult("X-v0", np.array([1.0, 2.0, 3.0, 6.0]), np.array([10.0, 20.0, 30.0, 60.0]),
+                              np.ones(4))
+    assert result.return_sem == pytest.approx(np.std([1, 2, 3, 6], ddof=1) / 2)
+    assert result.score_sem == pytest.approx(10 * result.return_sem)
+    assert result.to_dict()["eval/normalized_score_sem"] == pytest.approx(result.score_sem)
+    assert "se 1.1" in repr(result)
+    one = EvaluationResult("X-v0", np.array([5.0]), np.array([50.0]), np.ones(1))
+    assert one.return_sem == 0.0 and one.score_sem == 0.0
