@@ -19,7 +19,7 @@ import numpy as np
 import xgboost as xgb
 
 from dtp_course.store import load_dataset
-from dtp_course.evaluate import evaluate
+from dtp_course.evaluation import evaluate
 from dtp_course.policies import RCDTP, RWDTP
 
 # What each variant changes, relative to XGBoost's defaults for `hist` trees.

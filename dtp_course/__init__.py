@@ -13,7 +13,7 @@ imported from their modules on first use (PEP 562), so
 | data | ``dataset`` (the container), ``minari_io`` (files), ``store`` (load / make), ``recipes`` |
 | makers | ``demonstrators``, ``envs``, ``rollout`` |
 | learners | ``returns``, ``policies`` (``trees``, ``fast_trees``), ``guided``, ``baselines`` |
-| scoring | ``evaluate``, ``experiments`` (settings, grids, tables), ``fit_cache``, ``plots`` |
+| scoring | ``evaluation``, ``experiments`` (settings, grids, tables), ``fit_cache``, ``plots`` |
 """
 
 import importlib
@@ -31,11 +31,11 @@ _EXPORTS = {
     "OfflineDataset": "dataset", "top_episodes": "dataset",
     "load_dataset": "store", "make_dataset": "store", "list_datasets": "store",
     "RWDTP": "policies", "RCDTP": "policies", "load_policy": "policies",
-    "evaluate": "evaluate", "EvaluationResult": "evaluate",
+    "evaluate": "evaluation", "EvaluationResult": "evaluation",
     "Policy": "protocols", "Demonstrator": "protocols",
 }
 _SUBMODULES = {"plots", "experiments", "speed", "baselines", "guided", "returns", "policies", "dataset", "store",
-               "evaluate", "rollout", "recipes", "demonstrators", "fit_cache", "config", "minari_io", "trees",
+               "evaluation", "rollout", "recipes", "demonstrators", "fit_cache", "config", "minari_io", "trees",
                "fast_trees", "protocols"}
 
 __all__ = ["DTPError", *_EXPORTS]

@@ -8,7 +8,7 @@ wall-clock ``seconds``, whichever runs out first; the policy records what it
 actually used (``steps_``, ``fit_time_``). d3rlpy is slow on a CPU, so the
 budget is part of every result that quotes a baseline.
 
-The returned policy follows the protocol :func:`dtp_course.evaluate` uses:
+The returned policy follows the protocol :func:`dtp_course.evaluation` uses:
 ``reset(target_return)``, ``act(observation or batch)``, ``observe(reward or
 rewards)``. For the Decision Transformer, ``reset`` starts one d3rlpy
 stateful wrapper per parallel episode.

@@ -180,7 +180,7 @@ def _train(args):
 
 def _evaluate(args):
     from .errors import InvalidInputError
-    from .evaluate import check_arguments, evaluate
+    from .evaluation import check_arguments, evaluate
     from .policies import RCDTP, load_policy
 
     check_arguments(args.episodes, args.seed, args.target_return, progress=_progress())

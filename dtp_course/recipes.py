@@ -158,6 +158,40 @@ def recipes():
                 )
 
 
+    _SAC_KINDS = {
+        "medium": "1M steps of the medium SAC actor (the run's first evaluation at >= 1/3 of the expert's return), "
+                  "actions sampled from its Gaussian.",
+        "medium-replay": "every transition the SAC run stored in its replay buffer before the medium actor, actions "
+                         "as taken (uniform random for the first 10k steps).",
+        "medium-expert": "the medium dataset's episodes followed by the expert dataset's.",
+        "expert": "1M steps of the expert SAC actor (the best of the run's evaluated actors), actions sampled "
+                  "from its Gaussian.",
+    }
+
+    def _sac_locomotion_recipes():
+        """Version 1 of the locomotion sets: D4RL's definitions, from the SAC runs (data/demonstrators/*-sac*)."""
+        from .demonstrators import sac_datasets
+
+        names = {"hopper": _HOPPER_NAMES, "halfcheetah": _CHEETAH_NAMES, "walker2d": _WALKER_NAMES}
+        for robot_index, (robot, spec) in enumerate(locomotion.ROBOTS.items()):
+            seed = 100_000 * (robot_index + 3)
+            for kind, what in _SAC_KINDS.items():
+                yield DatasetRecipe(
+                    dataset_id=f"dtp/{robot}/{kind}-v1",
+                    env_id=spec.env_id,
+                    make_expert=partial(sac_datasets.SACActor, robot, "expert", sample=False),
+                    seed=seed,
+                    description=f"{spec.env_id}, {kind}: {what} One SAC run trained here "
+                                f"(data/demonstrators/{robot}-sac.json, data/cards/locomotion.md). Expert "
+                                "reference: the expert actor without sampling noise.",
+                    observation_names=names[robot],
+                    build=None if kind == "medium-expert" else partial(sac_datasets.make_episodes, robot,
+                                                                       spec.env_id, kind),
+                    concatenate=(f"dtp/{robot}/medium-v1", f"dtp/{robot}/expert-v1") if kind == "medium-expert" else (),
+                    reference_episodes=(REFERENCE_EPISODES, 5),
+                    reference_seed=seed + 1_000_000,
+                )
+
     def _maze2d_recipes():
         for maze_index, maze in enumerate(maze2d.MAZES):
             seed = 70_000 + 1_000 * maze_index
@@ -272,5 +306,6 @@ def recipes():
 
 
     return {recipe.dataset_id: recipe
-            for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_adroit_recipes(),
+            for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_sac_locomotion_recipes(),
+                           *_adroit_recipes(),
                            *_maze2d_recipes(), RACECAR_TRAIN_TRACK, DRONE_HOVER, *_kitchen_recipes())}

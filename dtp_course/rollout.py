@@ -7,7 +7,7 @@
 without randomness) and records what happened. Dataset making
 (:func:`rollout_episodes`, :func:`rollout_steps`), reference scores, the
 notebooks' paths and frames all go through it; only the scoring of many
-episodes side by side (:func:`dtp_course.evaluate.evaluate`) has a loop of
+episodes side by side (:func:`dtp_course.evaluation.evaluate`) has a loop of
 its own, because it steps a vector env.
 """
 

@@ -12,7 +12,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from .evaluate import evaluate
+from .evaluation import evaluate
 
 
 def machine():

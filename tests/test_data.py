@@ -15,7 +15,7 @@ from dtp_course.errors import (
     InvalidInputError,
     UnknownDatasetError,
 )
-from dtp_course.evaluate import normalized_score
+from dtp_course.evaluation import normalized_score
 from dtp_course.minari_io import minari_path
 
 

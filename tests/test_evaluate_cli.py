@@ -74,7 +74,7 @@ def test_cli_reports_errors_without_a_traceback(capsys):
 
 
 def test_standard_errors_are_sample_std_over_root_n():
-    from dtp_course.evaluate import EvaluationResult
+    from dtp_course.evaluation import EvaluationResult
 
     result = EvaluationResult("X-v0", np.array([1.0, 2.0, 3.0, 6.0]), np.array([10.0, 20.0, 30.0, 60.0]),
                               np.ones(4))

@@ -64,10 +64,73 @@ def test_export_picks_expert_and_medium_and_keeps_the_replay_prefix(tmp_path, mo
     summary = sac_robots.export("hopper", candidates=2, episodes=2, destination=tmp_path / "out")
     assert summary["medium"]["step"] <= summary["expert"]["step"]
     assert summary["expert"]["return_mean"] == max(summary["expert"]["candidates"].values())
-    with np.load(tmp_path / "out" / "hopper-sac-replay.npz") as replay:
+    replay_path = tmp_path / "out" / "hopper-sac-replay.npz"
+    with np.load(replay_path) as replay:
         assert len(replay["rewards"]) == summary["medium"]["step"] == summary["replay"]["steps"]
-        assert replay["terminated"].sum() + replay["truncated"].sum() == summary["replay"]["episodes"]
-        with np.load(sac_robots.checkpoint_dir("hopper") / "checkpoint.npz") as checkpoint:
-            np.testing.assert_array_equal(replay["actions"], checkpoint["buffer/actions"][:len(replay["actions"])])
+        assert replay["episode_ends"].sum() == len(replay["final_observations"]) == summary["replay"]["episodes"]
+    with np.load(sac_robots.checkpoint_dir("hopper") / "checkpoint.npz") as checkpoint:
+        buffer = {name: checkpoint[f"buffer/{name}"][:summary["medium"]["step"]]
+                  for name in ("observations", "actions", "rewards", "next_observations", "terminated")}
+    # The episodes read back are the run's transitions, in order, with the actions as taken.
+    episodes = sac_robots.replay_episodes(replay_path)
+    assert len(episodes) == summary["replay"]["episodes"]
+    np.testing.assert_array_equal(np.concatenate([e[1] for e in episodes]), buffer["actions"])
+    np.testing.assert_array_equal(np.concatenate([e[2] for e in episodes]), buffer["rewards"])
+    np.testing.assert_array_equal(np.concatenate([e[0][:-1] for e in episodes]), buffer["observations"])
+    np.testing.assert_array_equal(np.concatenate([e[0][1:] for e in episodes]), buffer["next_observations"])
+    assert [e[3] for e in episodes[:-1]] == [bool(buffer["terminated"][i]) for i in
+                                           np.cumsum([len(e[2]) for e in episodes[:-1]]) - 1]
     with np.load(tmp_path / "out" / "hopper-sac.npz") as actors:
         assert {key.split("/")[0] for key in actors.files} == {"expert", "medium"}
+
+
+def test_replay_episodes_cut_at_max_steps_and_refuse_broken_chains():
+    from dtp_course.demonstrators.sac_robots import compact_replay, replay_episodes
+
+    obs = np.arange(7, dtype=np.float32)[:, None]             # 6 transitions: episodes of 3 and 3 steps
+    buffer = {"observations": obs[:6], "next_observations": obs[1:7].copy(), "actions": np.zeros((6, 1)),
+              "rewards": np.arange(6.0), "terminated": np.array([0, 0, 1, 0, 0, 0], bool),
+              "truncated": np.zeros(6, bool)}
+    buffer["next_observations"][2] = 99.0                       # the first episode ends in its own last observation
+    buffer["observations"][3:] = np.array([[10.0], [11.0], [12.0]])   # the second one starts afresh
+    buffer["next_observations"][3:] = np.array([[11.0], [12.0], [13.0]])
+    replay = compact_replay(buffer)
+    assert replay["episode_ends"].tolist() == [False, False, True, False, False, True]
+
+    import io
+    handle = io.BytesIO()
+    np.savez(handle, **replay)
+    handle.seek(0)
+    episodes = replay_episodes(handle)
+    assert [len(e[2]) for e in episodes] == [3, 3] and [e[3] for e in episodes] == [True, False]
+    assert episodes[0][0][:, 0].tolist() == [0, 1, 2, 99] and episodes[1][0][:, 0].tolist() == [10, 11, 12, 13]
+    handle.seek(0)
+    cut = replay_episodes(handle, max_steps=4)
+    assert [len(e[2]) for e in cut] == [3, 1] and cut[1][3] is False and cut[1][0][:, 0].tolist() == [10, 11]
+
+    broken = dict(buffer, next_observations=buffer["next_observations"] + 1.0)
+    with pytest.raises(CorruptFileError):
+        compact_replay(broken)
+
+
+def test_the_sac_dataset_actor_samples_reproducibly():
+    from dtp_course.demonstrators.sac_datasets import SACActor
+
+    try:
+        SACActor("halfcheetah", "expert")._load()
+    except DTPError:
+        pytest.skip("no exported halfcheetah SAC run")
+    observation = np.zeros(17)
+    noisy = SACActor("halfcheetah", "expert")
+    with pytest.raises(DTPError):
+        noisy(observation)                                      # sampling needs start_episode(rng)
+    draws = []
+    for _ in range(2):
+        noisy.start_episode(np.random.default_rng(3))
+        draws.append([noisy(observation) for _ in range(3)])
+    np.testing.assert_array_equal(draws[0], draws[1])
+    assert not np.array_equal(draws[0][0], draws[0][1])         # a fresh sample each step
+    clean = SACActor("halfcheetah", "expert", sample=False)
+    assert np.array_equal(clean(observation), clean(observation)) and np.all(np.abs(clean(observation)) <= 1)
+    with pytest.raises(DTPError):
+        SACActor("halfcheetah", "best")

@@ -29,7 +29,8 @@ from ..config import REPO_ROOT
 from ..errors import CorruptFileError, DTPError, InvalidInputError
 from .sac import CHECKPOINT_VERSION, SACConfig
 
-__all__ = ["ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export"]
+__all__ = ["ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
+           "compact_replay", "replay_episodes"]
 
 MAX_SEED = 2 ** 31 - 1  # JAX's PRNGKey takes a 32-bit seed
 
@@ -258,6 +259,63 @@ def _evaluate(spec, actor, episodes):
         env.close()
 
 
+def compact_replay(buffer):
+    """A replay prefix without the ``next_observations`` that repeat the next row's observation.
+
+    Parameters
+    ----------
+    buffer : dict of ndarrays, the run's transitions in order: ``observations`` (N, obs_dim), ``actions``
+        (N, act_dim), ``rewards`` (N,), ``next_observations`` (N, obs_dim), ``terminated`` and ``truncated`` (N,).
+        The prefix may end inside an episode; that episode then counts as truncated.
+
+    Returns
+    -------
+    dict with ``observations``, ``actions``, ``rewards``, ``terminated``, ``episode_ends`` (bool, N) and
+    ``final_observations`` (one row per episode: the observation after its last step); about half the bytes.
+    """
+    import numpy as np
+
+    ends = (buffer["terminated"] | buffer["truncated"]).copy()
+    ends[-1] = True                     # the prefix ends where the medium checkpoint was taken
+    inside = ~ends[:-1]
+    if not np.array_equal(buffer["next_observations"][:-1][inside], buffer["observations"][1:][inside]):
+        raise CorruptFileError("the replay buffer's transitions do not chain within episodes")
+    return {"observations": buffer["observations"], "actions": buffer["actions"], "rewards": buffer["rewards"],
+            "terminated": buffer["terminated"], "episode_ends": ends,
+            "final_observations": buffer["next_observations"][ends]}
+
+
+def replay_episodes(path, max_steps=None):
+    """The episodes of a compact replay file (:func:`compact_replay`), in order.
+
+    Parameters
+    ----------
+    path : str or Path, a ``<robot>-sac-replay.npz``
+    max_steps : int, optional: stop after this many steps (the last episode cut there, counted as truncated)
+
+    Returns
+    -------
+    list of (observations (T + 1, obs_dim), actions (T, act_dim), rewards (T,), terminated: bool)
+    """
+    import numpy as np
+
+    with np.load(path) as data:
+        replay = {name: data[name] for name in data.files}
+    n = len(replay["rewards"]) if max_steps is None else min(int(max_steps), len(replay["rewards"]))
+    episodes, start = [], 0
+    for k, end in enumerate(np.flatnonzero(replay["episode_ends"])):
+        if start >= n:
+            break
+        stop = min(end + 1, n)
+        cut = stop < end + 1
+        final = replay["observations"][stop] if cut else replay["final_observations"][k]
+        observations = np.concatenate([replay["observations"][start:stop], final[None]])
+        terminated = bool(replay["terminated"][stop - 1]) and not cut
+        episodes.append((observations, replay["actions"][start:stop], replay["rewards"][start:stop], terminated))
+        start = stop
+    return episodes
+
+
 def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
     """Choose a run's expert and medium checkpoints and write the small files the datasets are made from.
 
@@ -297,10 +355,10 @@ def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
               for i, layer in enumerate(actors[step]) for key, value in ((f"{i}/w", layer["w"]), (f"{i}/b", layer["b"]))}
     _atomic_savez(prefix.with_suffix(".npz"), **arrays)
     with np.load(folder / "checkpoint.npz") as checkpoint:
-        replay = {name: checkpoint[f"buffer/{name}"][:medium_step]
+        buffer = {name: checkpoint[f"buffer/{name}"][:medium_step]
                   for name in ("observations", "actions", "rewards", "next_observations", "terminated", "truncated")}
-    replay["truncated"][-1] = not replay["terminated"][-1]   # the prefix ends where the medium checkpoint was taken
     replay_path = prefix.parent / f"{robot}-sac-replay.npz"
+    replay = compact_replay(buffer)
     with atomic_target(replay_path) as tmp, open(tmp, "wb") as handle:
         np.savez_compressed(handle, **replay)
     summary = {"robot": robot, "env_id": spec.env_id, "method": "SAC", "seed": spec.seed,
@@ -311,7 +369,7 @@ def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
                           "candidates": {str(step): round(value[0], 1) for step, value in scored.items()}},
                "medium": {"step": medium_step, "return_mean": round(medium_return, 1),
                           "return_std": round(medium_std, 1)},
-               "replay": {"steps": medium_step, "episodes": int(replay["terminated"].sum() + replay["truncated"].sum()),
+               "replay": {"steps": medium_step, "episodes": len(replay["final_observations"]),
                           "bytes": replay_path.stat().st_size},
                "target_return": spec.target, "target_met": bool(expert_return >= spec.target)}
     with atomic_target(prefix.with_suffix(".json")) as tmp:

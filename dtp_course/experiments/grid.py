@@ -242,7 +242,7 @@ def cell_dataset(cell, datasets=None):
 def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     """Fit and evaluate one cell: its CSV row (dict)."""
     from ..dataset import content_hash
-    from ..evaluate import evaluate
+    from ..evaluation import evaluate
     from ..speed import machine
 
     dataset = cell_dataset(cell, datasets)
