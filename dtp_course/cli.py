@@ -33,7 +33,8 @@ from .errors import DTPError
 # dtp_course.demonstrators.sac_robots.ROBOTS, dtp_course.demonstrators.locomotion.ROBOTS and
 # dtp_course.experiments.GRIDS.
 ROBOT_NAMES = ("halfcheetah", "hopper", "walker2d")
-GRID_NAMES = ("adroit", "delayed", "iql", "kitchen", "maze2d", "p-sweep", "table1", "trees")
+GRID_NAMES = ("adroit", "delayed", "iql", "kitchen", "maze2d", "p-sweep", "table1", "table1-test",
+              "table1-validation", "trees")
 TREE_DEFAULTS = {"rwdtp": {"n_estimators": 100, "max_depth": 11}, "rcdtp": {"n_estimators": 1000, "max_depth": 6}}
 
 
@@ -327,7 +328,9 @@ def build_parser():
 
     reproduce = commands.add_parser("reproduce", help="run a paper experiment grid into a CSV (resumable)")
     reproduce.add_argument("grid", choices=GRID_NAMES)
-    reproduce.add_argument("--seeds", type=_int(0), nargs="+", default=[0, 1, 2, 3, 4])
+    reproduce.add_argument("--seeds", type=_int(0), nargs="+", default=[0, 1, 2, 3, 4],
+                           help="seeds of the cells; for table1-test the fits (0 = the stored data, k = bootstrap "
+                                "resample k); table1-validation ignores them")
     reproduce.add_argument("--out", help="CSV to append to (default results/<grid>.csv)")
     reproduce.add_argument("--algorithm", nargs="+", help="only these algorithms (rwdtp, rcdtp, dtp-bc)")
     reproduce.add_argument("--dataset", nargs="+", help="only datasets whose id contains one of these")

@@ -186,3 +186,49 @@ def test_stale_check_hashes_each_fit_on_its_own_data(store, tmp_path):
     out = tmp_path / "grid.csv"
     experiments.run_grid(cells, out, progress=False)
     assert len(experiments.run_grid(cells, out, progress=False)) == 2   # resumes: no row looks stale
+
+
+def test_quantile_start_targets_read_the_data_alone():
+    from dtp_course.experiments.grid import start_target
+
+    class Data:
+        ref_max_score = 1.0   # a reference the quantile rules must not use
+
+        def episode_returns(self):
+            return np.array([0.0, 10.0, 20.0, 30.0, 100.0])
+
+    assert start_target(Data(), "q50") == 20.0 and start_target(Data(), "q100") == 100.0
+    assert start_target(Data(), "q100+10") == 110.0 and start_target(Data(), "q0") == 0.0
+    for bad in ("q150", "q", "quantile", "q50+", "50"):
+        with pytest.raises(InvalidInputError):
+            start_target(Data(), bad)
+
+
+def test_the_protocol_chooses_on_validation_rows_and_tests_three_fits():
+    from dtp_course.errors import DTPError
+    from dtp_course.experiments import protocol
+    from dtp_course.experiments.grid import row_key
+
+    cells = protocol.validation_cells(["dtp/hopper/expert-v1"])
+    assert {c["block"] for c in cells} == {"validation"} and len(cells) == 8
+    scores = {0: 50.0, 1: 70.0, 2: 70.0, 3: 10.0, 4: 20.0, 5: 90.0, 6: 30.0, 7: 90.0}  # ties go to the earlier
+    rows = [{"key": row_key(c), "block": "validation", "score": str(scores[i])} for i, c in enumerate(cells)]
+    rows.append({"key": "a test row", "block": "test", "score": "1000"})
+    chosen = protocol.choose(rows, cells)
+    assert chosen[("dtp/hopper/expert-v1", "rwdtp")] == {"gamma": 1.0, "p": 4.0}
+    assert chosen[("dtp/hopper/expert-v1", "rcdtp")] == {"target": "q90"}
+    tests = protocol.test_cells(chosen, fits=(0, 1, 2))
+    assert {c["block"] for c in tests} == {"test"} and len(tests) == 9   # rwdtp, rcdtp, dtp-bc x 3 fits
+    assert sorted(c["fit"] for c in tests if c["algorithm"] == "dtp-bc") == [0, 1, 2]
+    assert all(c["gamma"] == 1.0 for c in tests if c["algorithm"] == "dtp-bc")
+    with pytest.raises(DTPError, match="7 of 8 validation cells"):
+        protocol.choose(rows[:1], cells)
+
+
+def test_test_grid_refuses_to_start_before_its_validation_grid(tmp_path, monkeypatch):
+    from dtp_course.errors import DTPError
+    from dtp_course.experiments import grids
+
+    monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
+    with pytest.raises(DTPError, match="table1-validation"):
+        grids.table1_test_cells([0, 1, 2])

@@ -25,6 +25,7 @@ after every row: it is never torn, and only this process writes it.
 import csv
 import json
 import os
+import re
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -111,14 +112,28 @@ def row_key(cell):
     return json.dumps({**cell, **{k: _plain(v) for k, v in cell_settings(cell).items()}}, sort_keys=True)
 
 
+_QUANTILE_RULE = re.compile(r"^q(\d+(?:\.\d+)?)(?:\+(\d+(?:\.\d+)?))?$")
+
+
 def start_target(dataset, rule):
-    """RCDTP's start target under ``rule``, from the data: None (the policy's default, the best episode return)
-    or ``"capped"``: the best episode return capped at the dataset's expert reference."""
+    """RCDTP's start target under ``rule``, from the data alone (no reference score) unless the rule says so.
+
+    * None, ``""`` or ``"best"``: the policy's default, the best episode return in the data;
+    * ``"qNN"``: the NN % quantile of the data's episode returns (``"q90"``, ``"q100"`` = the best);
+    * ``"qNN+MM"``: that quantile plus MM % of the data's return range (``"q100+10"``: above the best);
+    * ``"capped"``: the best episode return capped at the dataset's expert reference (uses a reference score).
+    """
     if rule in (None, "", "best"):
         return None
     if rule == "capped":
         return capped_target(dataset)
-    raise InvalidInputError(f"unknown start-target rule {rule!r}: use 'best' or 'capped'")
+    match = _QUANTILE_RULE.match(str(rule))
+    if match and float(match.group(1)) <= 100:
+        returns = dataset.episode_returns()
+        extra = float(match.group(2) or 0) / 100 * float(returns.max() - returns.min())
+        return float(np.quantile(returns, float(match.group(1)) / 100)) + extra
+    raise InvalidInputError(f"unknown start-target rule {rule!r}: use 'best', 'capped', 'qNN' (a quantile of the "
+                            "data's episode returns, NN <= 100) or 'qNN+MM' (plus MM % of their range)")
 
 
 def capped_target(dataset):

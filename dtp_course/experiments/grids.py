@@ -8,6 +8,11 @@
     maze2d   trees against %BC and DT on the three mazes           -> results/maze2d.csv
     adroit   both policies on the four Adroit expert sets          -> results/adroit.csv
     kitchen  both policies on complete, partial and mixed          -> results/kitchen.csv
+
+The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
+
+    table1-validation  candidates of both policies, validation block  -> results/table1_validation.csv
+    table1-test        the chosen settings, 3 fits, test block         -> results/table1_test.csv
 """
 
 from . import settings as S
@@ -94,6 +99,22 @@ def kitchen_cells(seeds, kinds=KITCHEN_KINDS, algorithms=("rwdtp", "rcdtp")):
             for kind in kinds for seed in seeds for algorithm in algorithms]
 
 
+def table1_validation_cells(seeds=None):
+    """Every candidate setting on the twelve v1 locomotion sets, on the validation block (``seeds`` unused)."""
+    from .protocol import locomotion_ids, validation_cells
+
+    return validation_cells(locomotion_ids())
+
+
+def table1_test_cells(seeds=(0, 1, 2)):
+    """The settings chosen on validation, fitted on the data of each fit in ``seeds``, on the test block."""
+    from .grid import read_rows, results_dir
+    from .protocol import choose, test_cells
+
+    rows = read_rows(results_dir() / GRIDS["table1-validation"][1])
+    return test_cells(choose(rows, table1_validation_cells()), fits=tuple(seeds))
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
@@ -103,5 +124,7 @@ GRIDS = {
     "maze2d": (maze2d_cells, "maze2d.csv"),
     "adroit": (adroit_cells, "adroit.csv"),
     "kitchen": (kitchen_cells, "kitchen.csv"),
+    "table1-validation": (table1_validation_cells, "table1_validation.csv"),
+    "table1-test": (table1_test_cells, "table1_test.csv"),
 }
 GRID_NAMES = tuple(GRIDS)
