@@ -15,6 +15,7 @@ stateful wrapper per parallel episode.
 """
 
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -24,6 +25,10 @@ ALGORITHMS = ("bc", "cql", "iql", "td3+bc", "dt")
 
 
 class _OutOfTime(Exception):
+    pass
+
+
+class _Plateau(Exception):
     pass
 
 
@@ -85,7 +90,8 @@ def _quiet_d3rlpy():
     structlog.configure(wrapper_class=structlog.make_filtering_bound_logger(logging.WARNING))
 
 
-def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=None, progress=True):
+def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=None, progress=True,
+                   validate=None, validate_every=1000, patience=None):
     """Train d3rlpy's ``name`` on ``dataset`` within ``steps`` and ``seconds``.
 
     Parameters
@@ -101,6 +107,14 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
         Transitions (DT: context windows) per gradient step. Default 256, and 64
         for the Decision Transformer, as in its paper and d3rlpy (a step on a
         256 x 20-step batch costs ~4x as much CPU).
+    validate : callable, optional
+        ``validate(policy) -> score``, run every ``validate_every`` gradient steps on the policy as trained so far
+        (for example its mean score on a validation block of env seeds). Its time does not count against
+        ``seconds``. The run keeps a learning curve (``curve_``) and ends with the best validated parameters.
+    validate_every : int
+        Gradient steps between validations.
+    patience : int, optional
+        Stop once this many validations in a row have not beaten the best score (None: train the full budget).
 
     Returns
     -------
@@ -118,23 +132,59 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
         batch_size = 64 if name == "dt" else 256
     algo = _config(name, dataset.is_discrete, batch_size).create(device="cpu:0")
     mdp = to_mdp_dataset(dataset)
-    done = {"steps": 0}
+    done = {"steps": 0, "validation_seconds": 0.0, "best": -np.inf, "since_best": 0}
+    curve, best_path = [], None
     start = time.perf_counter()
+    if validate is not None:
+        if validate_every <= 0:
+            raise InvalidInputError("validate_every must be a positive number of gradient steps")
+        if patience is not None and patience <= 0:
+            raise InvalidInputError("patience must be a positive number of validations, or None")
+        import tempfile
+
+        workdir = tempfile.TemporaryDirectory(prefix="dtp-baseline-")
+        best_path = Path(workdir.name) / "best.pt"
+
+    def train_seconds():
+        return time.perf_counter() - start - done["validation_seconds"]
 
     def check_budget(algo, epoch, total_step):
         done["steps"] = total_step
-        if time.perf_counter() - start > seconds:
+        if validate is not None and total_step % validate_every == 0:
+            began, trained = time.perf_counter(), train_seconds()
+            score = float(validate(D3RLPolicy(name, algo, dataset, fit_time=trained, steps=total_step,
+                                              budget={"steps": steps, "seconds": seconds})))
+            curve.append({"step": total_step, "train_seconds": round(trained, 2), "score": score})
+            if score > done["best"]:
+                done["best"], done["since_best"] = score, 0
+                algo.save_model(str(best_path))
+            else:
+                done["since_best"] += 1
+            done["validation_seconds"] += time.perf_counter() - began
+            if patience is not None and done["since_best"] >= patience:
+                raise _Plateau
+        if train_seconds() > seconds:
             raise _OutOfTime
 
     options = dict(n_steps=steps, n_steps_per_epoch=min(steps, 1000), show_progress=progress,
                    save_interval=10**9, experiment_name=f"dtp-{name}", with_timestamp=False,
                    logger_adapter=d3rlpy.logging.NoopAdapterFactory(), callback=check_budget)
+    stopped = "steps"
     try:
         algo.fit(mdp, **options)
     except _OutOfTime:
-        pass
-    return D3RLPolicy(name, algo, dataset, fit_time=time.perf_counter() - start, steps=done["steps"],
-                      budget={"steps": steps, "seconds": seconds})
+        stopped = "seconds"
+    except _Plateau:
+        stopped = "plateau"
+    fit_time = train_seconds()
+    if best_path is not None and best_path.exists():
+        algo.load_model(str(best_path))
+        workdir.cleanup()
+    policy = D3RLPolicy(name, algo, dataset, fit_time=fit_time, steps=done["steps"],
+                        budget={"steps": steps, "seconds": seconds})
+    policy.curve_, policy.stopped_ = curve, stopped
+    policy.best_step_ = max(curve, key=lambda row: row["score"])["step"] if curve else done["steps"]
+    return policy
 
 
 class D3RLPolicy:
@@ -148,6 +198,9 @@ class D3RLPolicy:
     steps_ : int, gradient steps done
     budget_ : dict, the ``steps`` and ``seconds`` allowed
     max_return_ : float, best episode return in the data (default DT target)
+    curve_ : list of dict (``step``, ``train_seconds``, ``score``), the validations of the run (empty without)
+    stopped_ : "steps", "seconds" or "plateau": which budget ended the run
+    best_step_ : int, the gradient step whose parameters the policy holds
     """
 
     def __init__(self, name, algo, dataset, fit_time, steps, budget):
@@ -158,6 +211,7 @@ class D3RLPolicy:
         self.action_space_ = dataset.action_space
         self.max_return_ = float(dataset.episode_returns().max())
         self._wrappers = None
+        self.curve_, self.stopped_, self.best_step_ = [], None, steps
 
     def __repr__(self):
         return f"D3RLPolicy({self.name_!r}, {self.steps_} steps in {self.fit_time_:.0f} s, {self.dataset_id_!r})"

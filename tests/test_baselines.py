@@ -40,3 +40,28 @@ def test_wall_clock_budget_stops_training(pendulum):
 def test_unknown_baseline_is_refused(pendulum):
     with pytest.raises(InvalidInputError, match="unknown baseline"):
         train_baseline("ppo", pendulum)
+
+
+def test_validation_keeps_a_curve_stops_on_a_plateau_and_restores_the_best(pendulum):
+    scores = iter([1.0, 3.0, 2.0, 2.5, 9.0])            # best at the 2nd validation, then two without a gain
+    probe = pendulum.observations[:8]
+    seen = []
+
+    def validate(policy):
+        seen.append(policy.act(probe))
+        return next(scores)
+
+    policy = train_baseline("bc", pendulum, steps=1000, seconds=600, batch_size=32, progress=False,
+                            validate=validate, validate_every=10, patience=2)
+    assert [row["step"] for row in policy.curve_] == [10, 20, 30, 40] and policy.stopped_ == "plateau"
+    assert policy.best_step_ == 20 and policy.steps_ == 40
+    np.testing.assert_allclose(policy.act(probe), seen[1], rtol=1e-6)     # the parameters of step 20, not 40
+    assert not np.allclose(seen[1], seen[3])
+    assert all(row["train_seconds"] <= policy.fit_time_ + 0.01 for row in policy.curve_)   # rounded to 0.01 s
+
+
+def test_validation_settings_are_checked(pendulum):
+    with pytest.raises(InvalidInputError):
+        train_baseline("bc", pendulum, steps=10, validate=lambda p: 0.0, validate_every=0, progress=False)
+    with pytest.raises(InvalidInputError):
+        train_baseline("bc", pendulum, steps=10, validate=lambda p: 0.0, patience=0, progress=False)
