@@ -241,7 +241,48 @@ class D3RLPolicy:
             actions = np.clip(actions, self.action_space_.low, self.action_space_.high)
         return actions[0] if single else actions
 
+    def save(self, path):
+        """Write the trained baseline to ``path`` (d3rlpy's ``.d3`` file: config and parameters) and its record
+        (budget, steps, seconds, curve, data) to ``path`` + ``.json``, each atomically. Load with
+        :func:`load_baseline`."""
+        import json
+
+        from .atomic import atomic_target
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_target(path) as tmp:
+            self.algo_.save(str(tmp))
+        record = {"name": self.name_, "fit_time": self.fit_time_, "steps": self.steps_, "budget": self.budget_,
+                  "curve": self.curve_, "stopped": self.stopped_, "best_step": self.best_step_,
+                  "env_id": self.env_id_, "dataset_id": self.dataset_id_, "max_return": self.max_return_}
+        with atomic_target(path.with_name(path.name + ".json")) as tmp:
+            tmp.write_text(json.dumps(record, indent=1) + "\n")
+        return path
+
     def observe(self, reward):
         """Take the rewards of the last step (the Decision Transformer conditions on them)."""
         if self.name_ == "dt":
             self._rewards = np.broadcast_to(np.asarray(reward, dtype=float), (len(self._wrappers),)).copy()
+
+
+def load_baseline(path, dataset):
+    """A baseline written by :meth:`D3RLPolicy.save`, for ``dataset`` (the data it was trained on).
+
+    Raises :class:`~dtp_course.errors.InvalidInputError` when a file is missing or the record names other data.
+    """
+    import json
+
+    d3rlpy = _import_d3rlpy()
+    path = Path(path)
+    record_path = path.with_name(path.name + ".json")
+    if not path.exists() or not record_path.exists():
+        raise InvalidInputError(f"no saved baseline at {path} (it needs {path.name} and {record_path.name})")
+    record = json.loads(record_path.read_text())
+    if record["dataset_id"] != dataset.dataset_id:
+        raise InvalidInputError(f"{path} was trained on {record['dataset_id']!r}, not {dataset.dataset_id!r}")
+    _quiet_d3rlpy()
+    policy = D3RLPolicy(record["name"], d3rlpy.load_learnable(str(path), device="cpu:0"), dataset,
+                        fit_time=record["fit_time"], steps=record["steps"], budget=record["budget"])
+    policy.curve_, policy.stopped_, policy.best_step_ = record["curve"], record["stopped"], record["best_step"]
+    return policy

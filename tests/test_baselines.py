@@ -65,3 +65,20 @@ def test_validation_settings_are_checked(pendulum):
         train_baseline("bc", pendulum, steps=10, validate=lambda p: 0.0, validate_every=0, progress=False)
     with pytest.raises(InvalidInputError):
         train_baseline("bc", pendulum, steps=10, validate=lambda p: 0.0, patience=0, progress=False)
+
+
+def test_a_saved_baseline_loads_and_acts_the_same(pendulum, tmp_path):
+    from dtp_course.baselines import load_baseline
+
+    policy = train_baseline("bc", pendulum, steps=20, batch_size=32, progress=False,
+                            validate=lambda p: 0.0, validate_every=10)
+    path = policy.save(tmp_path / "bc.d3")
+    loaded = load_baseline(path, pendulum)
+    probe = pendulum.observations[:5]
+    np.testing.assert_allclose(loaded.act(probe), policy.act(probe), rtol=1e-6)
+    assert loaded.steps_ == policy.steps_ and loaded.curve_ == policy.curve_ and loaded.fit_time_ == policy.fit_time_
+    other = type("Other", (), {"dataset_id": "dtp/cartpole/medium-v0"})()
+    with pytest.raises(InvalidInputError, match="trained on"):
+        load_baseline(path, other)
+    with pytest.raises(InvalidInputError, match="no saved baseline"):
+        load_baseline(tmp_path / "missing.d3", pendulum)
