@@ -121,6 +121,7 @@ def _dataset_env(dataset_id):
 
 def _datasets_list(args):
     from .config import datasets_root
+    from .recipes import recipes
     from .store import is_on_disk, known_ids, list_datasets
 
     root = datasets_root()
@@ -128,6 +129,9 @@ def _datasets_list(args):
     print(f"datasets in {root}")
     for dataset_id in list_datasets():
         status = "on disk" if is_on_disk(dataset_id) else "made on first use"
+        recipe = recipes().get(dataset_id)
+        if status != "on disk" and recipe is not None and recipe.missing():
+            status = f"needs {recipe.missing()[0].name}"
         source = "dtp-course" if dataset_id in ours else "minari"
         print(f"  {dataset_id:40s} {status:18s} {source}")
 

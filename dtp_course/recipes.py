@@ -56,6 +56,8 @@ class DatasetRecipe:
         Seed of the reference episodes (default ``seed + 1_000_000``).
     references : (float, float), optional
         Fixed ``(ref_min_score, ref_max_score)`` instead of measured ones (kitchen: 0 and 4 tasks, as D4RL).
+    requires : tuple of Path
+        Committed files the recipe is made from (the SAC exports); :meth:`missing` names those not there.
     """
 
     dataset_id: str
@@ -72,6 +74,11 @@ class DatasetRecipe:
     reference_episodes: tuple = (REFERENCE_EPISODES, REFERENCE_EPISODES)
     reference_seed: Optional[int] = None
     references: Optional[tuple] = None
+    requires: tuple = ()
+
+    def missing(self):
+        """The required files that do not exist (empty when the recipe can be made)."""
+        return [path for path in self.requires if not path.exists()]
 
 
 @functools.cache
@@ -190,6 +197,7 @@ def recipes():
                     concatenate=(f"dtp/{robot}/medium-v1", f"dtp/{robot}/expert-v1") if kind == "medium-expert" else (),
                     reference_episodes=(REFERENCE_EPISODES, 5),
                     reference_seed=seed + 1_000_000,
+                    requires=sac_datasets.required_files(robot),
                 )
 
     def _maze2d_recipes():

@@ -100,6 +100,9 @@ def make_dataset(dataset_id, overwrite=False, progress=True):
     recipe = _recipe(dataset_id)
     if recipe is None:
         raise UnknownDatasetError(f"dtp-course cannot make {dataset_id!r}. It can make: {', '.join(known_ids())}")
+    if recipe.missing():
+        raise DatasetUnavailableError(f"{dataset_id} is made from {recipe.missing()[0]}, which is not there yet (the SAC "
+                       "demonstrator's export: see data/cards/locomotion.md)")
     root = datasets_root()
     for part in recipe.concatenate:  # made first, each under its own lock
         if not is_on_disk(part):

@@ -164,3 +164,17 @@ def test_empty_dataset_is_refused():
     with pytest.raises(InvalidInputError, match="is empty"):
         OfflineDataset.from_arrays(np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0, bool),
                                    spaces.Discrete(2))
+
+
+def test_a_recipe_whose_files_are_missing_says_so_and_makes_nothing(store, monkeypatch, tmp_path):
+    from dataclasses import replace
+
+    from dtp_course import store as store_module
+    from dtp_course.errors import DatasetUnavailableError
+
+    recipe = replace(store_module._recipe("dtp/cartpole/medium-v0"), requires=(tmp_path / "absent-sac.npz",))
+    assert recipe.missing() == [tmp_path / "absent-sac.npz"]
+    monkeypatch.setattr(store_module, "_recipe", lambda dataset_id: recipe)
+    with pytest.raises(DatasetUnavailableError, match="absent-sac.npz"):
+        make_dataset("dtp/cartpole/medium-v0", progress=False)
+    assert not store.exists() or not any(store.rglob("*.hdf5"))

@@ -24,7 +24,7 @@ import numpy as np
 from ..config import REPO_ROOT, pick
 from ..errors import DTPError
 
-__all__ = ["SACActor", "make_episodes", "summary", "DATA_STEPS", "QUICK_DATA_STEPS"]
+__all__ = ["SACActor", "make_episodes", "summary", "required_files", "DATA_STEPS", "QUICK_DATA_STEPS"]
 
 DEMONSTRATORS = REPO_ROOT / "data" / "demonstrators"
 DATA_STEPS = 1_000_000        # medium and expert, as D4RL
@@ -37,6 +37,11 @@ def _paths(robot):
         raise DTPError(f"no SAC run for {robot!r}: use one of {', '.join(ROBOTS)}")
     prefix = DEMONSTRATORS / f"{robot}-sac"
     return prefix.with_suffix(".npz"), prefix.with_suffix(".json"), DEMONSTRATORS / f"{robot}-sac-replay.npz"
+
+
+def required_files(robot):
+    """The committed files ``dtp/<robot>/*-v1`` are made from: actors, summary, replay prefix."""
+    return _paths(robot)
 
 
 def summary(robot):
