@@ -1,6 +1,7 @@
 """The experiment grids: settings, resumable CSVs, stale rows, and models shared by a dataset's cells."""
 
 import importlib
+import json
 from types import SimpleNamespace
 
 import numpy as np
@@ -232,3 +233,22 @@ def test_test_grid_refuses_to_start_before_its_validation_grid(tmp_path, monkeyp
     monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
     with pytest.raises(DTPError, match="table1-validation"):
         grids.table1_test_cells([0, 1, 2])
+
+
+def test_a_neural_cell_validates_while_training_keeps_its_model_and_reads_it_back(store, monkeypatch):
+    pytest.importorskip("d3rlpy")
+    from dtp_course import baselines
+
+    cell = {"dataset_id": PENDULUM, "algorithm": "bc", "seed": 0}
+    settings_used = cell_settings(cell)
+    assert settings_used["validate_every"] and settings_used["patience"]     # the budget validates
+    row = grid.run_cell(cell)
+    curve = json.loads(row["curve"])
+    assert curve and all(point["step"] % settings_used["validate_every"] == 0 for point in curve)
+    assert row["stopped"] in ("steps", "seconds", "plateau") and 0 < row["gradient_steps"] <= settings_used["steps"]
+    assert row["best_step"] in [point["step"] for point in curve]
+
+    calls = []
+    monkeypatch.setattr(baselines, "train_baseline", lambda *a, **k: calls.append(a))
+    again = grid.run_cell(cell)                                              # the kept model, not a new run
+    assert calls == [] and again["fit_seconds"] == row["fit_seconds"] and again["curve"] == row["curve"]

@@ -85,8 +85,10 @@ def cell_settings(cell):
     """The full settings a cell's policy is built with: the defaults, then the cell's overrides."""
     algorithm, overrides = Algorithm.parse(cell["algorithm"]), cell_overrides(cell)
     if algorithm.neural in S.NEURAL:
-        budget = S.NEURAL[algorithm.neural]
-        return {"top": budget.top, "steps": budget.steps, "seconds": budget.seconds, **overrides}
+        budget = S.neural_budget(algorithm.neural)
+        return {"top": budget.top, "steps": budget.steps, "seconds": budget.seconds,
+                "validate_every": budget.validate_every, "patience": budget.patience,
+                "validate_episodes": budget.validate_episodes, **overrides}
     if algorithm.neural == "iql":
         budget = S.iql_budget()
         return {"steps": budget.steps, "seconds": budget.seconds, **overrides}
@@ -206,11 +208,7 @@ def cell_policy(dataset, cell, memo=None, n_jobs=None):
     memo = memo or FitMemo()
     algorithm, settings, seed = Algorithm.parse(cell["algorithm"]), cell_settings(cell), cell["seed"]
     if algorithm.neural in S.NEURAL:
-        from ..baselines import train_baseline
-        from ..dataset import top_episodes
-
-        policy = train_baseline(algorithm.neural, top_episodes(dataset, settings["top"]), steps=settings["steps"],
-                                seconds=settings["seconds"], seed=seed, progress=False)
+        policy = trained_baseline(dataset, algorithm.neural, settings, seed)
         return policy, policy.fit_time_
     budget = {k: settings.pop(k) for k in ("steps", "seconds") if k in settings}
     critic = None
@@ -234,6 +232,47 @@ def cell_policy(dataset, cell, memo=None, n_jobs=None):
     from ..guided import CriticGuided
 
     return CriticGuided(tree, critic, seed=seed, **guided), tree.fit_time_ + critic.fit_time_
+
+
+def baseline_path(dataset, name, settings, seed):
+    """Where a grid keeps the trained baseline ``name`` with ``settings`` on ``dataset`` (beside the tree fits)."""
+    import hashlib
+
+    from ..dataset import content_hash
+    from ..fit_cache import models_root
+
+    key = json.dumps({"data": content_hash(dataset), "name": name, "settings": settings, "seed": seed},
+                     sort_keys=True)
+    digest = hashlib.sha256(key.encode()).hexdigest()[:20]
+    return models_root() / f"{dataset.dataset_id.replace('/', '_')}-{name}-{digest}.d3"
+
+
+def trained_baseline(dataset, name, settings, seed):
+    """The d3rlpy baseline of a cell: read back if a grid trained it before, else trained and kept.
+
+    With ``validate_every`` in ``settings`` it is scored every that many gradient steps on the first
+    ``validate_episodes`` episodes of the validation block (never the test block), stops once ``patience``
+    scores in a row bring no gain or its ``seconds`` run out, and keeps the best validated parameters.
+    """
+    from ..baselines import load_baseline, train_baseline
+    from ..dataset import top_episodes
+    from ..evaluation import evaluate
+
+    path = baseline_path(dataset, name, settings, seed)
+    data = top_episodes(dataset, settings["top"])
+    if path.exists():
+        return load_baseline(path, data)
+    validate = None
+    if settings.get("validate_every"):
+        first = BLOCKS["validation"][0]
+        episodes = int(settings.get("validate_episodes") or 1)
+        validate = lambda policy: evaluate(policy, dataset, episodes=episodes, seed=first,  # noqa: E731
+                                           progress=False).mean_score
+    policy = train_baseline(name, data, steps=settings["steps"],
+                            seconds=settings["seconds"], seed=seed, progress=False, validate=validate,
+                            validate_every=settings.get("validate_every") or 1000, patience=settings.get("patience"))
+    policy.save(path)
+    return policy
 
 
 def cell_dataset(cell, datasets=None):
@@ -276,9 +315,18 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
             "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
             "score_d4rl": round(float(paper.d4rl_score(cell["dataset_id"], result.returns).mean()), 2),
-            "episodes": episodes, "data_sha256": content_hash(dataset), "quick_mode": quick_mode(),
+            "episodes": episodes, **_training_record(policy),
+            "data_sha256": content_hash(dataset), "quick_mode": quick_mode(),
             "machine": machine(), "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()),
             "date": time.strftime("%Y-%m-%d")}
+
+
+def _training_record(policy):
+    """A neural baseline's gradient steps, why it stopped, its best step and its validation curve (JSON)."""
+    if not hasattr(policy, "curve_"):
+        return {}
+    return {"gradient_steps": policy.steps_, "stopped": policy.stopped_ or "", "best_step": policy.best_step_,
+            "curve": json.dumps(policy.curve_)}
 
 
 # ----------------------------------------------------------------------------- the CSV

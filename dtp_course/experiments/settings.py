@@ -6,6 +6,7 @@ file, keep the measurements.
 """
 
 from dataclasses import dataclass, field
+from typing import Optional
 
 from ..config import pick
 
@@ -62,16 +63,30 @@ KITCHEN = DomainSettings(rwdtp=dict(p=1.0))
 class BaselineBudget:
     """A neural baseline's training budget: whichever of ``steps`` and ``seconds`` ends first.
 
-    ``top`` is the share of episodes kept by return ("%BC"; 1.0 keeps all).
+    ``top`` is the share of episodes kept by return ("%BC"; 1.0 keeps all). With ``validate_every`` the run
+    is scored every that many gradient steps on ``validate_episodes`` episodes of the validation block, stops
+    after ``patience`` scores without a gain, and keeps its best validated parameters.
     """
 
     steps: int
     seconds: float
     top: float = 1.0
+    validate_every: Optional[int] = None
+    patience: Optional[int] = None
+    validate_episodes: int = 10
 
 
-# d3rlpy baselines in the maze2d grid.
-NEURAL = {"bc": BaselineBudget(steps=10_000, seconds=300), "dt": BaselineBudget(steps=300, seconds=600)}
+# d3rlpy baselines in the maze2d grid: until the validation score stops improving (5 checks without a gain), at
+# most 20 minutes of training on this 2-core machine.
+NEURAL = {"bc": BaselineBudget(steps=1_000_000, seconds=1_200, validate_every=2_000, patience=5),
+          "dt": BaselineBudget(steps=1_000_000, seconds=1_200, validate_every=250, patience=5, validate_episodes=5)}
+QUICK_NEURAL = {"bc": BaselineBudget(steps=40, seconds=60, validate_every=20, patience=2, validate_episodes=1),
+                "dt": BaselineBudget(steps=20, seconds=60, validate_every=10, patience=2, validate_episodes=1)}
+
+
+def neural_budget(name):
+    """The budget of baseline ``name`` ("bc" or "dt") in this mode."""
+    return pick(NEURAL, QUICK_NEURAL)[name]
 # The appendix's critic-guided trees: an IQL critic trained within this budget per dataset and seed picks the
 # best of N actions sampled around the tree's action. The step cap binds (about 10 steps/s here).
 IQL_BUDGET = BaselineBudget(steps=5_000, seconds=3_600)
