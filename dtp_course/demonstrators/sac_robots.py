@@ -316,13 +316,27 @@ def replay_episodes(path, max_steps=None):
     return episodes
 
 
-def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
+def _choose_medium(spec, rows, actors, expert_step, expert_return, episodes, candidates):
+    """The medium actor: of the ``candidates`` checkpoints before the expert whose training-time evaluation
+    (5 episodes) lies closest to ``MEDIUM_FRACTION`` of the expert's return, the one whose mean over
+    ``episodes`` noise-free episodes does. Five episodes are too few to pick it by: a checkpoint that
+    happened to score a third of the expert there may average a fifth."""
+    goal = MEDIUM_FRACTION * expert_return
+    earlier = [row for row in rows if row["step"] < expert_step] or rows[:1]
+    nearest = sorted(earlier, key=lambda row: abs(row["eval"] - goal))[:candidates]
+    scored = {row["step"]: _evaluate(spec, actors[row["step"]], episodes) for row in nearest}
+    step = min(scored, key=lambda s: (abs(scored[s][0] - goal), s))
+    return step, scored[step]
+
+
+def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
     """Choose a run's expert and medium checkpoints and write the small files the datasets are made from.
 
     * **expert**: of the ``candidates`` checkpoints with the best training-time evaluations (5 episodes each),
       the one with the best mean return over ``episodes`` noise-free episodes (env seeds ``CARD_SEED + i``);
-    * **medium**: the first checkpoint whose training-time evaluation reached ``MEDIUM_FRACTION`` of the
-      expert's return, evaluated the same way;
+    * **medium**: of the ``candidates`` checkpoints before the expert whose training-time evaluations lie closest
+      to ``MEDIUM_FRACTION`` of the expert's return, the one whose re-evaluated mean lies closest
+      (:func:`_choose_medium`), evaluated the same way;
     * **replay**: every transition the run stored before the medium checkpoint, actions as taken.
 
     Writes, each atomically, into ``destination`` (default ``data/demonstrators/``):
@@ -345,9 +359,8 @@ def export(robot, candidates=3, episodes=CARD_EPISODES, destination=None):
         scored[row["step"]] = _evaluate(spec, actors[row["step"]], episodes)
     expert_step = max(scored, key=lambda step: scored[step][0])
     expert_return = scored[expert_step][0]
-    reached = [row["step"] for row in rows if row["eval"] >= MEDIUM_FRACTION * expert_return]
-    medium_step = reached[0] if reached and reached[0] < expert_step else rows[0]["step"]
-    medium_return, medium_std = _evaluate(spec, actors[medium_step], episodes)
+    medium_step, (medium_return, medium_std) = _choose_medium(spec, rows, actors, expert_step, expert_return,
+                                                              episodes, candidates)
 
     destination = Path(destination) if destination is not None else DEMONSTRATORS
     prefix = destination / f"{robot}-sac"
