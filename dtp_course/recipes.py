@@ -144,30 +144,39 @@ def recipes():
     }
 
 
-    def _locomotion_recipes():
+    def _robot_recipes(version, kinds, seed_base, make_expert, build, about, requires=lambda robot: ()):
+        """The four datasets of each robot in one version: ``dtp/<robot>/<kind>-<version>``."""
         names = {"hopper": _HOPPER_NAMES, "halfcheetah": _CHEETAH_NAMES, "walker2d": _WALKER_NAMES}
         for robot_index, (robot, spec) in enumerate(locomotion.ROBOTS.items()):
-            seed = 10_000 * (robot_index + 3)
-            for kind, what in _LOCOMOTION_KINDS.items():
+            seed = seed_base * (robot_index + 3)
+            for kind, what in kinds.items():
                 yield DatasetRecipe(
-                    dataset_id=f"dtp/{robot}/{kind}-v0",
+                    dataset_id=f"dtp/{robot}/{kind}-{version}",
                     env_id=spec.env_id,
-                    make_expert=partial(locomotion.Demonstrator, robot, "expert"),
+                    make_expert=make_expert(robot),
                     seed=seed,
-                    description=f"{spec.env_id}, {kind}: {what} Linear policies trained here by ARS "
-                                f"(data/demonstrators/{robot}-ars.json); action noise std "
-                                f"{locomotion.ACTION_NOISE[robot]}.",
+                    description=f"{spec.env_id}, {kind}: {what} {about(robot)}",
                     observation_names=names[robot],
-                    build=None if kind == "medium-expert" else partial(locomotion.make_episodes, robot, kind),
-                    concatenate=(f"dtp/{robot}/medium-v0", f"dtp/{robot}/expert-v0") if kind == "medium-expert" else (),
+                    build=None if kind == "medium-expert" else build(robot, spec.env_id, kind),
+                    concatenate=((f"dtp/{robot}/medium-{version}", f"dtp/{robot}/expert-{version}")
+                                 if kind == "medium-expert" else ()),
                     reference_episodes=(REFERENCE_EPISODES, 5),
                     reference_seed=seed + 1_000_000,
+                    requires=requires(robot),
                 )
 
+    def _locomotion_recipes():
+        """Version 0: from the linear ARS policies (kept until every lesson reads version 1)."""
+        return _robot_recipes(
+            "v0", _LOCOMOTION_KINDS, 10_000,
+            make_expert=lambda robot: partial(locomotion.Demonstrator, robot, "expert"),
+            build=lambda robot, env_id, kind: partial(locomotion.make_episodes, robot, kind),
+            about=lambda robot: (f"Linear policies trained here by ARS (data/demonstrators/{robot}-ars.json); "
+                                 f"action noise std {locomotion.ACTION_NOISE[robot]}."))
 
     _SAC_KINDS = {
-        "medium": "1M steps of the medium SAC actor (the run's first evaluation at >= 1/3 of the expert's return), "
-                  "actions sampled from its Gaussian.",
+        "medium": "1M steps of the medium SAC actor (about a third of the expert's return; how it is chosen: "
+                  "data/cards/locomotion.md), actions sampled from its Gaussian.",
         "medium-replay": "every transition the SAC run stored in its replay buffer before the medium actor, actions "
                          "as taken (uniform random for the first 10k steps).",
         "medium-expert": "the medium dataset's episodes followed by the expert dataset's.",
@@ -176,29 +185,17 @@ def recipes():
     }
 
     def _sac_locomotion_recipes():
-        """Version 1 of the locomotion sets: D4RL's definitions, from the SAC runs (data/demonstrators/*-sac*)."""
+        """Version 1: D4RL's definitions, from the SAC runs (data/demonstrators/*-sac*)."""
         from .demonstrators import sac_datasets
 
-        names = {"hopper": _HOPPER_NAMES, "halfcheetah": _CHEETAH_NAMES, "walker2d": _WALKER_NAMES}
-        for robot_index, (robot, spec) in enumerate(locomotion.ROBOTS.items()):
-            seed = 100_000 * (robot_index + 3)
-            for kind, what in _SAC_KINDS.items():
-                yield DatasetRecipe(
-                    dataset_id=f"dtp/{robot}/{kind}-v1",
-                    env_id=spec.env_id,
-                    make_expert=partial(sac_datasets.SACActor, robot, "expert", sample=False),
-                    seed=seed,
-                    description=f"{spec.env_id}, {kind}: {what} One SAC run trained here "
-                                f"(data/demonstrators/{robot}-sac.json, data/cards/locomotion.md). Expert "
-                                "reference: the expert actor without sampling noise.",
-                    observation_names=names[robot],
-                    build=None if kind == "medium-expert" else partial(sac_datasets.make_episodes, robot,
-                                                                       spec.env_id, kind),
-                    concatenate=(f"dtp/{robot}/medium-v1", f"dtp/{robot}/expert-v1") if kind == "medium-expert" else (),
-                    reference_episodes=(REFERENCE_EPISODES, 5),
-                    reference_seed=seed + 1_000_000,
-                    requires=sac_datasets.required_files(robot),
-                )
+        return _robot_recipes(
+            "v1", _SAC_KINDS, 100_000,
+            make_expert=lambda robot: partial(sac_datasets.SACActor, robot, "expert", sample=False),
+            build=lambda robot, env_id, kind: partial(sac_datasets.make_episodes, robot, env_id, kind),
+            about=lambda robot: (f"One SAC run trained here (data/demonstrators/{robot}-sac.json, "
+                                 "data/cards/locomotion.md). Expert reference: the expert actor without sampling "
+                                 "noise."),
+            requires=sac_datasets.required_files)
 
     def _maze2d_recipes():
         for maze_index, maze in enumerate(maze2d.MAZES):
