@@ -5,6 +5,7 @@
     dtp-course train rwdtp|rcdtp ID --out FILE [--n-estimators K] [--max-depth D] [--gamma G] [--p P] [--seed S]
     dtp-course evaluate FILE [--dataset ID] [--episodes N] [--seed S] [--target-return R]
     dtp-course demonstrators train hopper|halfcheetah|walker2d [--steps N] [--seed S] [--resume]
+    dtp-course demonstrators export ROBOT
     dtp-course demonstrators show ROBOT
     dtp-course reproduce GRID [--seeds 0 1 2 3 4] [--out CSV] [--algorithm ...] [--dataset ...]
 
@@ -216,6 +217,13 @@ def _demonstrators_train(args):
     print(f"checkpoints in {sac_robots.checkpoint_dir(args.robot)}")
 
 
+def _demonstrators_export(args):
+    from .demonstrators import sac_robots
+
+    summary = sac_robots.export(args.robot)
+    print(json.dumps(summary, indent=2))
+
+
 def _demonstrators_show(args):
     from .demonstrators import locomotion, sac_robots
 
@@ -326,6 +334,11 @@ def build_parser():
     train_demo.add_argument("--seed", type=_int(0), help="seed (default 0; a resumed run keeps its own)")
     train_demo.add_argument("--resume", action="store_true", help="continue the run's checkpoint")
     train_demo.set_defaults(run=_demonstrators_train)
+    export_demo = demonstrators_commands.add_parser(
+        "export", help="choose a SAC run's expert and medium actors and write the files its v1 datasets are made "
+                       "from (data/demonstrators/<robot>-sac*)")
+    export_demo.add_argument("robot", choices=ROBOT_NAMES)
+    export_demo.set_defaults(run=_demonstrators_export)
     show = demonstrators_commands.add_parser("show", help="print a robot's ARS summary and its SAC run's state")
     show.add_argument("robot", choices=ROBOT_NAMES)
     show.set_defaults(run=_demonstrators_show)

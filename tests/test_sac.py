@@ -134,3 +134,15 @@ def test_the_sac_dataset_actor_samples_reproducibly():
     assert np.array_equal(clean(observation), clean(observation)) and np.all(np.abs(clean(observation)) <= 1)
     with pytest.raises(DTPError):
         SACActor("halfcheetah", "best")
+
+
+def test_export_without_a_run_is_one_line(tmp_path, monkeypatch, capsys):
+    from dtp_course.cli import main
+    from dtp_course.demonstrators import sac_robots
+
+    monkeypatch.setattr(sac_robots, "CHECKPOINTS", tmp_path / "checkpoints")
+    assert main(["demonstrators", "export", "hopper"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no SAC run to export" in err[0] and not (tmp_path / "checkpoints").exists()
+    assert main(["demonstrators", "export", "ant"]) == 2          # an unknown robot: argparse's one line
+    assert "invalid choice" in capsys.readouterr().err

@@ -349,6 +349,9 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
 
     spec = _robot(robot)
     folder = checkpoint_dir(robot)
+    if not (folder / "curve.csv").exists() or not (folder / "checkpoint.npz").exists():
+        raise DTPError(f"{folder} holds no SAC run to export (it needs curve.csv and checkpoint.npz): "
+                       f"run `dtp-course demonstrators train {robot}` first")
     with open(folder / "curve.csv", newline="") as handle:
         rows = [{"step": int(r["step"]), "eval": float(r["eval_return_mean"])} for r in csv.DictReader(handle)]
     if len(rows) < 2:
