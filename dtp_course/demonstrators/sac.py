@@ -495,11 +495,15 @@ def _actor_arrays(actor):
     return {f"{i}/{name}": layer[name] for i, layer in enumerate(actor) for name in ("w", "b")}
 
 
-def load_actor(path):
-    """The actor saved by :func:`train_sac` (``actors/step_*.npz``) or a committed demonstrator file."""
+def load_actor(path, prefix=""):
+    """The actor saved by :func:`train_sac` (``actors/step_*.npz``) or a committed demonstrator file.
+
+    ``prefix`` selects one actor of a file holding several (``"expert/"`` in ``<robot>-sac.npz``).
+    """
     with np.load(path) as data:
-        n = len({key.split("/")[0] for key in data.files if key[0].isdigit()})
-        return [{"w": data[f"{i}/w"], "b": data[f"{i}/b"]} for i in range(n)]
+        n = len({key[len(prefix):].split("/")[0] for key in data.files
+                 if key.startswith(prefix) and key[len(prefix):][:1].isdigit()})
+        return [{"w": data[f"{prefix}{i}/w"], "b": data[f"{prefix}{i}/b"]} for i in range(n)]
 
 
 def _write_curve(path, rows):

@@ -76,10 +76,10 @@ class SACActor:
         path = _paths(self.robot)[0]
         if not path.exists():
             raise DTPError(f"{path} is missing: export the SAC run first")
-        with np.load(path) as data:
-            n = len({key.split("/")[1] for key in data.files if key.startswith(f"{self.level}/")})
-            self._actor = [{"w": data[f"{self.level}/{i}/w"].astype(np.float64),
-                            "b": data[f"{self.level}/{i}/b"].astype(np.float64)} for i in range(n)]
+        from .sac import load_actor
+
+        self._actor = [{name: array.astype(np.float64) for name, array in layer.items()}
+                       for layer in load_actor(path, prefix=f"{self.level}/")]
 
     def start_episode(self, rng):
         self._rng = rng

@@ -307,7 +307,7 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     protocol = {}
     if cell.get("block"):
         protocol = {"block": cell["block"], "fit": cell.get("fit", 0), "first_env_seed": first_seed,
-                    "score_sem": round(float(np.std(result.normalized_scores, ddof=1) / np.sqrt(episodes)), 2)
+                    "score_sem": round(result.score_sem, 2)
                     if episodes > 1 else ""}
     return {"key": row_key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
             **protocol,
