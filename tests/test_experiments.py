@@ -56,6 +56,27 @@ def test_grid_writes_rows_and_resumes(store, tmp_path, monkeypatch):
     assert len(calls) == 1  # only the cell with new settings runs
 
 
+def _add_rows(out, writer, n):
+    for i in range(n):
+        grid.add_row(out, {"key": f"{writer}-{i}", "score": i})
+
+
+def test_two_processes_adding_rows_to_one_csv_keep_each_others_rows(tmp_path):
+    import multiprocessing
+
+    out = tmp_path / "grid.csv"
+    workers = [multiprocessing.get_context("fork").Process(target=_add_rows, args=(out, w, 40)) for w in "ab"]
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join()
+    keys = set(pd.read_csv(out)["key"])
+    assert keys == {f"{w}-{i}" for w in "ab" for i in range(40)}
+    grid.add_row(out, {"key": "a-0", "score": 99})  # the same key again replaces its row
+    frame = pd.read_csv(out)
+    assert len(frame) == 80 and frame.set_index("key").loc["a-0", "score"] == 99
+
+
 def test_rows_computed_on_other_data_are_refused_then_recomputed(store, tmp_path):
     cells = [{"dataset_id": PENDULUM, "algorithm": "rwdtp", "seed": 0, "n_estimators": 5, "max_depth": 3}]
     out = tmp_path / "grid.csv"

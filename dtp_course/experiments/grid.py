@@ -19,10 +19,14 @@ then carry ``block``, ``fit``, the standard error over the block's episodes (``s
 own ``data_sha256``. Cells without ``block`` keep the older scheme: their ``seed`` picks a block of 10 episodes.
 
 The CSV is rewritten whole, atomically (temporary file, then ``os.replace``)
-after every row: it is never torn, and only this process writes it.
+after every row, so it is never torn. Each new row is added under a lock on the CSV
+(:func:`add_row`: lock, read what is there now, add, write), so two grid processes
+writing one CSV side by side keep each other's rows.
 """
 
+import contextlib
 import csv
+import fcntl
 import json
 import os
 import re
@@ -352,6 +356,28 @@ def write_rows(path, rows):
         os.fsync(handle.fileno())
 
 
+@contextlib.contextmanager
+def _csv_lock(path):
+    """An exclusive lock on the CSV ``path`` (a ``.<name>.lock`` file beside it), held for one read-add-write."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path.with_name(f".{path.name}.lock"), "w") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def add_row(path, row):
+    """Add ``row`` to the CSV ``path`` as it is on disk now (another process may have added rows since we read
+    it); a row already there with the same key is replaced. Returns the rows written."""
+    with _csv_lock(path):
+        rows = [r for r in read_rows(path) if r.get("key") != row.get("key")] + [row]
+        write_rows(path, rows)
+    return rows
+
+
 def stale_rows(cells, rows, datasets=None):
     """Keys of the rows of ``cells`` computed on other data than the data those cells now load."""
     from ..dataset import content_hash
@@ -401,10 +427,11 @@ def run_grid(cells, out, progress=True, on_stale="refuse", client=None):
                        f"now give (their data_sha256 differs or is missing). Re-run with --recompute-stale "
                        f"(the old rows move to {out.stem}_stale.csv), or write to another --out")
     if stale:
-        write_rows(out.with_name(f"{out.stem}_stale.csv"),
-                   read_rows(out.with_name(f"{out.stem}_stale.csv")) + [r for r in rows if r["key"] in stale])
-        rows = [r for r in rows if r["key"] not in stale]
-        write_rows(out, rows)
+        with _csv_lock(out):
+            write_rows(out.with_name(f"{out.stem}_stale.csv"),
+                       read_rows(out.with_name(f"{out.stem}_stale.csv")) + [r for r in rows if r["key"] in stale])
+            rows = [r for r in read_rows(out) if r["key"] not in stale]
+            write_rows(out, rows)
     done = {row["key"] for row in rows}
     todo, seen = [], set()
     for cell in cells:
@@ -420,8 +447,7 @@ def run_grid(cells, out, progress=True, on_stale="refuse", client=None):
 
         results = run_on_cluster(client, todo)
     for row in results:
-        rows.append(row)
-        write_rows(out, rows)
+        add_row(out, row)
         bar.update(1)
     bar.close()
     return pd.read_csv(out) if out.exists() else pd.DataFrame()
