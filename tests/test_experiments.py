@@ -254,6 +254,45 @@ def test_test_grid_refuses_to_start_before_its_validation_grid(tmp_path, monkeyp
     monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
     with pytest.raises(DTPError, match="table1-validation"):
         grids.table1_test_cells([0, 1, 2])
+    with pytest.raises(DTPError, match="racecar-validation"):
+        grids.racecar_cells([0, 1, 2])
+
+
+def test_racecar_cells_test_the_chosen_settings_on_every_track(tmp_path, monkeypatch):
+    from dtp_course.envs.tracks import TRACK_NAMES
+    from dtp_course.experiments import grids
+    from dtp_course.experiments.grid import row_key
+
+    monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
+    cells = grids.racecar_validation_cells()
+    assert {c["block"] for c in cells} == {"validation"} and not any("track" in c for c in cells)
+    scores = {row_key(c): 10.0 for c in cells}
+    best_rcdtp = next(c for c in cells if c.get("target") == "q100+10")
+    scores[row_key(best_rcdtp)] = 99.0
+    grid.write_rows(tmp_path / "racecar_validation.csv",
+                    [{"key": k, "block": "validation", "score": v} for k, v in scores.items()])
+    tests = grids.racecar_cells([0, 1, 2])
+    assert len(tests) == 4 * 3 * len(TRACK_NAMES)  # rwdtp, rcdtp, dtp-bc, dt x fits x tracks
+    assert {c["track"] for c in tests} == set(TRACK_NAMES) and {c["block"] for c in tests} == {"test"}
+    assert {c["target"] for c in tests if c["algorithm"] == "rcdtp"} == {"q100+10"}
+    assert {c["p"] for c in tests if c["algorithm"] == "rwdtp"} == {1.0}   # ties go to the earlier candidate
+    assert cell_settings(next(c for c in tests if c["algorithm"] == "dtp-bc"))["p"] == 0.0
+
+
+def test_a_track_cell_is_evaluated_on_its_track():
+    from dtp_course.envs import RACECAR_ID
+
+    class Data:
+        env_id = RACECAR_ID
+
+    make_env = grid.evaluation_env(Data(), {"track": "oval"})
+    env = make_env()
+    assert env.unwrapped.track.name == "oval"
+    env.close()
+    assert grid.evaluation_env(Data(), {}) is not None and grid.evaluation_env(Data(), {"track": ""}).__class__ is Data
+    with pytest.raises(InvalidInputError, match="unknown track"):
+        grid.evaluation_env(Data(), {"track": "monza"})
+    assert grid.gym_time_limit(RACECAR_ID) == 500 and grid.gym_time_limit("no/SuchEnv-v0") is None
 
 
 def test_a_neural_cell_validates_while_training_keeps_its_model_and_reads_it_back(store, monkeypatch):

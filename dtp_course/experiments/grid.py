@@ -43,7 +43,7 @@ from ..errors import DTPError, InvalidInputError
 from . import paper
 from . import settings as S
 
-CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target", "block", "fit")
+CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target", "block", "fit", "track")
 TREE_ALGORITHMS = ("rwdtp", "rcdtp", "dtp-bc")
 NEURAL_ALGORITHMS = ("bc", "dt", "iql")
 
@@ -306,23 +306,57 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     dataset = cell_dataset(cell, datasets)
     policy, fit_seconds = cell_policy(dataset, cell, memo, n_jobs=n_jobs)
     first_seed, episodes = evaluation_plan(cell)
-    result = evaluate(policy, dataset, episodes=episodes, seed=first_seed,
+    env = evaluation_env(dataset, cell)
+    result = evaluate(policy, env, episodes=episodes, seed=first_seed,
                       target_return=start_target(dataset, cell.get("target")), progress=False)
+    time_limit = gym_time_limit(dataset.env_id)
     protocol = {}
     if cell.get("block"):
         protocol = {"block": cell["block"], "fit": cell.get("fit", 0), "first_env_seed": first_seed,
                     "score_sem": round(result.score_sem, 2)
                     if episodes > 1 else ""}
     return {"key": row_key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
-            **protocol,
+            **protocol, **({"track": cell["track"]} if cell.get("track") else {}),
             "settings": json.dumps(cell_settings(cell), sort_keys=True),
             "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 1),
             "return_std": round(float(np.std(result.returns)), 1), "score": round(result.mean_score, 2),
             "score_d4rl": round(float(paper.d4rl_score(cell["dataset_id"], result.returns).mean()), 2),
-            "episodes": episodes, **_training_record(policy),
+            "episodes": episodes,
+            **({"early_end_rate": round(float(np.mean(result.lengths < time_limit)), 3)} if time_limit else {}),
+            **_training_record(policy),
             "data_sha256": content_hash(dataset), "quick_mode": quick_mode(),
             "machine": machine(), "threads": os.environ.get("OMP_NUM_THREADS", os.cpu_count()),
             "date": time.strftime("%Y-%m-%d")}
+
+
+def evaluation_env(dataset, cell):
+    """Where a cell is evaluated: its dataset's env, or (with ``track``) that env on another track.
+
+    The scores keep the dataset's references (random policy and demonstrator on the data's own track), so a
+    score on another track says how much of the training-track demonstrator's return the policy keeps there.
+    """
+    track = cell.get("track")
+    if not track:
+        return dataset
+    from functools import partial
+
+    import gymnasium as gym
+
+    from ..envs.tracks import make_track
+
+    make_track(track)  # refuses an unknown track in one line
+    return partial(gym.make, dataset.env_id, track=track)
+
+
+def gym_time_limit(env_id):
+    """The registered episode length of ``env_id`` (None if it has none): an episode shorter than it ended early
+    (a fall, a crash)."""
+    import gymnasium as gym
+
+    try:
+        return gym.spec(env_id).max_episode_steps
+    except Exception:  # an env id gymnasium does not know: no early-end column
+        return None
 
 
 def _training_record(policy):

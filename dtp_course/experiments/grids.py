@@ -13,6 +13,12 @@ The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
 
     table1-validation  candidates of both policies, validation block  -> results/table1_validation.csv
     table1-test        the chosen settings, 3 fits, test block         -> results/table1_test.csv
+
+and on the racecar (trained on one track, tested on all four):
+
+    racecar-validation  candidates of both policies, training track   -> results/racecar_validation.csv
+    racecar             the chosen settings, DTP-BC and DT; 3 fits,    -> results/racecar.csv
+                        50 test episodes on every track
 """
 
 from . import settings as S
@@ -115,6 +121,36 @@ def table1_test_cells(seeds=(0, 1, 2)):
     return test_cells(choose(rows, table1_validation_cells()), fits=tuple(seeds))
 
 
+RACECAR_DATA = "dtp/racecar/train-track-v0"
+RACECAR_RWDTP_CANDIDATES = ({"p": 1.0}, {"p": 4.0})
+
+
+def racecar_validation_cells(seeds=None):
+    """RWDTP's p and RCDTP's start-target rule, on the training track's validation block (``seeds`` unused)."""
+    from .protocol import RCDTP_TARGETS
+
+    base = {"dataset_id": RACECAR_DATA, "seed": 0, "block": "validation", "fit": 0}
+    return ([{**base, "algorithm": "rwdtp", **S.RACECAR.rwdtp, **candidate} for candidate in RACECAR_RWDTP_CANDIDATES]
+            + [{**base, "algorithm": "rcdtp", **S.RACECAR.rcdtp, "target": target} for target in RCDTP_TARGETS])
+
+
+def racecar_cells(seeds=(0, 1, 2)):
+    """The chosen RWDTP and RCDTP, DTP-BC and the Decision Transformer, each fitted on the data of every fit in
+    ``seeds`` (0: as stored, k: bootstrap resample k) and tested on every track's test block."""
+    from ..envs.tracks import TRACK_NAMES
+    from .grid import read_rows, results_dir
+    from .protocol import choose
+
+    chosen = choose(read_rows(results_dir() / GRIDS["racecar-validation"][1]), racecar_validation_cells(),
+                    validation_grid="racecar-validation")
+    settings = {"rwdtp": {**S.RACECAR.rwdtp, **chosen[(RACECAR_DATA, "rwdtp")]},
+                "rcdtp": {**S.RACECAR.rcdtp, **chosen[(RACECAR_DATA, "rcdtp")]},
+                "dtp-bc": dict(S.RACECAR.rwdtp), "dt": {}}
+    return [{"dataset_id": RACECAR_DATA, "seed": 0, "block": "test", "fit": fit, "track": track,
+             "algorithm": algorithm, **overrides}
+            for fit in seeds for algorithm, overrides in settings.items() for track in TRACK_NAMES]
+
+
 GRIDS = {
     "table1": (table1_cells, "table1.csv"),
     "delayed": (delayed_cells, "delayed_rewards.csv"),
@@ -126,5 +162,7 @@ GRIDS = {
     "kitchen": (kitchen_cells, "kitchen.csv"),
     "table1-validation": (table1_validation_cells, "table1_validation.csv"),
     "table1-test": (table1_test_cells, "table1_test.csv"),
+    "racecar-validation": (racecar_validation_cells, "racecar_validation.csv"),
+    "racecar": (racecar_cells, "racecar.csv"),
 }
 GRID_NAMES = tuple(GRIDS)

@@ -43,13 +43,14 @@ def validation_cells(dataset_ids):
     return cells
 
 
-def choose(rows, cells):
+def choose(rows, cells, validation_grid="table1-validation"):
     """The chosen overrides of each (dataset, algorithm): the best validation score among ``cells``' rows.
 
     Parameters
     ----------
     rows : list of dict, the validation CSV's rows
     cells : list of dict, the validation cells (their order breaks ties)
+    validation_grid : str, the grid that makes the rows (named in the error when some are missing)
 
     Returns
     -------
@@ -62,7 +63,7 @@ def choose(rows, cells):
     if missing:
         raise DTPError(f"{len(missing)} of {len(cells)} validation cells have no row yet (first: "
                        f"{missing[0]['dataset_id']} {missing[0]['algorithm']}); run "
-                       "`dtp-course reproduce table1-validation` to finish them")
+                       f"`dtp-course reproduce {validation_grid}` to finish them")
     chosen, best = {}, {}
     for cell in cells:
         group, score = (cell["dataset_id"], cell["algorithm"]), scores[row_key(cell)]

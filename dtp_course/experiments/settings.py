@@ -57,6 +57,10 @@ ADROIT = DomainSettings(rwdtp=dict(p=0.0, n_estimators=50), rwdtp_per_task={"ham
                         rcdtp=dict(n_estimators=300), rcdtp_target="capped")
 # Kitchen: p = 1, so the last task's steps keep weight (data/cards/kitchen.md).
 KITCHEN = DomainSettings(rwdtp=dict(p=1.0))
+# Racecar: 100 trees of depth 8 for RWDTP (gamma = 1), 300 of depth 6 for RCDTP; p and the start target are chosen
+# on validation episodes of the training track (grids.racecar_validation_cells; data/cards/racecar.md).
+RACECAR = DomainSettings(rwdtp=dict(gamma=1.0, n_estimators=100, max_depth=8),
+                         rcdtp=dict(n_estimators=300, max_depth=6))
 
 
 @dataclass(frozen=True)
