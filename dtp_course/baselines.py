@@ -22,6 +22,12 @@ import numpy as np
 from .errors import InvalidInputError
 
 ALGORITHMS = ("bc", "cql", "iql", "td3+bc", "dt")
+# The Decision Transformer's size and optimizer as in its paper (Chen et al., 2021, Gym experiments): embeddings of
+# 128 (one linear layer per input), 3 blocks of 1 head, AdamW with weight decay 1e-4 and gradients clipped at norm
+# 0.25. d3rlpy's default (two 256-unit layers per embedding) costs 3x as much per gradient step on this CPU
+# (1.05 s against 0.34 s, racecar, batch 64) and 2x per action. The paper's 10,000-step learning-rate warm-up is
+# left out: our budgets allow a few thousand steps, which would all be spent warming up.
+DT_ARCHITECTURE = "embed 128, 3 blocks x 1 head, AdamW wd 1e-4, clip 0.25"
 
 
 class _OutOfTime(Exception):
@@ -78,6 +84,13 @@ def _config(name, discrete, batch_size):
     if name not in table:
         kind = "discrete" if discrete else "continuous"
         raise InvalidInputError(f"no {name!r} baseline for {kind} actions; choose from {sorted(table)}")
+    if name == "dt":  # DT_ARCHITECTURE
+        from d3rlpy.models import VectorEncoderFactory
+        from d3rlpy.optimizers import AdamWFactory
+
+        return table[name](batch_size=batch_size, observation_scaler=scaler, num_layers=3, num_heads=1,
+                           encoder_factory=VectorEncoderFactory([128], exclude_last_activation=True),
+                           optim_factory=AdamWFactory(weight_decay=1e-4, clip_grad_norm=0.25))
     return table[name](batch_size=batch_size, observation_scaler=scaler)
 
 

@@ -137,7 +137,7 @@ def test_table1_rcdtp_starts_at_the_best_return_capped_at_the_expert(store, tmp_
     targets = []
     monkeypatch.setattr(importlib.import_module("dtp_course.evaluation"), "evaluate", lambda policy, dataset, target_return=None, **kw:
                         targets.append(target_return) or SimpleNamespace(mean_return=0.0, returns=[0.0],
-                                                                         mean_score=0.0))
+                                                                         mean_score=0.0, lengths=np.array([200])))
     cells = [{"dataset_id": PENDULUM, "algorithm": "rcdtp", "seed": 0, "n_estimators": 5, "max_depth": 3, **extra}
              for extra in ({}, {"target": "capped"})]
     frame = experiments.run_grid(cells, tmp_path / "grid.csv", progress=False)

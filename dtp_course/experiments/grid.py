@@ -89,10 +89,13 @@ def cell_settings(cell):
     """The full settings a cell's policy is built with: the defaults, then the cell's overrides."""
     algorithm, overrides = Algorithm.parse(cell["algorithm"]), cell_overrides(cell)
     if algorithm.neural in S.NEURAL:
+        from ..baselines import DT_ARCHITECTURE
+
         budget = S.neural_budget(algorithm.neural)
+        model = {"architecture": DT_ARCHITECTURE} if algorithm.neural == "dt" else {}  # names the model in the key
         return {"top": budget.top, "steps": budget.steps, "seconds": budget.seconds,
                 "validate_every": budget.validate_every, "patience": budget.patience,
-                "validate_episodes": budget.validate_episodes, **overrides}
+                "validate_episodes": budget.validate_episodes, **model, **overrides}
     if algorithm.neural == "iql":
         budget = S.iql_budget()
         return {"steps": budget.steps, "seconds": budget.seconds, **overrides}
