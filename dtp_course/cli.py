@@ -34,8 +34,9 @@ from .errors import DTPError
 # dtp_course.demonstrators.sac_robots.ROBOTS, dtp_course.demonstrators.locomotion.ROBOTS and
 # dtp_course.experiments.GRIDS.
 ROBOT_NAMES = ("halfcheetah", "hopper", "walker2d")
-GRID_NAMES = ("adroit", "delayed", "iql", "kitchen", "maze2d", "p-sweep", "racecar", "racecar-validation",
-              "table1", "table1-test", "table1-validation", "trees")
+GRID_NAMES = ("adroit", "adroit-test", "adroit-validation", "delayed", "iql", "kitchen", "kitchen-test",
+              "kitchen-validation", "maze2d", "p-sweep", "racecar-test", "racecar-validation", "table1", "table1-test",
+              "table1-validation", "trees")
 TREE_DEFAULTS = {"rwdtp": {"n_estimators": 100, "max_depth": 11}, "rcdtp": {"n_estimators": 1000, "max_depth": 6}}
 
 
@@ -347,7 +348,7 @@ def build_parser():
     reproduce = commands.add_parser("reproduce", help="run a paper experiment grid into a CSV (resumable)")
     reproduce.add_argument("grid", choices=GRID_NAMES)
     reproduce.add_argument("--seeds", type=_int(0), nargs="+", default=[0, 1, 2, 3, 4],
-                           help="seeds of the cells; for table1-test and racecar the fits (0 = the stored data, "
+                           help="seeds of the cells; for the -test grids the fits (0 = the stored data, "
                                 "k = bootstrap resample k); the -validation grids ignore them")
     reproduce.add_argument("--out", help="CSV to append to (default results/<grid>.csv)")
     reproduce.add_argument("--algorithm", nargs="+", help="only these algorithms (rwdtp, rcdtp, dtp-bc)")

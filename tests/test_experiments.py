@@ -258,7 +258,7 @@ def test_test_grid_refuses_to_start_before_its_validation_grid(tmp_path, monkeyp
         grids.racecar_cells([0, 1, 2])
 
 
-def test_racecar_cells_test_the_chosen_settings_on_every_track(tmp_path, monkeypatch):
+def test_racecar_test_cells_test_the_chosen_settings_on_every_track(tmp_path, monkeypatch):
     from dtp_course.envs.tracks import TRACK_NAMES
     from dtp_course.experiments import grids
     from dtp_course.experiments.grid import row_key
@@ -277,6 +277,35 @@ def test_racecar_cells_test_the_chosen_settings_on_every_track(tmp_path, monkeyp
     assert {c["target"] for c in tests if c["algorithm"] == "rcdtp"} == {"q100+10"}
     assert {c["p"] for c in tests if c["algorithm"] == "rwdtp"} == {1.0}   # ties go to the earlier candidate
     assert cell_settings(next(c for c in tests if c["algorithm"] == "dtp-bc"))["p"] == 0.0
+
+
+@pytest.mark.parametrize("name", ["kitchen", "adroit"])
+def test_kitchen_and_adroit_protocol_grids_choose_on_validation_then_test_three_fits(name, tmp_path, monkeypatch):
+    from dtp_course.errors import DTPError
+    from dtp_course.experiments import grids
+    from dtp_course.experiments.grid import row_key
+
+    monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
+    validation, test = grids.GRIDS[f"{name}-validation"][0], grids.GRIDS[f"{name}-test"][0]
+    with pytest.raises(DTPError, match=f"{name}-validation"):
+        test([0, 1, 2])
+    cells = validation()
+    assert {c["block"] for c in cells} == {"validation"} and not any("pen" in c["dataset_id"] for c in cells)
+    rwdtp = [c for c in cells if c["algorithm"] == "rwdtp"]
+    assert all(cell_settings(c)["gamma"] == 1.0 for c in rwdtp)
+    if name == "adroit":
+        assert {cell_settings(c)["n_estimators"] for c in rwdtp} == {50} and {c["p"] for c in rwdtp} == {0.0, 1.0, 4.0}
+        assert {cell_settings(c)["n_estimators"] for c in cells if c["algorithm"] == "rcdtp"} == {300}
+    last = {(c["dataset_id"], c["algorithm"]): c for c in cells}  # make each group's last candidate the best
+    rows = [{"key": row_key(c), "block": "validation", "score": 99.0 if last[(c["dataset_id"], c["algorithm"])] is c
+             else 1.0} for c in cells]
+    grid.write_rows(tmp_path / f"{name}_validation.csv", rows)
+    tests = test([0, 1, 2])
+    datasets = {c["dataset_id"] for c in cells}
+    assert len(tests) == len(datasets) * 3 * 3                     # rwdtp, rcdtp, dtp-bc x 3 fits
+    assert {c["p"] for c in tests if c["algorithm"] == "rwdtp"} == {4.0}
+    assert {c["target"] for c in tests if c["algorithm"] == "rcdtp"} == {"q100+10"}
+    assert all(cell_settings(c)["p"] == 0.0 for c in tests if c["algorithm"] == "dtp-bc")
 
 
 def test_a_track_cell_is_evaluated_on_its_track():

@@ -17,8 +17,11 @@ The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
 and on the racecar (trained on one track, tested on all four):
 
     racecar-validation  candidates of both policies, training track   -> results/racecar_validation.csv
-    racecar             the chosen settings, DTP-BC and DT; 3 fits,    -> results/racecar.csv
+    racecar-test        the chosen settings, DTP-BC and DT; 3 fits,    -> results/racecar_test.csv
                         50 test episodes on every track
+
+and the same pair on the kitchen (kitchen-validation, kitchen-test) and on Adroit door, hammer and relocate
+(adroit-validation, adroit-test).
 """
 
 from . import settings as S
@@ -121,34 +124,75 @@ def table1_test_cells(seeds=(0, 1, 2)):
     return test_cells(choose(rows, table1_validation_cells()), fits=tuple(seeds))
 
 
-RACECAR_DATA = "dtp/racecar/train-track-v0"
-RACECAR_RWDTP_CANDIDATES = ({"p": 1.0}, {"p": 4.0})
+def _protocol_grids(name, dataset_ids, base, rwdtp_candidates, rcdtp_targets=None, extra_test=None):
+    """The two grids of the held-out protocol on one domain: ``<name>-validation`` and ``<name>-test``.
 
-
-def racecar_validation_cells(seeds=None):
-    """RWDTP's p and RCDTP's start-target rule, on the training track's validation block (``seeds`` unused)."""
+    ``base(dataset_id, algorithm)`` gives the domain's fixed settings; ``extra_test(fits)`` adds test cells
+    beyond the tree policies (a neural baseline). Returns the two cell functions.
+    """
     from .protocol import RCDTP_TARGETS
 
-    base = {"dataset_id": RACECAR_DATA, "seed": 0, "block": "validation", "fit": 0}
-    return ([{**base, "algorithm": "rwdtp", **S.RACECAR.rwdtp, **candidate} for candidate in RACECAR_RWDTP_CANDIDATES]
-            + [{**base, "algorithm": "rcdtp", **S.RACECAR.rcdtp, "target": target} for target in RCDTP_TARGETS])
+    targets = RCDTP_TARGETS if rcdtp_targets is None else rcdtp_targets
+
+    def validation(seeds=None):
+        from .protocol import validation_cells
+
+        return validation_cells(dataset_ids(), rwdtp_candidates, targets, base=base)
+
+    def test(seeds=(0, 1, 2)):
+        from .grid import read_rows, results_dir
+        from .protocol import choose, test_cells
+
+        rows = read_rows(results_dir() / GRIDS[f"{name}-validation"][1])
+        chosen = choose(rows, validation(), validation_grid=f"{name}-validation")
+        return test_cells(chosen, fits=tuple(seeds), base=base) + (extra_test(tuple(seeds)) if extra_test else [])
+
+    validation.__doc__ = f"Candidate settings of both tree policies on {name}'s validation block (seeds unused)."
+    test.__doc__ = (f"{name}: the settings chosen on validation, fitted on the data of each fit in ``seeds`` "
+                    "(0: as stored, k: bootstrap resample k), on the test block.")
+    return validation, test
+
+
+# Racecar: chosen on the training track; every test cell is driven on each of the four tracks.
+RACECAR_DATA = "dtp/racecar/train-track-v0"
+
+
+def _racecar_base(dataset_id, algorithm):
+    return dict(S.RACECAR.rcdtp if algorithm == "rcdtp" else S.RACECAR.rwdtp)
+
+
+def _racecar_dt(fits):
+    return [{"dataset_id": RACECAR_DATA, "seed": 0, "block": "test", "fit": fit, "algorithm": "dt"} for fit in fits]
+
+
+racecar_validation_cells, _racecar_test_on_training_track = _protocol_grids(
+    "racecar", lambda: [RACECAR_DATA], _racecar_base, ({"p": 1.0}, {"p": 4.0}), extra_test=_racecar_dt)
 
 
 def racecar_cells(seeds=(0, 1, 2)):
     """The chosen RWDTP and RCDTP, DTP-BC and the Decision Transformer, each fitted on the data of every fit in
     ``seeds`` (0: as stored, k: bootstrap resample k) and tested on every track's test block."""
     from ..envs.tracks import TRACK_NAMES
-    from .grid import read_rows, results_dir
-    from .protocol import choose
 
-    chosen = choose(read_rows(results_dir() / GRIDS["racecar-validation"][1]), racecar_validation_cells(),
-                    validation_grid="racecar-validation")
-    settings = {"rwdtp": {**S.RACECAR.rwdtp, **chosen[(RACECAR_DATA, "rwdtp")]},
-                "rcdtp": {**S.RACECAR.rcdtp, **chosen[(RACECAR_DATA, "rcdtp")]},
-                "dtp-bc": dict(S.RACECAR.rwdtp), "dt": {}}
-    return [{"dataset_id": RACECAR_DATA, "seed": 0, "block": "test", "fit": fit, "track": track,
-             "algorithm": algorithm, **overrides}
-            for fit in seeds for algorithm, overrides in settings.items() for track in TRACK_NAMES]
+    return [{**cell, "track": track} for cell in _racecar_test_on_training_track(seeds) for track in TRACK_NAMES]
+
+
+# Kitchen: RWDTP's p (gamma = 1: the return counts the tasks still to do), the paper's K and D.
+kitchen_validation_cells, kitchen_test_cells = _protocol_grids(
+    "kitchen", lambda: [f"dtp/kitchen/{kind}-v0" for kind in KITCHEN_KINDS],
+    lambda dataset_id, algorithm: {} if algorithm == "rcdtp" else {"gamma": 1.0},
+    ({"p": 1.0}, {"p": 4.0}))
+
+
+# Adroit: RWDTP's K = 50 and p in {0, 1, 4}; RCDTP's K = 300 (S.ADROIT). Pen is left out: our pen demonstrator
+# does not solve the task (data/cards/adroit.md).
+def _adroit_base(dataset_id, algorithm):
+    return dict(S.ADROIT.rcdtp) if algorithm == "rcdtp" else {"gamma": 1.0, "n_estimators": S.ADROIT.rwdtp["n_estimators"]}
+
+
+adroit_validation_cells, adroit_test_cells = _protocol_grids(
+    "adroit", lambda: [f"dtp/{task}/expert-v0" for task in ADROIT_TASKS if task != "pen"], _adroit_base,
+    ({"p": 0.0}, {"p": 1.0}, {"p": 4.0}))
 
 
 GRIDS = {
@@ -163,6 +207,10 @@ GRIDS = {
     "table1-validation": (table1_validation_cells, "table1_validation.csv"),
     "table1-test": (table1_test_cells, "table1_test.csv"),
     "racecar-validation": (racecar_validation_cells, "racecar_validation.csv"),
-    "racecar": (racecar_cells, "racecar.csv"),
+    "racecar-test": (racecar_cells, "racecar_test.csv"),
+    "kitchen-validation": (kitchen_validation_cells, "kitchen_validation.csv"),
+    "kitchen-test": (kitchen_test_cells, "kitchen_test.csv"),
+    "adroit-validation": (adroit_validation_cells, "adroit_validation.csv"),
+    "adroit-test": (adroit_test_cells, "adroit_test.csv"),
 }
 GRID_NAMES = tuple(GRIDS)

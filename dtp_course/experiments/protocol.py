@@ -33,13 +33,23 @@ def locomotion_ids(robots=ROBOTS, kinds=KINDS):
     return [f"dtp/{robot}/{kind}-{DATA_VERSION}" for robot in robots for kind in kinds]
 
 
-def validation_cells(dataset_ids):
-    """Every candidate of RWDTP and RCDTP on each dataset, on the validation block, fitted on the stored data."""
+def _no_base(dataset_id, algorithm):
+    return {}
+
+
+def validation_cells(dataset_ids, rwdtp_candidates=RWDTP_CANDIDATES, rcdtp_targets=RCDTP_TARGETS, base=_no_base):
+    """Every candidate of RWDTP and RCDTP on each dataset, on the validation block, fitted on the stored data.
+
+    ``base(dataset_id, algorithm)`` gives the settings a domain fixes (K, D, gamma, ...); the candidates change
+    what is chosen (for RWDTP a dict of settings each, for RCDTP a start-target rule each).
+    """
     cells = []
     for dataset_id in dataset_ids:
-        base = {"dataset_id": dataset_id, "seed": 0, "block": "validation", "fit": 0}
-        cells += [{**base, "algorithm": "rwdtp", **candidate} for candidate in RWDTP_CANDIDATES]
-        cells += [{**base, "algorithm": "rcdtp", "target": target} for target in RCDTP_TARGETS]
+        cell = {"dataset_id": dataset_id, "seed": 0, "block": "validation", "fit": 0}
+        cells += [{**cell, "algorithm": "rwdtp", **base(dataset_id, "rwdtp"), **candidate}
+                  for candidate in rwdtp_candidates]
+        cells += [{**cell, "algorithm": "rcdtp", **base(dataset_id, "rcdtp"), "target": target}
+                  for target in rcdtp_targets]
     return cells
 
 
@@ -73,14 +83,19 @@ def choose(rows, cells, validation_grid="table1-validation"):
     return chosen
 
 
-def test_cells(chosen, fits=(0, 1, 2), with_dtp_bc=True):
-    """The chosen settings on the test block, one cell per fit (and DTP-BC at RWDTP's chosen gamma)."""
+def test_cells(chosen, fits=(0, 1, 2), with_dtp_bc=True, base=_no_base):
+    """The chosen settings on the test block, one cell per fit (and DTP-BC at RWDTP's chosen gamma).
+
+    ``base`` is the one :func:`validation_cells` was given, so a test cell is its validation cell's settings.
+    """
     cells = []
     for (dataset_id, algorithm), overrides in chosen.items():
-        base = {"dataset_id": dataset_id, "seed": 0, "block": "test"}
-        cells += [{**base, "algorithm": algorithm, "fit": fit, **overrides} for fit in fits]
+        cell = {"dataset_id": dataset_id, "seed": 0, "block": "test"}
+        cells += [{**cell, "algorithm": algorithm, "fit": fit, **base(dataset_id, algorithm), **overrides}
+                  for fit in fits]
         if with_dtp_bc and algorithm == "rwdtp":
-            cells += [{**base, "algorithm": "dtp-bc", "fit": fit, "gamma": overrides.get("gamma", 1.0)}
+            cells += [{**cell, "algorithm": "dtp-bc", "fit": fit, **base(dataset_id, "dtp-bc"),
+                       "gamma": overrides.get("gamma", base(dataset_id, "rwdtp").get("gamma", 1.0))}
                       for fit in fits]
     return cells
 
