@@ -13,6 +13,7 @@ Recipes hold *factories*: nothing is built when this module is read, and
 import functools
 from dataclasses import dataclass, field
 from functools import partial
+from itertools import product
 from typing import Callable, Optional
 
 import numpy as np
@@ -198,10 +199,11 @@ def recipes():
             requires=sac_datasets.required_files)
 
     def _maze2d_recipes():
-        for maze_index, maze in enumerate(maze2d.MAZES):
-            seed = 70_000 + 1_000 * maze_index
+        for (version, steps, first_seed), (maze_index, maze) in product(
+                (("v0", maze2d.DATA_STEPS, 70_000), ("v1", maze2d.D4RL_STEPS, 80_000)), enumerate(maze2d.MAZES)):
+            seed = first_seed + 1_000 * maze_index
             yield DatasetRecipe(
-                dataset_id=f"dtp/maze2d/{maze}-v0",
+                dataset_id=f"dtp/maze2d/{maze}-{version}",
                 env_id=maze2d.ENV_IDS[maze],
                 make_expert=partial(maze2d.MazePlanner, maze),
                 seed=seed,
@@ -209,9 +211,10 @@ def recipes():
                             f"{maze2d.GOAL_CELLS[maze]}, sparse reward): one continuing stream of a BFS + PD cell "
                             f"planner driving to random target cells with Gaussian action noise std "
                             f"{maze2d.ACTION_NOISE}, cut into {maze2d.EPISODE_STEPS[maze]}-step segments "
-                            "(the evaluation episode length). Observation (x, y, vx, vy), no goal.",
+                            f"(the evaluation episode length); {steps[maze]:,} steps in full mode"
+                            + (" (D4RL's size)" if version == "v1" else "") + ". Observation (x, y, vx, vy), no goal.",
                 observation_names=maze2d.OBSERVATION_NAMES,
-                build=partial(maze2d.make_episodes, maze),
+                build=partial(maze2d.make_episodes, maze, steps=steps),
                 reference_episodes=(50, 5),
                 reference_seed=seed + 1_000_000,
             )

@@ -279,8 +279,8 @@ def test_racecar_test_cells_test_the_chosen_settings_on_every_track(tmp_path, mo
     assert cell_settings(next(c for c in tests if c["algorithm"] == "dtp-bc"))["p"] == 0.0
 
 
-@pytest.mark.parametrize("name", ["kitchen", "adroit"])
-def test_kitchen_and_adroit_protocol_grids_choose_on_validation_then_test_three_fits(name, tmp_path, monkeypatch):
+@pytest.mark.parametrize("name", ["kitchen", "adroit", "maze2d"])
+def test_domain_protocol_grids_choose_on_validation_then_test_three_fits(name, tmp_path, monkeypatch):
     from dtp_course.errors import DTPError
     from dtp_course.experiments import grids
     from dtp_course.experiments.grid import row_key
@@ -292,7 +292,7 @@ def test_kitchen_and_adroit_protocol_grids_choose_on_validation_then_test_three_
     cells = validation()
     assert {c["block"] for c in cells} == {"validation"} and not any("pen" in c["dataset_id"] for c in cells)
     rwdtp = [c for c in cells if c["algorithm"] == "rwdtp"]
-    assert all(cell_settings(c)["gamma"] == 1.0 for c in rwdtp)
+    assert all(cell_settings(c)["gamma"] == 1.0 for c in rwdtp) or name == "maze2d"
     if name == "adroit":
         assert {cell_settings(c)["n_estimators"] for c in rwdtp} == {50} and {c["p"] for c in rwdtp} == {0.0, 1.0, 4.0}
         assert {cell_settings(c)["n_estimators"] for c in cells if c["algorithm"] == "rcdtp"} == {300}
@@ -302,9 +302,15 @@ def test_kitchen_and_adroit_protocol_grids_choose_on_validation_then_test_three_
     grid.write_rows(tmp_path / f"{name}_validation.csv", rows)
     tests = test([0, 1, 2])
     datasets = {c["dataset_id"] for c in cells}
-    assert len(tests) == len(datasets) * 3 * 3                     # rwdtp, rcdtp, dtp-bc x 3 fits
-    assert {c["p"] for c in tests if c["algorithm"] == "rwdtp"} == {4.0}
-    assert {c["target"] for c in tests if c["algorithm"] == "rcdtp"} == {"q100+10"}
+    neural = [c for c in tests if Algorithm.parse(c["algorithm"]).neural]
+    assert len(tests) - len(neural) == len(datasets) * 3 * 3       # rwdtp, rcdtp, dtp-bc x 3 fits
+    assert {c["p"] for c in tests if c["algorithm"] == "rwdtp"} == {last_rwdtp["p"] for last_rwdtp in
+                                                                     [c for c in last.values() if c["algorithm"] == "rwdtp"]}
+    assert {c["target"] for c in tests if c["algorithm"] == "rcdtp"} == {"q100+400" if name == "maze2d" else "q100+10"}
+    if name == "maze2d":   # %BC on the top 10 % and all, and DT, 3 fits each per maze; all on the test block
+        assert sorted((c["algorithm"], c.get("top")) for c in neural if "umaze" in c["dataset_id"]) == \
+            sorted([("bc", 0.1), ("bc", 1.0), ("dt", None)] * 3)
+        assert {c["block"] for c in neural} == {"test"}
     assert all(cell_settings(c)["p"] == 0.0 for c in tests if c["algorithm"] == "dtp-bc")
 
 

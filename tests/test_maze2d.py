@@ -111,3 +111,13 @@ def test_top_episodes_rounds_up_and_breaks_ties_by_order():
 def test_top_episodes_rejects_fractions_outside_0_1(fraction):
     with pytest.raises(InvalidInputError, match="fraction must be in"):
         top_episodes(_dataset_with_returns([1.0, 2.0]), fraction)
+
+
+def test_the_v1_mazes_have_d4rls_sizes_and_their_own_seeds():
+    from dtp_course.recipes import recipes
+
+    assert maze2d.D4RL_STEPS == {"umaze": 1_000_000, "medium": 2_000_000, "large": 4_000_000}
+    for maze in maze2d.MAZES:
+        v0, v1 = recipes()[f"dtp/maze2d/{maze}-v0"], recipes()[f"dtp/maze2d/{maze}-v1"]
+        assert v0.build.keywords["steps"] is maze2d.DATA_STEPS and v1.build.keywords["steps"] is maze2d.D4RL_STEPS
+        assert v0.seed != v1.seed and f"{maze2d.D4RL_STEPS[maze]:,} steps" in v1.description

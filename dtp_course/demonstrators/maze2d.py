@@ -181,15 +181,17 @@ def cut_stream(stream, episode_steps):
             for index, start in enumerate(range(0, n, episode_steps))]
 
 
-DATA_STEPS = {"umaze": 150_000, "medium": 240_000, "large": 320_000}   # D4RL: 1M / 2M / 4M
+DATA_STEPS = {"umaze": 150_000, "medium": 240_000, "large": 320_000}   # the v0 sets
+D4RL_STEPS = {"umaze": 1_000_000, "medium": 2_000_000, "large": 4_000_000}  # the v1 sets: D4RL's sizes
 QUICK_SEGMENTS = 10                                                   # quick mode: 10 evaluation lengths
 
 
-def make_episodes(maze, seed, progress=True):
-    """Episodes of ``dtp/maze2d/<maze>-v0``: the planner stream cut into evaluation-length segments."""
+def make_episodes(maze, seed, progress=True, steps=DATA_STEPS):
+    """Episodes of ``dtp/maze2d/<maze>-v0`` (``steps=DATA_STEPS``) or ``-v1`` (``steps=D4RL_STEPS``): the planner
+    stream of ``steps[maze]`` steps (quick mode: 10 evaluation lengths) cut into evaluation-length segments."""
     from ..config import pick
 
-    n_steps = pick(DATA_STEPS[maze], QUICK_SEGMENTS * EPISODE_STEPS[maze])
+    n_steps = pick(steps[maze], QUICK_SEGMENTS * EPISODE_STEPS[maze])
     return cut_stream(run_stream(maze, n_steps, seed, progress=progress), EPISODE_STEPS[maze])
 
 

@@ -20,8 +20,8 @@ and on the racecar (trained on one track, tested on all four):
     racecar-test        the chosen settings, DTP-BC and DT; 3 fits,    -> results/racecar_test.csv
                         50 test episodes on every track
 
-and the same pair on the kitchen (kitchen-validation, kitchen-test) and on Adroit door, hammer and relocate
-(adroit-validation, adroit-test).
+and the same pair on maze2d at D4RL's sizes (maze2d-validation, maze2d-test, with %BC and DT), on the kitchen
+(kitchen-validation, kitchen-test) and on Adroit door, hammer and relocate (adroit-validation, adroit-test).
 """
 
 from . import settings as S
@@ -177,6 +177,25 @@ def racecar_cells(seeds=(0, 1, 2)):
     return [{**cell, "track": track} for cell in _racecar_test_on_training_track(seeds) for track in TRACK_NAMES]
 
 
+# Maze2d at D4RL's sizes (v1): RWDTP's horizon (gamma) and p; RCDTP's start target includes rules above the best
+# segment's return (a segment leaves the goal; the paper's RCDTP beats its data), up to 5x the best.
+MAZE2D_RWDTP_CANDIDATES = tuple({"gamma": g, "p": p} for g in (0.99, 0.9975) for p in (4.0, 8.0))
+MAZE2D_RCDTP_TARGETS = ("q100", "q100+100", "q100+200", "q100+400")
+
+
+def _maze2d_baselines(fits):
+    """%BC on the top 10 % and on all segments, and the Decision Transformer, each with the validated budget."""
+    return [{"dataset_id": f"dtp/maze2d/{maze}-v1", "seed": 0, "block": "test", "fit": fit, "algorithm": algorithm,
+             **extra}
+            for maze in MAZES for fit in fits
+            for algorithm, extra in (("bc", {"top": 0.1}), ("bc", {"top": 1.0}), ("dt", {}))]
+
+
+maze2d_validation_cells, maze2d_test_cells = _protocol_grids(
+    "maze2d", lambda: [f"dtp/maze2d/{maze}-v1" for maze in MAZES], lambda dataset_id, algorithm: {},
+    MAZE2D_RWDTP_CANDIDATES, MAZE2D_RCDTP_TARGETS, extra_test=_maze2d_baselines)
+
+
 # Kitchen: RWDTP's p (gamma = 1: the return counts the tasks still to do), the paper's K and D.
 kitchen_validation_cells, kitchen_test_cells = _protocol_grids(
     "kitchen", lambda: [f"dtp/kitchen/{kind}-v0" for kind in KITCHEN_KINDS],
@@ -208,6 +227,8 @@ GRIDS = {
     "table1-test": (table1_test_cells, "table1_test.csv"),
     "racecar-validation": (racecar_validation_cells, "racecar_validation.csv"),
     "racecar-test": (racecar_cells, "racecar_test.csv"),
+    "maze2d-validation": (maze2d_validation_cells, "maze2d_validation.csv"),
+    "maze2d-test": (maze2d_test_cells, "maze2d_test.csv"),
     "kitchen-validation": (kitchen_validation_cells, "kitchen_validation.csv"),
     "kitchen-test": (kitchen_test_cells, "kitchen_test.csv"),
     "adroit-validation": (adroit_validation_cells, "adroit_validation.csv"),
