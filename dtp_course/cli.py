@@ -146,6 +146,22 @@ def _datasets_make(args):
     print(f"written to {path}")
 
 
+def _datasets_describe(args):
+    from .experiments import describe_datasets
+    from .store import load_dataset
+
+    if args.out:
+        _check_writable_file(Path(args.out), "--out")
+    table = describe_datasets(load_dataset(dataset_id, progress=_progress()) for dataset_id in args.dataset_ids)
+    print(table.drop(columns=["ref_min_score", "ref_max_score"]).round(1).to_string(index=False))
+    if args.out:
+        from .atomic import atomic_target
+
+        with atomic_target(Path(args.out)) as tmp:
+            table.round(3).to_csv(tmp, index=False)
+        print(f"written to {args.out}")
+
+
 def build_policy(algorithm, n_estimators=None, max_depth=None, gamma=1.0, p=1.0, seed=0, verbose=False):
     """The policy ``dtp-course train`` fits, with its hyperparameters checked (``_check_params``).
 
@@ -305,6 +321,11 @@ def build_parser():
     make.add_argument("dataset_id", help="namespace/name-v0, e.g. dtp/cartpole/medium-v0")
     make.add_argument("--overwrite", action="store_true", help="regenerate even if it exists")
     make.set_defaults(run=_datasets_make)
+    describe = datasets_commands.add_parser(
+        "describe", help="steps, episodes, episode returns and both score scales of datasets (made if missing)")
+    describe.add_argument("dataset_ids", nargs="+", metavar="dataset_id")
+    describe.add_argument("--out", help="also write the table to this CSV")
+    describe.set_defaults(run=_datasets_describe)
 
     train = commands.add_parser("train", help="fit a tree policy and save it to one file")
     train.add_argument("algorithm", choices=["rwdtp", "rcdtp"])

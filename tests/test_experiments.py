@@ -347,3 +347,17 @@ def test_a_neural_cell_validates_while_training_keeps_its_model_and_reads_it_bac
     monkeypatch.setattr(baselines, "train_baseline", lambda *a, **k: calls.append(a))
     again = grid.run_cell(cell)                                              # the kept model, not a new run
     assert calls == [] and again["fit_seconds"] == row["fit_seconds"] and again["curve"] == row["curve"]
+
+
+def test_describe_datasets_gives_the_card_columns(line_dataset, tmp_path, capsys):
+    import dataclasses
+
+    data = dataclasses.replace(line_dataset, dataset_id="dtp/hopper/line-v1", ref_min_score=0.0, ref_max_score=25.0)
+    row = experiments.describe_datasets([data]).iloc[0]
+    returns = np.sort(data.episode_returns())  # 20 episodes return 25, 20 return 0
+    assert row["steps"] == len(data) and row["episodes"] == 40
+    assert row["return_mean"] == returns.mean() == 12.5 and row["return_max"] == 25.0
+    assert row["return_top10_mean"] == returns[-4:].mean() == 25.0
+    assert row["score"] == 50.0
+    low, high = experiments.paper.d4rl_references("dtp/hopper/medium-v1")
+    assert np.isclose(row["score_d4rl"], 100 * (12.5 - low) / (high - low))   # hopper's D4RL references

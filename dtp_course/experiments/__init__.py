@@ -18,10 +18,11 @@ from .grid import capped_target, cell_settings, results_dir, run_cell, run_grid,
 from .grids import GRIDS, adroit_cells, adroit_rwdtp_settings, delayed_cells, iql_cells, kitchen_cells, \
     maze2d_cells, p_sweep_cells, table1_cells, trees_sweep_cells
 from . import tables
-from .tables import adroit_with_paper, kitchen_with_paper, maze2d_with_paper, summarize, table1_with_paper, \
+from .tables import adroit_with_paper, describe_datasets, kitchen_with_paper, maze2d_with_paper, summarize, table1_with_paper, \
     with_paper
 
 __all__ = ["paper", "protocol", "settings", "run_grid", "run_cell", "cell_settings", "capped_target", "start_target",
            "results_dir", "GRIDS", "table1_cells", "delayed_cells", "p_sweep_cells", "trees_sweep_cells",
            "iql_cells", "maze2d_cells", "adroit_cells", "adroit_rwdtp_settings", "kitchen_cells", "summarize",
-           "with_paper", "table1_with_paper", "maze2d_with_paper", "kitchen_with_paper", "adroit_with_paper"]
+           "with_paper", "table1_with_paper", "maze2d_with_paper", "kitchen_with_paper", "adroit_with_paper",
+           "describe_datasets"]

@@ -8,6 +8,33 @@ from . import paper
 from .grids import ADROIT_TASKS, KINDS, KITCHEN_KINDS, MAZES, ROBOTS
 
 
+def describe_datasets(datasets):
+    """One row per dataset, as the data cards give them: steps, episodes, mean / max / top-10 % mean episode
+    return, and the mean return on our scale (``score``) and on D4RL's (``score_d4rl``, NaN where D4RL has none).
+
+    Parameters
+    ----------
+    datasets : iterable of OfflineDataset
+
+    Returns
+    -------
+    pandas.DataFrame
+    """
+    import pandas as pd
+
+    rows = []
+    for dataset in datasets:
+        returns = np.sort(dataset.episode_returns())
+        mean = float(returns.mean())
+        rows.append({"dataset_id": dataset.dataset_id, "steps": len(dataset), "episodes": dataset.n_episodes,
+                     "return_mean": mean, "return_max": float(returns[-1]),
+                     "return_top10_mean": float(returns[-max(1, len(returns) // 10):].mean()),
+                     "score": float(dataset.normalized_score(mean)),
+                     "score_d4rl": float(paper.d4rl_score(dataset.dataset_id, [mean])[0]),
+                     "ref_min_score": dataset.ref_min_score, "ref_max_score": dataset.ref_max_score})
+    return pd.DataFrame(rows)
+
+
 def summarize(frame, by=("dataset_id", "algorithm")):
     """Mean and std over seeds of ``score`` (our references), ``score_d4rl`` (D4RL's, where the CSV has it)
     and ``fit_seconds``."""
