@@ -358,7 +358,7 @@ def gym_time_limit(env_id):
 
     try:
         return gym.spec(env_id).max_episode_steps
-    except Exception:  # an env id gymnasium does not know: no early-end column
+    except gym.error.Error:  # an env id gymnasium does not know: no early-end column
         return None
 
 
