@@ -108,36 +108,21 @@ def kitchen_cells(seeds, kinds=KITCHEN_KINDS, algorithms=("rwdtp", "rcdtp")):
             for kind in kinds for seed in seeds for algorithm in algorithms]
 
 
-def table1_validation_cells(seeds=None):
-    """Every candidate setting on the twelve v1 locomotion sets, on the validation block (``seeds`` unused)."""
-    from .protocol import locomotion_ids, validation_cells
-
-    return validation_cells(locomotion_ids())
-
-
-def table1_test_cells(seeds=(0, 1, 2)):
-    """The settings chosen on validation, fitted on the data of each fit in ``seeds``, on the test block."""
-    from .grid import read_rows, results_dir
-    from .protocol import choose, test_cells
-
-    rows = read_rows(results_dir() / GRIDS["table1-validation"][1])
-    return test_cells(choose(rows, table1_validation_cells()), fits=tuple(seeds))
-
-
 def _protocol_grids(name, dataset_ids, base, rwdtp_candidates, rcdtp_targets=None, extra_test=None):
     """The two grids of the held-out protocol on one domain: ``<name>-validation`` and ``<name>-test``.
 
     ``base(dataset_id, algorithm)`` gives the domain's fixed settings; ``extra_test(fits)`` adds test cells
     beyond the tree policies (a neural baseline). Returns the two cell functions.
     """
-    from .protocol import RCDTP_TARGETS
+    from .protocol import RCDTP_TARGETS, RWDTP_CANDIDATES
 
     targets = RCDTP_TARGETS if rcdtp_targets is None else rcdtp_targets
+    candidates = RWDTP_CANDIDATES if rwdtp_candidates is None else rwdtp_candidates
 
     def validation(seeds=None):
         from .protocol import validation_cells
 
-        return validation_cells(dataset_ids(), rwdtp_candidates, targets, base=base)
+        return validation_cells(dataset_ids(), candidates, targets, base=base)
 
     def test(seeds=(0, 1, 2)):
         from .grid import read_rows, results_dir
@@ -151,6 +136,17 @@ def _protocol_grids(name, dataset_ids, base, rwdtp_candidates, rcdtp_targets=Non
     test.__doc__ = (f"{name}: the settings chosen on validation, fitted on the data of each fit in ``seeds`` "
                     "(0: as stored, k: bootstrap resample k), on the test block.")
     return validation, test
+
+
+def _locomotion_ids():
+    from .protocol import locomotion_ids
+
+    return locomotion_ids()
+
+
+# The twelve v1 locomotion sets, with the protocol's own candidates and no fixed settings beyond the defaults.
+table1_validation_cells, table1_test_cells = _protocol_grids(
+    "table1", _locomotion_ids, lambda dataset_id, algorithm: {}, None)
 
 
 # Racecar: chosen on the training track; every test cell is driven on each of the four tracks.
