@@ -289,17 +289,27 @@ def recipes():
     }
 
 
+    _KITCHEN_KINDS_V1 = {
+        "mixed": "every demonstration does three of D4RL's mixed target tasks (microwave, kettle, bottom burner, "
+                 "light switch) and one of the top burner, slide cabinet and hinge cabinet, in the kitchen's fixed "
+                 "order (microwave, kettle, bottom burner, top burner, light switch, slide cabinet, hinge cabinet); "
+                 "none solves the whole target set",
+        "mixed-shuffled": "as dtp/kitchen/mixed-v1, but each demonstration does its four subtasks in a random order",
+    }
+
     def _kitchen_recipes():
-        for kind_index, (kind, what) in enumerate(_KITCHEN_KINDS.items()):
+        kinds = [(0, kind, what) for kind, what in _KITCHEN_KINDS.items()] + [
+            (1, kind, what) for kind, what in _KITCHEN_KINDS_V1.items()]
+        for kind_index, (version, kind, what) in enumerate(kinds):
             seed = 200_000 + 10_000 * kind_index
-            full, quick = kitchen.KIND_EPISODES[kind]
+            (full, quick), env_id, targets = kitchen.KINDS[version, kind]
             yield DatasetRecipe(
-                dataset_id=f"dtp/kitchen/{kind}-v0",
-                env_id=kitchen.ENV_ID,
+                dataset_id=f"dtp/kitchen/{kind}-v{version}",
+                env_id=env_id,
                 make_expert=kitchen.KitchenDemonstrator,
                 seed=seed,
-                description=f"{kitchen.ENV_ID} (FrankaKitchen-v1 with tasks_to_complete = microwave, kettle, light "
-                            f"switch, slide cabinet; observation: the 30 joint positions, robot 9 and objects 21, no velocities; {kitchen.EPISODE_STEPS} steps), {kind}: "
+                description=f"{env_id} (FrankaKitchen-v1 with tasks_to_complete = {', '.join(targets)}; "
+                            f"observation: the 30 joint positions, robot 9 and objects 21, no velocities; {kitchen.EPISODE_STEPS} steps), {kind}: "
                             f"{what}. Scripted controllers (dtp_course/demonstrators/kitchen.py: DLS inverse kinematics, "
                             f"gravity feed-forward, phase machines), recorded DART-style: the arm runs with AR(1) action "
                             f"perturbations (std U{kitchen.PERTURBATION_STD} per episode, correlation "
@@ -308,10 +318,9 @@ def recipes():
                             "env's, one per completed target task. References 0 and 4 tasks (D4RL). Not D4RL's human "
                             "teleoperation data; see data/cards/kitchen.md.",
                 observation_names=kitchen.OBSERVATION_NAMES,
-                build=partial(kitchen.make_episodes, kind),
+                build=partial(kitchen.make_episodes, kind, version=version),
                 references=(0.0, 4.0),
             )
-
 
     return {recipe.dataset_id: recipe
             for recipe in (CARTPOLE_MEDIUM, PENDULUM_MEDIUM, *_locomotion_recipes(), *_sac_locomotion_recipes(),

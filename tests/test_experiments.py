@@ -330,6 +330,25 @@ def test_a_track_cell_is_evaluated_on_its_track():
     assert grid.gym_time_limit(RACECAR_ID) == 500 and grid.gym_time_limit("no/SuchEnv-v0") is None
 
 
+def test_an_episode_steps_cell_is_evaluated_on_episodes_of_that_length():
+    from dtp_course.envs import HOVER_ID
+
+    class Data:
+        env_id = HOVER_ID
+
+    env = grid.evaluation_env(Data(), {"episode_steps": 17})()
+    assert env.spec.max_episode_steps == 17
+    env.reset(seed=0)
+    steps = next(t for t in range(1, 100) if any(env.step(env.action_space.sample())[2:4]))
+    env.close()
+    assert steps <= 17
+    for bad in (0, -3, 2.5, "280"):
+        with pytest.raises(InvalidInputError, match="episode_steps"):
+            grid.evaluation_env(Data(), {"episode_steps": bad})
+    assert "episode_steps" in grid.row_key({"dataset_id": "d", "algorithm": "rwdtp", "seed": 0, "episode_steps": 280})
+    assert "episode_steps" not in grid.cell_overrides({"episode_steps": 280})  # names the cell; not a fit setting
+
+
 def test_a_neural_cell_validates_while_training_keeps_its_model_and_reads_it_back(store, monkeypatch):
     pytest.importorskip("d3rlpy")
     from dtp_course import baselines

@@ -128,6 +128,34 @@ def test_task_orders_follow_d4rl_definitions():
     assert all(sum(task not in target for task in order) == 1 for order in mixed)
 
 
+def test_mixed_v1_uses_d4rls_mixed_targets_in_the_kitchens_order_and_shuffled_the_same_draws():
+    """D4RL registers kitchen-mixed-v0 on microwave, kettle, bottom burner, light switch; v1 does too."""
+    targets = set(kitchen.MIXED_TARGET_TASKS)
+    assert targets == {"microwave", "kettle", "bottom burner", "light switch"}
+    ordered = [kitchen.task_orders("mixed", np.random.default_rng(seed), version=1) for seed in range(200)]
+    shuffled = [kitchen.task_orders("mixed-shuffled", np.random.default_rng(seed), version=1) for seed in range(200)]
+    for one, other in zip(ordered, shuffled):
+        assert sorted(one) == sorted(other) and len(one) == 4       # the same draw, only the order differs
+        assert sum(task in targets for task in one) == 3            # never the whole target set
+        assert one == sorted(one, key=kitchen.ALL_TASKS.index)      # the kitchen's fixed order
+    assert any(one != other for one, other in zip(ordered, shuffled))
+    assert {task for order in ordered for task in order} == set(kitchen.ALL_TASKS)
+    assert {order[0] for order in ordered} == {"microwave", "kettle"}   # one of them is always drawn, and first
+    assert len({order[0] for order in shuffled}) >= 6
+    with pytest.raises(ValueError, match="mixed-v1"):
+        kitchen.task_orders("complete", np.random.default_rng(0), version=1)
+
+
+def test_mixed_v1_env_rewards_d4rls_mixed_targets_and_not_the_slide_cabinet():
+    for dataset_id, env_id in (("dtp/kitchen/mixed-v1", kitchen.MIXED_ENV_ID),
+                               ("dtp/kitchen/mixed-shuffled-v1", kitchen.MIXED_ENV_ID),
+                               ("dtp/kitchen/mixed-v0", kitchen.ENV_ID)):
+        assert recipes()[dataset_id].env_id == env_id
+    env = gym.make(kitchen.MIXED_ENV_ID)
+    assert set(env.unwrapped.tasks_to_complete) == set(kitchen.MIXED_TARGET_TASKS)
+    env.close()
+
+
 def test_target_chain_completes_the_four_targets_and_its_return_is_the_reference_maximum():
     """The default chain on seed 0: each target task rewarded once, when it completes; the episode then ends.
 
@@ -164,9 +192,14 @@ def test_a_task_outside_the_target_set_is_done_but_not_rewarded():
     assert kitchen.completed_tasks(observation) == ["bottom burner"] and total == 0.0
 
 
+def _fewer_episodes(monkeypatch, version, kind, full_quick):
+    _, env_id, targets = kitchen.KINDS[version, kind]
+    monkeypatch.setitem(kitchen.KINDS, (version, kind), (full_quick, env_id, targets))
+
+
 def test_quick_datasets_complete_has_only_full_demos_and_mixed_none(store, monkeypatch):
-    monkeypatch.setitem(kitchen.KIND_EPISODES, "complete", (20, 1))
-    monkeypatch.setitem(kitchen.KIND_EPISODES, "mixed", (60, 2))
+    _fewer_episodes(monkeypatch, 0, "complete", (20, 1))
+    _fewer_episodes(monkeypatch, 0, "mixed", (60, 2))
     complete = load_dataset("dtp/kitchen/complete-v0", progress=False)
     mixed = load_dataset("dtp/kitchen/mixed-v0", progress=False)
     assert complete.observations.shape[1] == 30 and complete.actions.shape[1] == 9

@@ -41,6 +41,8 @@ from ..envs.kitchen import (  # noqa: F401  (the env's names, kept importable fr
     DT,
     ENV_ID,
     EPISODE_STEPS,
+    MIXED_ENV_ID,
+    MIXED_TARGET_TASKS,
     OBSERVATION_NAMES,
     POSITIONS,
     TARGET_TASKS,
@@ -486,7 +488,15 @@ def measure_demonstrator(tasks, episodes=20, seed=0, action_noise=0.0, max_steps
 PERTURBATION_STD = (0.0, 0.15)  # per-episode std of the perturbation, drawn uniformly in this range (action units)
 PERTURBATION_CORRELATION = 0.7  # AR(1) coefficient from step to step: drifts last a few steps, like a policy's bias
 OTHER_TASKS = ("bottom burner", "top burner", "hinge cabinet")  # subtasks outside the target set (all that work)
-KIND_EPISODES = {"complete": (100, 2), "partial": (100, 4), "mixed": (100, 4)}  # episodes, full and quick mode
+# (version, kind) -> (episodes in full and quick mode, the env whose reward counts the targets, the target set).
+# Version 1's mixed sets use D4RL's kitchen-mixed-v0 target set; its other subtasks are the rest of ALL_TASKS.
+KINDS = {
+    (0, "complete"): ((100, 2), ENV_ID, TARGET_TASKS),
+    (0, "partial"): ((100, 4), ENV_ID, TARGET_TASKS),
+    (0, "mixed"): ((100, 4), ENV_ID, TARGET_TASKS),
+    (1, "mixed"): ((100, 4), MIXED_ENV_ID, MIXED_TARGET_TASKS),
+    (1, "mixed-shuffled"): ((100, 4), MIXED_ENV_ID, MIXED_TARGET_TASKS),
+}
 
 
 def perturbation_step(noise, rng, std, correlation=PERTURBATION_CORRELATION):
@@ -500,19 +510,35 @@ def perturbation_step(noise, rng, std, correlation=PERTURBATION_CORRELATION):
     return correlation * noise + np.sqrt(1.0 - correlation**2) * fresh
 
 
-def task_orders(kind, rng):
-    """The subtask order of one demonstration of dataset ``kind`` (D4RL's three definitions).
+def task_orders(kind, rng, version=0):
+    """The subtask order of one demonstration of dataset ``dtp/kitchen/<kind>-v<version>``.
+
+    Version 0 (target set ``TARGET_TASKS``, others ``OTHER_TASKS``):
 
     * complete: the four targets in D4RL's order.
     * partial: half the demonstrations do the four targets, the others three targets and one of ``OTHER_TASKS``.
     * mixed: three targets and one of ``OTHER_TASKS``, in a random order; never the whole target set.
+
+    Version 1 (D4RL's mixed target set ``MIXED_TARGET_TASKS``; others: top burner, slide cabinet, hinge cabinet):
+
+    * mixed: three targets and one other subtask, done in the kitchen's fixed order (the order of ``ALL_TASKS``:
+      microwave, kettle, bottom burner, top burner, light switch, slide cabinet, hinge cabinet).
+    * mixed-shuffled: the same draw, in a random order.
     """
+    if (version, kind) not in KINDS:
+        raise ValueError(f"no kitchen dataset {kind}-v{version}: use one of "
+                         f"{', '.join(f'{k}-v{v}' for v, k in KINDS)}")
+    targets_all = KINDS[version, kind][2]
     if kind == "complete" or (kind == "partial" and rng.random() < 0.5):
-        return list(TARGET_TASKS)
-    targets = list(rng.permutation(TARGET_TASKS)[:3]) if kind == "mixed" else list(
-        np.array(TARGET_TASKS)[np.sort(rng.permutation(4)[:3])])
-    tasks = targets + [str(rng.choice(OTHER_TASKS))]
-    return [str(task) for task in (rng.permutation(tasks) if kind == "mixed" else tasks)]
+        return list(targets_all)
+    others = OTHER_TASKS if version == 0 else tuple(t for t in ALL_TASKS if t not in targets_all)
+    targets = list(rng.permutation(targets_all)[:3]) if kind != "partial" else list(
+        np.array(targets_all)[np.sort(rng.permutation(4)[:3])])
+    tasks = [str(task) for task in targets] + [str(rng.choice(others))]
+    if kind == "partial":
+        return tasks
+    shuffled = [str(task) for task in rng.permutation(tasks)]
+    return sorted(tasks, key=ALL_TASKS.index) if (version, kind) == (1, "mixed") else shuffled
 
 
 def record_episode(env, demonstrator, seed, index, rng, tail=5):
@@ -541,28 +567,29 @@ def record_episode(env, demonstrator, seed, index, rng, tail=5):
     return episode.to_buffer(index), completed
 
 
-def make_episodes(kind, seed, progress=True):
-    """Episodes of ``dtp/kitchen/<kind>-v0`` (``kind`` in complete, partial, mixed); sizes follow quick mode.
+def make_episodes(kind, seed, progress=True, version=0):
+    """Episodes of ``dtp/kitchen/<kind>-v<version>`` (see :func:`task_orders`); sizes follow quick mode.
 
     complete keeps only episodes that finished all four targets (the others are rolled again with new
-    seeds); mixed drops any episode that happened to finish all four.
+    seeds); the mixed sets drop any episode that happened to finish all four.
     """
     from tqdm.auto import tqdm
 
     from ..config import pick
 
-    n_episodes = pick(*KIND_EPISODES[kind])
-    env = gym.make(ENV_ID)
+    episodes_full_quick, env_id, targets = KINDS[version, kind]
+    n_episodes = pick(*episodes_full_quick)
+    env = gym.make(env_id)
     rng = np.random.default_rng(seed)
     episodes, attempt = [], 0
-    with tqdm(total=n_episodes, desc=f"making dtp/kitchen/{kind}-v0", disable=not progress) as bar:
+    with tqdm(total=n_episodes, desc=f"making dtp/kitchen/{kind}-v{version}", disable=not progress) as bar:
         while len(episodes) < n_episodes:
-            tasks = task_orders(kind, rng)
+            tasks = task_orders(kind, rng, version)
             demonstrator = _demonstrator(tuple(tasks))
             episode, completed = record_episode(env, demonstrator, seed + attempt, len(episodes), rng)
             attempt += 1
-            all_targets = all(task in completed for task in TARGET_TASKS)
-            if (kind == "complete" and not all_targets) or (kind == "mixed" and all_targets):
+            all_targets = all(task in completed for task in targets)
+            if (kind == "complete" and not all_targets) or (kind.startswith("mixed") and all_targets):
                 continue
             episodes.append(episode)
             bar.update(1)

@@ -11,7 +11,8 @@ Our own envs, under the ``dtp`` namespace:
 - ``dtp/Maze2d_UMaze-v0``, ``dtp/Maze2d_Medium-v0``, ``dtp/Maze2d_Large-v0`` (:mod:`.maze2d`): D4RL's
   maze2d on gymnasium-robotics' PointMaze, goal fixed, flat observation, 300 / 600 / 800 steps.
 - ``dtp/FrankaKitchen-v0`` (:mod:`.kitchen`): FrankaKitchen-v1 with D4RL's target set, its 30 joint
-  positions as the observation, 400 steps.
+  positions as the observation, 400 steps; ``dtp/FrankaKitchenMixed-v0`` the same with D4RL's *mixed*
+  target set (microwave, kettle, bottom burner, light switch).
 - ``dtp/AdroitHandPen100-v1`` (:mod:`.adroit`): AdroitHandPen-v1 cut to D4RL's 100 steps.
 
 and the gymnasium-robotics ids the course uses (``AdroitHand{Door,Hammer,Relocate,Pen}-v1``,
@@ -47,6 +48,8 @@ ENVS = {
     **{maze2d.ENV_IDS[maze]: ("dtp_course.envs.maze2d:make_env", maze2d.EPISODE_STEPS[maze], {"maze": maze})
        for maze in maze2d.MAZES},
     kitchen.ENV_ID: ("dtp_course.envs.kitchen:make_env", kitchen.EPISODE_STEPS, {}),
+    kitchen.MIXED_ENV_ID: ("dtp_course.envs.kitchen:make_env", kitchen.EPISODE_STEPS,
+                           {"tasks_to_complete": kitchen.MIXED_TARGET_TASKS}),
     # gymnasium-robotics' pen env; 100 steps as in D4RL.
     adroit.PEN_ENV_ID: (f"{ENTRY_POINT_PREFIX}AdroitHandPen-v1", adroit.TASKS["pen"][1], {}),
     # Stand-ins for gymnasium-robotics' ids until it is imported (see .robotics).

@@ -20,6 +20,11 @@ with them, 50 without, same data otherwise). Its reward is the env's own: one
 for each target task the step completes (each counts once per episode), and
 the episode terminates when all four are done.
 
+``dtp/FrankaKitchenMixed-v0`` (``MIXED_ENV_ID``) is the same env with D4RL's *mixed* target set
+(``MIXED_TARGET_TASKS``: microwave, kettle, bottom burner, light switch). D4RL registers ``kitchen-mixed-v0``
+on ``KitchenMicrowaveKettleBottomBurnerLightV0``, not on the complete / partial set; our ``mixed-v0`` data used
+the complete / partial set, ``mixed-v1`` uses D4RL's.
+
 The scripted controllers that make the data are :mod:`dtp_course.demonstrators.kitchen`.
 """
 
@@ -28,12 +33,14 @@ import numpy as np
 
 from .robotics import import_gymnasium_robotics
 
-__all__ = ["ENV_ID", "EPISODE_STEPS", "TARGET_TASKS", "ALL_TASKS", "DT", "VELOCITY_SCALE", "BONUS_THRESH",
+__all__ = ["ENV_ID", "MIXED_ENV_ID", "EPISODE_STEPS", "TARGET_TASKS", "MIXED_TARGET_TASKS", "ALL_TASKS", "DT", "VELOCITY_SCALE", "BONUS_THRESH",
            "OBSERVATION_NAMES", "POSITIONS", "object_qpos", "completed_tasks", "FlatKitchen", "make_env"]
 
 ENV_ID = "dtp/FrankaKitchen-v0"
+MIXED_ENV_ID = "dtp/FrankaKitchenMixed-v0"
 EPISODE_STEPS = 400  # D4RL evaluates 280 steps; our scripted chain needs about 270-300 for the four targets
 TARGET_TASKS = ("microwave", "kettle", "light switch", "slide cabinet")  # D4RL's target set, in D4RL's order
+MIXED_TARGET_TASKS = ("microwave", "kettle", "bottom burner", "light switch")  # D4RL's kitchen-mixed-v0 target set
 ALL_TASKS = ("microwave", "kettle", "bottom burner", "top burner", "light switch", "slide cabinet", "hinge cabinet")
 DT = 0.08            # s per env step (frame_skip 40 x 2 ms)
 VELOCITY_SCALE = 2.0  # rad/s per unit of action

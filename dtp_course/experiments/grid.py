@@ -2,7 +2,8 @@
 
 A cell is a dict: ``dataset_id``, ``algorithm``, ``seed`` and optional
 ``rewards`` (``"original"`` / ``"delayed"``), ``target`` (RCDTP's start-target
-rule) and policy settings that override the defaults of
+rule), ``track`` (racecar: the track it is driven on), ``episode_steps`` (an
+evaluation episode length other than the env's) and policy settings that override the defaults of
 :mod:`dtp_course.experiments.settings`. Its row is keyed by the cell and its
 full settings, so rows already in the CSV are skipped: a grid that takes hours
 can be stopped and resumed. Every row also carries the SHA-256 of the data it
@@ -43,7 +44,7 @@ from ..errors import DTPError, InvalidInputError
 from . import paper
 from . import settings as S
 
-CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target", "block", "fit", "track")
+CELL_NAME_KEYS = ("dataset_id", "algorithm", "seed", "rewards", "target", "block", "fit", "track", "episode_steps")
 TREE_ALGORITHMS = ("rwdtp", "rcdtp", "dtp-bc")
 NEURAL_ALGORITHMS = ("bc", "dt", "iql")
 
@@ -312,7 +313,7 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     env = evaluation_env(dataset, cell)
     result = evaluate(policy, env, episodes=episodes, seed=first_seed,
                       target_return=start_target(dataset, cell.get("target")), progress=False)
-    time_limit = gym_time_limit(dataset.env_id)
+    time_limit = cell.get("episode_steps") or gym_time_limit(dataset.env_id)
     protocol = {}
     if cell.get("block"):
         protocol = {"block": cell["block"], "fit": cell.get("fit", 0), "first_env_seed": first_seed,
@@ -320,6 +321,7 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
                     if episodes > 1 else ""}
     return {"key": row_key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
             **protocol, **({"track": cell["track"]} if cell.get("track") else {}),
+            **({"episode_steps": cell["episode_steps"]} if cell.get("episode_steps") else {}),
             "settings": json.dumps(cell_settings(cell), sort_keys=True),
             "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 3),
             "return_std": round(float(np.std(result.returns)), 3), "score": round(result.mean_score, 2),
@@ -333,13 +335,14 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
 
 
 def evaluation_env(dataset, cell):
-    """Where a cell is evaluated: its dataset's env, or (with ``track``) that env on another track.
+    """Where a cell is evaluated: its dataset's env, on another track (``track``) or cut to another episode
+    length (``episode_steps``, e.g. D4RL's 280 kitchen steps).
 
     The scores keep the dataset's references (random policy and demonstrator on the data's own track), so a
     score on another track says how much of the training-track demonstrator's return the policy keeps there.
     """
-    track = cell.get("track")
-    if not track:
+    track, steps = cell.get("track"), cell.get("episode_steps")
+    if not track and steps is None:
         return dataset
     from functools import partial
 
@@ -347,8 +350,12 @@ def evaluation_env(dataset, cell):
 
     from ..envs.tracks import make_track
 
-    make_track(track)  # refuses an unknown track in one line
-    return partial(gym.make, dataset.env_id, track=track)
+    if track:
+        make_track(track)  # refuses an unknown track in one line
+    if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1):
+        raise InvalidInputError(f"episode_steps must be a positive whole number of steps (got {steps!r})")
+    return partial(gym.make, dataset.env_id, **({"track": track} if track else {}),
+                   **({"max_episode_steps": int(steps)} if steps is not None else {}))
 
 
 def gym_time_limit(env_id):

@@ -21,7 +21,7 @@ and on the racecar (trained on one track, tested on all four):
                         50 test episodes on every track
 
 and the same pair on maze2d at D4RL's sizes (maze2d-validation, maze2d-test, with %BC and DT), on the kitchen
-(kitchen-validation, kitchen-test) and on Adroit door, hammer and relocate (adroit-validation, adroit-test).
+(kitchen-validation, kitchen-test; kitchen-mixed: why the trees fail on the mixed data) and on Adroit door, hammer and relocate (adroit-validation, adroit-test).
 """
 
 from . import settings as S
@@ -192,11 +192,33 @@ maze2d_validation_cells, maze2d_test_cells = _protocol_grids(
     MAZE2D_RWDTP_CANDIDATES, MAZE2D_RCDTP_TARGETS, extra_test=_maze2d_baselines)
 
 
-# Kitchen: RWDTP's p (gamma = 1: the return counts the tasks still to do), the paper's K and D.
+# Kitchen: RWDTP's p (gamma = 1: the return counts the tasks still to do), the paper's K and D. The mixed set is
+# v1, on D4RL's kitchen-mixed target set (microwave, kettle, bottom burner, light switch; see kitchen_mixed_cells).
+KITCHEN_PROTOCOL_IDS = ("dtp/kitchen/complete-v0", "dtp/kitchen/partial-v0", "dtp/kitchen/mixed-v1")
 kitchen_validation_cells, kitchen_test_cells = _protocol_grids(
-    "kitchen", lambda: [f"dtp/kitchen/{kind}-v0" for kind in KITCHEN_KINDS],
+    "kitchen", lambda: list(KITCHEN_PROTOCOL_IDS),
     lambda dataset_id, algorithm: {} if algorithm == "rcdtp" else {"gamma": 1.0},
     ({"p": 1.0}, {"p": 4.0}))
+
+
+# Why the trees fail on kitchen mixed: the same two tree policies on three definitions of the mixed data, on the
+# validation block (nothing here touches the test block): v0 (the complete set's targets, random subtask order),
+# v1 (D4RL's mixed target set, the kitchen's fixed order) and mixed-shuffled-v1 (D4RL's targets, random order);
+# on v1 also D4RL's 280-step evaluation episodes beside our 400.
+KITCHEN_MIXED_IDS = ("dtp/kitchen/mixed-v0", "dtp/kitchen/mixed-v1", "dtp/kitchen/mixed-shuffled-v1")
+
+
+def kitchen_mixed_cells(seeds=None):
+    """RWDTP (gamma 1, p 1) and RCDTP (start target: the best episode's return) on the three mixed sets, on the
+    validation block (seeds unused); on ``mixed-v1`` also with 280-step episodes (D4RL's)."""
+    cells = []
+    for dataset_id in KITCHEN_MIXED_IDS:
+        for steps in ((None, 280) if dataset_id.endswith("mixed-v1") else (None,)):
+            cell = {"dataset_id": dataset_id, "seed": 0, "block": "validation", "fit": 0,
+                    **({"episode_steps": steps} if steps else {})}
+            cells += [{**cell, "algorithm": "rwdtp", "gamma": 1.0, "p": 1.0},
+                      {**cell, "algorithm": "rcdtp", "target": "q100"}]
+    return cells
 
 
 # Adroit: RWDTP's K = 50 and p in {0, 1, 4}; RCDTP's K = 300 (S.ADROIT). Pen is left out: our pen demonstrator
@@ -227,6 +249,7 @@ GRIDS = {
     "maze2d-test": (maze2d_test_cells, "maze2d_test.csv"),
     "kitchen-validation": (kitchen_validation_cells, "kitchen_validation.csv"),
     "kitchen-test": (kitchen_test_cells, "kitchen_test.csv"),
+    "kitchen-mixed": (kitchen_mixed_cells, "kitchen_mixed.csv"),
     "adroit-validation": (adroit_validation_cells, "adroit_validation.csv"),
     "adroit-test": (adroit_test_cells, "adroit_test.csv"),
 }
