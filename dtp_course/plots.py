@@ -7,12 +7,13 @@ import seaborn as sns
 
 
 def feature_importance(policy, ax=None, title=None):
-    """Horizontal bar chart of a fitted policy's gain importance, largest first."""
+    """Horizontal bar chart of a fitted policy's gain importance (XGBoost's ``gain``: the mean gain of the splits
+    on each feature, normalised to sum to 1), largest first."""
     ax = ax or plt.subplots(figsize=(5, 0.45 * len(policy.feature_names_) + 1))[1]
     table = pd.DataFrame({"feature": policy.feature_names_, "importance": policy.feature_importances_})
     table = table.sort_values("importance", ascending=False)
     sns.barplot(data=table, x="importance", y="feature", ax=ax, color="tab:green")
-    ax.set_xlabel("share of total gain (XGBoost 'gain' importance)")
+    ax.set_xlabel("gain importance (mean gain per split, normalised)")
     ax.set_ylabel("")
     ax.set_title(title or f"What {type(policy).__name__} splits on ({policy.env_id_})")
     return ax

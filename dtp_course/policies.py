@@ -91,7 +91,8 @@ class RWDTP(TreePolicy):
     ----------
     model_ : the fitted XGBoost estimator.
     feature_names_ : tuple of str, the observation entries.
-    feature_importances_ : ndarray of shape (obs_dim,), XGBoost's gain importance.
+    feature_importances_ : ndarray of shape (obs_dim,), XGBoost's gain importance (the mean gain of the splits
+        on each feature, normalised to sum to 1).
     fit_time_ : float, wall-clock seconds of the XGBoost fit.
     classes_ : ndarray of the action labels (discrete actions), else None.
     env_id_, dataset_id_ : where the training data came from.
