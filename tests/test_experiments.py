@@ -221,7 +221,8 @@ def test_quantile_start_targets_read_the_data_alone():
 
     assert start_target(Data(), "q50") == 20.0 and start_target(Data(), "q100") == 100.0
     assert start_target(Data(), "q100+10") == 110.0 and start_target(Data(), "q0") == 0.0
-    for bad in ("q150", "q", "quantile", "q50+", "50"):
+    assert start_target(Data(), "x0.25") == 25.0 and start_target(Data(), "x1.2") == pytest.approx(120.0)
+    for bad in ("q150", "q", "quantile", "q50+", "50", "x", "x-1", "0.5x"):
         with pytest.raises(InvalidInputError):
             start_target(Data(), bad)
 
@@ -380,3 +381,25 @@ def test_describe_datasets_gives_the_card_columns(line_dataset, tmp_path, capsys
     assert row["score"] == 50.0
     low, high = experiments.paper.d4rl_references("dtp/hopper/medium-v1")
     assert np.isclose(row["score_d4rl"], 100 * (12.5 - low) / (high - low))   # hopper's D4RL references
+
+
+def test_return_conditioning_grid_sweeps_targets_on_the_test_block_with_three_fits():
+    from dtp_course.experiments import grids
+    from dtp_course.experiments.grid import row_key, start_target
+
+    cells = grids.return_conditioning_cells((0, 1, 2))
+    assert {c["block"] for c in cells} == {"test"} and len({row_key(c) for c in cells}) == len(cells)
+    rcdtp = [c for c in cells if c["algorithm"] == "rcdtp"]
+    dt = [c for c in cells if c["algorithm"] == "dt"]
+    assert {c["dataset_id"] for c in dt} == {"dtp/hopper/medium-replay-v1"}
+    for group, sweep in ((rcdtp, grids.RETURN_SWEEP), (dt, grids.DT_SWEEP)):
+        for dataset_id in {c["dataset_id"] for c in group}:
+            per_fit = {fit: sorted(c["target"] for c in group if c["dataset_id"] == dataset_id and c["fit"] == fit)
+                       for fit in (0, 1, 2)}
+            assert all(targets == sorted(sweep) for targets in per_fit.values())
+
+    class Data:
+        def episode_returns(self):
+            return np.array([10.0, 40.0])
+
+    assert [start_target(Data(), t) for t in grids.RETURN_SWEEP] == pytest.approx([4.0, 10.0, 20.0, 30.0, 40.0, 50.0])

@@ -123,6 +123,7 @@ def row_key(cell):
 
 
 _QUANTILE_RULE = re.compile(r"^q(\d+(?:\.\d+)?)(?:\+(\d+(?:\.\d+)?))?$")
+_FRACTION_RULE = re.compile(r"^x(\d+(?:\.\d+)?)$")
 
 
 def start_target(dataset, rule):
@@ -131,6 +132,7 @@ def start_target(dataset, rule):
     * None, ``""`` or ``"best"``: the policy's default, the best episode return in the data;
     * ``"qNN"``: the NN % quantile of the data's episode returns (``"q90"``, ``"q100"`` = the best);
     * ``"qNN+MM"``: that quantile plus MM % of the data's return range (``"q100+10"``: above the best);
+    * ``"xF"``: F times the best episode return in the data (``"x0.5"``: half of it; a sweep of targets);
     * ``"capped"``: the best episode return capped at the dataset's expert reference (uses a reference score).
     """
     if rule in (None, "", "best"):
@@ -142,8 +144,12 @@ def start_target(dataset, rule):
         returns = dataset.episode_returns()
         extra = float(match.group(2) or 0) / 100 * float(returns.max() - returns.min())
         return float(np.quantile(returns, float(match.group(1)) / 100)) + extra
+    match = _FRACTION_RULE.match(str(rule))
+    if match:
+        return float(match.group(1)) * float(dataset.episode_returns().max())
     raise InvalidInputError(f"unknown start-target rule {rule!r}: use 'best', 'capped', 'qNN' (a quantile of the "
-                            "data's episode returns, NN <= 100) or 'qNN+MM' (plus MM % of their range)")
+                            "data's episode returns, NN <= 100), 'qNN+MM' (plus MM % of their range) or 'xF' "
+                            "(F times the best return)")
 
 
 def capped_target(dataset):

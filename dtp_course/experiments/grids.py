@@ -8,6 +8,7 @@
     maze2d   trees against %BC and DT on the three mazes           -> results/maze2d.csv
     adroit   both policies on the four Adroit expert sets          -> results/adroit.csv
     kitchen  both policies on complete, partial and mixed          -> results/kitchen.csv
+    return-conditioning  RCDTP and DT asked for a sweep of targets -> results/return_conditioning.csv
 
 The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
 
@@ -221,6 +222,26 @@ def kitchen_mixed_cells(seeds=None):
     return cells
 
 
+# Return conditioning (lesson 12): RCDTP asked for a sweep of start targets on the v1 medium-replay sets, and the
+# Decision Transformer (its validated budget: plateau on the validation block or 20 minutes) on hopper's, each
+# fitted on 3 data (fit 0: as stored; k: bootstrap resample k) and driven on the test block at every target.
+RETURN_SWEEP = ("x0.1", "x0.25", "x0.5", "x0.75", "x1", "x1.25")   # times the best episode return in the data
+DT_SWEEP = ("x0.25", "x0.5", "x1", "x1.25")
+
+
+def return_conditioning_cells(seeds=(0, 1, 2)):
+    """RCDTP on hopper and walker2d medium-replay-v1 at each target of ``RETURN_SWEEP``, and the Decision
+    Transformer on hopper's at each of ``DT_SWEEP``; ``seeds`` are the fits, every cell on the test block."""
+    cells = []
+    for robot in ("hopper", "walker2d"):
+        cell = {"dataset_id": f"dtp/{robot}/medium-replay-v1", "seed": 0, "block": "test"}
+        cells += [{**cell, "fit": fit, "algorithm": "rcdtp", "target": target}
+                  for fit in seeds for target in RETURN_SWEEP]
+    cells += [{"dataset_id": "dtp/hopper/medium-replay-v1", "seed": 0, "block": "test", "fit": fit,
+               "algorithm": "dt", "target": target} for fit in seeds for target in DT_SWEEP]
+    return cells
+
+
 # Adroit: RWDTP's K = 50 and p in {0, 1, 4}; RCDTP's K = 300 (S.ADROIT). Pen is left out: our pen demonstrator
 # does not solve the task (data/cards/adroit.md).
 def _adroit_base(dataset_id, algorithm):
@@ -250,6 +271,7 @@ GRIDS = {
     "kitchen-validation": (kitchen_validation_cells, "kitchen_validation.csv"),
     "kitchen-test": (kitchen_test_cells, "kitchen_test.csv"),
     "kitchen-mixed": (kitchen_mixed_cells, "kitchen_mixed.csv"),
+    "return-conditioning": (return_conditioning_cells, "return_conditioning.csv"),
     "adroit-validation": (adroit_validation_cells, "adroit_validation.csv"),
     "adroit-test": (adroit_test_cells, "adroit_test.csv"),
 }
