@@ -143,6 +143,7 @@ def test_table1_rcdtp_starts_at_the_best_return_capped_at_the_expert(store, tmp_
     frame = experiments.run_grid(cells, tmp_path / "grid.csv", progress=False)
     assert targets == [None, experiments.capped_target(data)] and len(frame) == 2
     assert "target" not in frame["settings"][1]  # the target is not a fit setting: both cells share one fit
+    assert np.isnan(frame["start_target"][0]) and np.isclose(frame["start_target"][1], targets[1], atol=1e-3)  # the row says what was asked
 
 
 def test_the_seeds_of_a_cell_evaluate_different_episodes():

@@ -317,8 +317,8 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     policy, fit_seconds = cell_policy(dataset, cell, memo, n_jobs=n_jobs)
     first_seed, episodes = evaluation_plan(cell)
     env = evaluation_env(dataset, cell)
-    result = evaluate(policy, env, episodes=episodes, seed=first_seed,
-                      target_return=start_target(dataset, cell.get("target")), progress=False)
+    target = start_target(dataset, cell.get("target"))
+    result = evaluate(policy, env, episodes=episodes, seed=first_seed, target_return=target, progress=False)
     time_limit = cell.get("episode_steps") or gym_time_limit(dataset.env_id)
     protocol = {}
     if cell.get("block"):
@@ -328,6 +328,7 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     return {"key": row_key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
             **protocol, **({"track": cell["track"]} if cell.get("track") else {}),
             **({"episode_steps": cell["episode_steps"]} if cell.get("episode_steps") else {}),
+            **({"start_target": round(target, 3)} if target is not None else {}),
             "settings": json.dumps(cell_settings(cell), sort_keys=True),
             "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 3),
             "return_std": round(float(np.std(result.returns)), 3), "score": round(result.mean_score, 2),
