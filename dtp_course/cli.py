@@ -34,7 +34,7 @@ from .errors import DTPError
 # dtp_course.demonstrators.sac_robots.ROBOTS, dtp_course.demonstrators.locomotion.ROBOTS and
 # dtp_course.experiments.GRIDS.
 ROBOT_NAMES = ("halfcheetah", "hopper", "walker2d")
-GRID_NAMES = ("adroit", "adroit-test", "adroit-validation", "delayed", "iql", "kitchen", "kitchen-mixed",
+GRID_NAMES = ("adroit", "adroit-test", "adroit-validation", "delayed", "iql", "iql-test", "kitchen", "kitchen-mixed",
               "kitchen-test", "kitchen-validation", "maze2d", "maze2d-test", "maze2d-validation", "p-sweep", "racecar-test", "racecar-validation", "return-conditioning", "table1", "table1-test",
               "table1-validation", "trees")
 TREE_DEFAULTS = {"rwdtp": {"n_estimators": 100, "max_depth": 11}, "rcdtp": {"n_estimators": 1000, "max_depth": 6}}

@@ -404,3 +404,28 @@ def test_return_conditioning_grid_sweeps_targets_on_the_test_block_with_three_fi
             return np.array([10.0, 40.0])
 
     assert [start_target(Data(), t) for t in grids.RETURN_SWEEP] == pytest.approx([4.0, 10.0, 20.0, 30.0, 40.0, 50.0])
+
+
+def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp_path, monkeypatch):
+    from dtp_course.errors import DTPError
+    from dtp_course.experiments import grids
+    from dtp_course.experiments.grid import row_key
+
+    monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
+    with pytest.raises(DTPError, match="table1-validation"):
+        grids.iql_test_cells([0, 1, 2])
+    validation = grids.table1_validation_cells()
+    last = {(c["dataset_id"], c["algorithm"]): c for c in validation}
+    grid.write_rows(tmp_path / "table1_validation.csv",
+                    [{"key": row_key(c), "block": "validation",
+                      "score": 99.0 if last[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+    cells = grids.iql_test_cells([0, 1, 2])
+    assert len(cells) == 6 * 3 * 5 and {c["block"] for c in cells} == {"test"}
+    assert {c["dataset_id"].rsplit("/", 1)[1] for c in cells} == {"medium-v1", "medium-replay-v1"}
+    for tree in ("rwdtp", "rcdtp"):
+        alone = {(c["dataset_id"], c["fit"]): cell_settings(c) for c in cells if c["algorithm"] == tree}
+        guided = [c for c in cells if c["algorithm"] == f"{tree}+iql"]
+        assert guided and all({k: v for k, v in cell_settings(c).items() if k in alone[(c["dataset_id"], c["fit"])]}
+                              == alone[(c["dataset_id"], c["fit"])] for c in guided)   # the same tree, plus a critic
+    assert {c.get("target") for c in cells if c["algorithm"].startswith("rcdtp")} == {last[(d, "rcdtp")]["target"]
+                                                                                     for d, _ in last}

@@ -14,6 +14,7 @@ The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
 
     table1-validation  candidates of both policies, validation block  -> results/table1_validation.csv
     table1-test        the chosen settings, 3 fits, test block         -> results/table1_test.csv
+    iql-test           those settings with and without an IQL critic   -> results/iql_test.csv
 
 and on the racecar (trained on one track, tested on all four):
 
@@ -150,6 +151,26 @@ table1_validation_cells, table1_test_cells = _protocol_grids(
     "table1", _locomotion_ids, lambda dataset_id, algorithm: {}, None)
 
 
+def iql_test_cells(seeds=(0, 1, 2)):
+    """The appendix's critic-guided trees under the protocol, on the six non-expert v1 sets: RWDTP and RCDTP
+    with the settings chosen on ``table1-validation``, each alone and with an IQL critic choosing among actions
+    sampled around its own (``S.GUIDED``, the paper's), and IQL alone; ``seeds`` are the fits, on the test block."""
+    from .grid import read_rows, results_dir
+    from .protocol import choose, locomotion_ids
+
+    rows = read_rows(results_dir() / GRIDS["table1-validation"][1])
+    chosen = choose(rows, table1_validation_cells(), validation_grid="table1-validation")
+    cells = []
+    for dataset_id in locomotion_ids(kinds=("medium", "medium-replay")):
+        for fit in seeds:
+            cell = {"dataset_id": dataset_id, "seed": 0, "block": "test", "fit": fit}
+            for tree in ("rwdtp", "rcdtp"):
+                cells += [{**cell, "algorithm": algorithm, **chosen[(dataset_id, tree)]}
+                          for algorithm in (tree, f"{tree}+iql")]
+            cells.append({**cell, "algorithm": "iql"})
+    return cells
+
+
 # Racecar: chosen on the training track; every test cell is driven on each of the four tracks.
 RACECAR_DATA = "dtp/racecar/train-track-v0"
 
@@ -264,6 +285,7 @@ GRIDS = {
     "kitchen": (kitchen_cells, "kitchen.csv"),
     "table1-validation": (table1_validation_cells, "table1_validation.csv"),
     "table1-test": (table1_test_cells, "table1_test.csv"),
+    "iql-test": (iql_test_cells, "iql_test.csv"),
     "racecar-validation": (racecar_validation_cells, "racecar_validation.csv"),
     "racecar-test": (racecar_cells, "racecar_test.csv"),
     "maze2d-validation": (maze2d_validation_cells, "maze2d_validation.csv"),
