@@ -429,3 +429,30 @@ def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp
                               == alone[(c["dataset_id"], c["fit"])] for c in guided)   # the same tree, plus a critic
     assert {c.get("target") for c in cells if c["algorithm"].startswith("rcdtp")} == {last[(d, "rcdtp")]["target"]
                                                                                      for d, _ in last}
+
+
+def test_v1_sweep_and_delayed_grids_are_on_the_test_block_with_three_fits(tmp_path, monkeypatch):
+    from dtp_course.errors import DTPError
+    from dtp_course.experiments import grids
+    from dtp_course.experiments.grid import row_key
+
+    for cells, size in ((grids.p_sweep_test_cells(), 4 * 5 * 3), (grids.trees_test_cells(), 16 * 3)):
+        assert len(cells) == size == len({row_key(c) for c in cells}) and {c["block"] for c in cells} == {"test"}
+        assert all(c["dataset_id"].startswith("dtp/walker2d/") and c["dataset_id"].endswith("-v1") for c in cells)
+        assert {c["fit"] for c in cells} == {0, 1, 2}
+    monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
+    with pytest.raises(DTPError, match="table1-validation"):
+        grids.delayed_test_cells()
+    validation = grids.table1_validation_cells()
+    first = {}
+    for c in validation:
+        first.setdefault((c["dataset_id"], c["algorithm"]), c)
+    grid.write_rows(tmp_path / "table1_validation.csv",
+                    [{"key": row_key(c), "block": "validation",
+                      "score": 99.0 if first[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+    cells = grids.delayed_test_cells()
+    assert len(cells) == 4 * 3 * 2 * 3 and {c["dataset_id"].split("/")[1] for c in cells} == {"hopper"}
+    for rewards in ("original", "delayed"):
+        part = [c for c in cells if c["rewards"] == rewards]
+        assert {c["p"] for c in part if c["algorithm"] == "rwdtp"} == {first[(c["dataset_id"], "rwdtp")]["p"] for c in part}
+        assert all(cell_settings(c)["p"] == 0.0 for c in part if c["algorithm"] == "dtp-bc")

@@ -15,6 +15,9 @@ The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
     table1-validation  candidates of both policies, validation block  -> results/table1_validation.csv
     table1-test        the chosen settings, 3 fits, test block         -> results/table1_test.csv
     iql-test           those settings with and without an IQL critic   -> results/iql_test.csv
+    delayed-test       those settings on hopper, rewards delayed or not -> results/delayed_test.csv
+    p-sweep-test       RWDTP's p on walker2d, 3 fits, test block        -> results/p_sweep_test.csv
+    trees-test         RWDTP's K x D on walker2d medium-replay          -> results/trees_test.csv
 
 and on the racecar (trained on one track, tested on all four):
 
@@ -155,11 +158,9 @@ def iql_test_cells(seeds=(0, 1, 2)):
     """The appendix's critic-guided trees under the protocol, on the six non-expert v1 sets: RWDTP and RCDTP
     with the settings chosen on ``table1-validation``, each alone and with an IQL critic choosing among actions
     sampled around its own (``S.GUIDED``, the paper's), and IQL alone; ``seeds`` are the fits, on the test block."""
-    from .grid import read_rows, results_dir
-    from .protocol import choose, locomotion_ids
+    from .protocol import locomotion_ids
 
-    rows = read_rows(results_dir() / GRIDS["table1-validation"][1])
-    chosen = choose(rows, table1_validation_cells(), validation_grid="table1-validation")
+    chosen = _chosen_on_table1_validation()
     cells = []
     for dataset_id in locomotion_ids(kinds=("medium", "medium-replay")):
         for fit in seeds:
@@ -169,6 +170,49 @@ def iql_test_cells(seeds=(0, 1, 2)):
                           for algorithm in (tree, f"{tree}+iql")]
             cells.append({**cell, "algorithm": "iql"})
     return cells
+
+
+def _chosen_on_table1_validation():
+    from .grid import read_rows, results_dir
+    from .protocol import choose
+
+    rows = read_rows(results_dir() / GRIDS["table1-validation"][1])
+    return choose(rows, table1_validation_cells(), validation_grid="table1-validation")
+
+
+def delayed_test_cells(seeds=(0, 1, 2)):
+    """The delayed-reward test under the protocol on the four hopper v1 sets: DTP-BC, RWDTP and RCDTP with the
+    settings chosen on ``table1-validation`` (original rewards), fitted on the original and on the delayed
+    rewards (all reward at the episode's last step); ``seeds`` are the fits, on the test block."""
+    from .protocol import locomotion_ids
+
+    chosen = _chosen_on_table1_validation()
+    cells = []
+    for dataset_id in locomotion_ids(robots=("hopper",)):
+        rwdtp = chosen[(dataset_id, "rwdtp")]
+        settings = {"rwdtp": rwdtp, "dtp-bc": {"gamma": rwdtp.get("gamma", 1.0)}, "rcdtp": chosen[(dataset_id, "rcdtp")]}
+        cells += [{"dataset_id": dataset_id, "seed": 0, "block": "test", "fit": fit, "algorithm": algorithm,
+                   "rewards": rewards, **settings[algorithm]}
+                  for algorithm in ("dtp-bc", "rwdtp", "rcdtp") for rewards in ("original", "delayed") for fit in seeds]
+    return cells
+
+
+def p_sweep_test_cells(seeds=(0, 1, 2), ps=(0, 1, 2, 4, 5)):
+    """RWDTP (gamma = 1) on the four walker2d v1 sets against the return power p; ``seeds`` are the fits, on the
+    test block (a sweep that chooses nothing)."""
+    from .protocol import locomotion_ids
+
+    return [{"dataset_id": dataset_id, "seed": 0, "block": "test", "fit": fit, "algorithm": "rwdtp",
+             "gamma": 1.0, "p": float(p)}
+            for dataset_id in locomotion_ids(robots=("walker2d",)) for p in ps for fit in seeds]
+
+
+def trees_test_cells(seeds=(0, 1, 2), n_estimators=(25, 50, 100, 200), max_depths=(4, 7, 11, 14)):
+    """RWDTP (gamma = 1, p = 4) on walker2d medium-replay-v1 against the number of trees K and their depth D;
+    ``seeds`` are the fits, on the test block."""
+    return [{"dataset_id": "dtp/walker2d/medium-replay-v1", "seed": 0, "block": "test", "fit": fit,
+             "algorithm": "rwdtp", "gamma": 1.0, "p": 4.0, "n_estimators": k, "max_depth": d}
+            for k in n_estimators for d in max_depths for fit in seeds]
 
 
 # Racecar: chosen on the training track; every test cell is driven on each of the four tracks.
@@ -286,6 +330,9 @@ GRIDS = {
     "table1-validation": (table1_validation_cells, "table1_validation.csv"),
     "table1-test": (table1_test_cells, "table1_test.csv"),
     "iql-test": (iql_test_cells, "iql_test.csv"),
+    "delayed-test": (delayed_test_cells, "delayed_test.csv"),
+    "p-sweep-test": (p_sweep_test_cells, "p_sweep_test.csv"),
+    "trees-test": (trees_test_cells, "trees_test.csv"),
     "racecar-validation": (racecar_validation_cells, "racecar_validation.csv"),
     "racecar-test": (racecar_cells, "racecar_test.csv"),
     "maze2d-validation": (maze2d_validation_cells, "maze2d_validation.csv"),
