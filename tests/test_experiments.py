@@ -429,6 +429,10 @@ def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp
                               == alone[(c["dataset_id"], c["fit"])] for c in guided)   # the same tree, plus a critic
     assert {c.get("target") for c in cells if c["algorithm"].startswith("rcdtp")} == {last[(d, "rcdtp")]["target"]
                                                                                      for d, _ in last}
+    budget = experiments.settings.iql_test_budget()
+    assert {(cell_settings(c)["steps"], cell_settings(c)["seconds"]) for c in cells if "iql" in c["algorithm"]} == \
+        {(budget.steps, budget.seconds)}
+    assert experiments.settings.IQL_TEST_BUDGET.seconds >= 1_200   # the 20 minutes the other baselines get
 
 
 def test_v1_sweep_and_delayed_grids_are_on_the_test_block_with_three_fits(tmp_path, monkeypatch):

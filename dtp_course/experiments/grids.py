@@ -157,18 +157,21 @@ table1_validation_cells, table1_test_cells = _protocol_grids(
 def iql_test_cells(seeds=(0, 1, 2)):
     """The appendix's critic-guided trees under the protocol, on the six non-expert v1 sets: RWDTP and RCDTP
     with the settings chosen on ``table1-validation``, each alone and with an IQL critic choosing among actions
-    sampled around its own (``S.GUIDED``, the paper's), and IQL alone; ``seeds`` are the fits, on the test block."""
+    sampled around its own (``S.GUIDED``, the paper's), and IQL alone; the critic trains for
+    ``S.IQL_TEST_BUDGET`` (20 minutes); ``seeds`` are the fits, on the test block."""
     from .protocol import locomotion_ids
 
     chosen = _chosen_on_table1_validation()
+    budget = S.iql_test_budget()
+    critic = {"steps": budget.steps, "seconds": budget.seconds}
     cells = []
     for dataset_id in locomotion_ids(kinds=("medium", "medium-replay")):
         for fit in seeds:
             cell = {"dataset_id": dataset_id, "seed": 0, "block": "test", "fit": fit}
             for tree in ("rwdtp", "rcdtp"):
-                cells += [{**cell, "algorithm": algorithm, **chosen[(dataset_id, tree)]}
-                          for algorithm in (tree, f"{tree}+iql")]
-            cells.append({**cell, "algorithm": "iql"})
+                cells += [{**cell, "algorithm": tree, **chosen[(dataset_id, tree)]},
+                          {**cell, "algorithm": f"{tree}+iql", **chosen[(dataset_id, tree)], **critic}]
+            cells.append({**cell, "algorithm": "iql", **critic})
     return cells
 
 

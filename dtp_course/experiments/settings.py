@@ -93,13 +93,19 @@ def neural_budget(name):
     return pick(NEURAL, QUICK_NEURAL)[name]
 # The appendix's critic-guided trees: an IQL critic trained within this budget per dataset and seed picks the
 # best of N actions sampled around the tree's action. The step cap binds (about 10 steps/s here).
-IQL_BUDGET = BaselineBudget(steps=5_000, seconds=3_600)
+IQL_BUDGET = BaselineBudget(steps=5_000, seconds=3_600)          # the v0 grid `iql` (a small critic)
 QUICK_IQL_BUDGET = BaselineBudget(steps=200, seconds=60)
+# The critic of `iql-test`: 20 minutes of this machine (or 1M gradient steps), the budget the other baselines get.
+IQL_TEST_BUDGET = BaselineBudget(steps=1_000_000, seconds=1_200)
 GUIDED = dict(n_samples=10, std=0.2)
 
 
 def iql_budget():
     return pick(IQL_BUDGET, QUICK_IQL_BUDGET)
+
+
+def iql_test_budget():
+    return pick(IQL_TEST_BUDGET, QUICK_IQL_BUDGET)
 
 
 def evaluation_episodes():
