@@ -281,7 +281,7 @@ def _reproduce(args):
     if not todo:
         print(f"nothing left to do: the {len(cells)} cells are all in {out}")
     if len(frame):
-        by = ("dataset_id", "algorithm") + (("track",) if "track" in frame else ())
+        by = ("dataset_id", "algorithm") + tuple(k for k in ("track", "target", "episode_steps") if k in frame)
         print(experiments.summarize(frame, by=by).to_string(index=False))
     print(f"rows in {out}")
 
@@ -370,8 +370,9 @@ def build_parser():
     reproduce = commands.add_parser("reproduce", help="run a paper experiment grid into a CSV (resumable)")
     reproduce.add_argument("grid", choices=GRID_NAMES)
     reproduce.add_argument("--seeds", type=_int(0), nargs="+", default=[0, 1, 2, 3, 4],
-                           help="seeds of the cells; for the -test grids the fits (0 = the stored data, "
-                                "k = bootstrap resample k); the -validation grids ignore them")
+                           help="seeds of the cells; for the -test grids and return-conditioning the fits (0 = the "
+                                "stored data, k = bootstrap resample k); the -validation grids and kitchen-mixed "
+                                "ignore them")
     reproduce.add_argument("--out", help="CSV to append to (default results/<grid>.csv)")
     reproduce.add_argument("--algorithm", nargs="+", help="only these algorithms (rwdtp, rcdtp, dtp-bc)")
     reproduce.add_argument("--dataset", nargs="+", help="only datasets whose id contains one of these")

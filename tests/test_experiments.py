@@ -95,10 +95,11 @@ def test_a_datasets_cells_share_the_tree_and_the_critic(store, monkeypatch):
     data = load_dataset(PENDULUM, progress=False)
     trained = []
 
-    def fake_train(name, dataset, seed, progress, steps, seconds):
+    def fake_train(name, dataset, seed, progress, steps, seconds, **validation):
         trained.append((name, dataset.dataset_id, steps, seconds))
         value = SimpleNamespace(predict_value=lambda s, a: -np.abs(a).sum(axis=1))
-        return SimpleNamespace(algo_=value, fit_time_=1.5, reset=lambda target_return=None: None)
+        return SimpleNamespace(algo_=value, fit_time_=1.5, reset=lambda target_return=None: None,
+                               save=lambda path: None)   # a grid keeps its critic (read back by a later process)
 
     monkeypatch.setattr("dtp_course.baselines.train_baseline", fake_train)
     memo = grid.FitMemo()
@@ -108,7 +109,7 @@ def test_a_datasets_cells_share_the_tree_and_the_critic(store, monkeypatch):
     critic, _ = grid.cell_policy(data, {"dataset_id": PENDULUM, "seed": 0, "algorithm": "iql"}, memo)
     assert isinstance(guided, CriticGuided) and guided.policy is tree and guided.critic is critic
     assert guided_seconds == pytest.approx(tree_seconds + 1.5)
-    assert trained == [("iql", PENDULUM, 200, 60)]  # one critic for both cells
+    assert [(n, d.split("[")[0], steps, seconds) for n, d, steps, seconds in trained] == [("iql", PENDULUM, 200, 60)]  # one critic for both cells
 
 
 def test_cli_filters_cells(store, tmp_path, capsys):
@@ -415,10 +416,11 @@ def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp
     with pytest.raises(DTPError, match="table1-validation"):
         grids.iql_test_cells([0, 1, 2])
     validation = grids.table1_validation_cells()
-    last = {(c["dataset_id"], c["algorithm"]): c for c in validation}
+    winner = _winners(validation)
     grid.write_rows(tmp_path / "table1_validation.csv",
                     [{"key": row_key(c), "block": "validation",
-                      "score": 99.0 if last[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+                      "score": 99.0 if winner[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+    monkeypatch.setattr("dtp_course.experiments.settings.pick", lambda full, quick: full)   # the full budget
     cells = grids.iql_test_cells([0, 1, 2])
     assert len(cells) == 6 * 3 * 5 and {c["block"] for c in cells} == {"test"}
     assert {c["dataset_id"].rsplit("/", 1)[1] for c in cells} == {"medium-v1", "medium-replay-v1"}
@@ -427,12 +429,15 @@ def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp
         guided = [c for c in cells if c["algorithm"] == f"{tree}+iql"]
         assert guided and all({k: v for k, v in cell_settings(c).items() if k in alone[(c["dataset_id"], c["fit"])]}
                               == alone[(c["dataset_id"], c["fit"])] for c in guided)   # the same tree, plus a critic
-    assert {c.get("target") for c in cells if c["algorithm"].startswith("rcdtp")} == {last[(d, "rcdtp")]["target"]
-                                                                                     for d, _ in last}
-    budget = experiments.settings.iql_test_budget()
-    assert {(cell_settings(c)["steps"], cell_settings(c)["seconds"]) for c in cells if "iql" in c["algorithm"]} == \
-        {(budget.steps, budget.seconds)}
-    assert experiments.settings.IQL_TEST_BUDGET.seconds >= 1_200   # the 20 minutes the other baselines get
+    for c in cells:
+        tree = c["algorithm"].split("+")[0]
+        if tree in ("rwdtp", "rcdtp"):
+            won = winner[(c["dataset_id"], tree)]
+            assert all(c[k] == won[k] for k in ("gamma", "p", "target") if k in won)   # the validated setting
+    budget = experiments.settings.IQL_TEST_BUDGET
+    assert budget.seconds >= 1_200   # the 20 minutes the other baselines get
+    critics = [c for c in cells if "iql" in c["algorithm"]]
+    assert critics and all((c["steps"], c["seconds"]) == (budget.steps, budget.seconds) for c in critics)
 
 
 def test_v1_sweep_and_delayed_grids_are_on_the_test_block_with_three_fits(tmp_path, monkeypatch):
@@ -448,15 +453,28 @@ def test_v1_sweep_and_delayed_grids_are_on_the_test_block_with_three_fits(tmp_pa
     with pytest.raises(DTPError, match="table1-validation"):
         grids.delayed_test_cells()
     validation = grids.table1_validation_cells()
-    first = {}
-    for c in validation:
-        first.setdefault((c["dataset_id"], c["algorithm"]), c)
+    winner = _winners(validation)
     grid.write_rows(tmp_path / "table1_validation.csv",
                     [{"key": row_key(c), "block": "validation",
-                      "score": 99.0 if first[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+                      "score": 99.0 if winner[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
     cells = grids.delayed_test_cells()
     assert len(cells) == 4 * 3 * 2 * 3 and {c["dataset_id"].split("/")[1] for c in cells} == {"hopper"}
-    for rewards in ("original", "delayed"):
-        part = [c for c in cells if c["rewards"] == rewards]
-        assert {c["p"] for c in part if c["algorithm"] == "rwdtp"} == {first[(c["dataset_id"], "rwdtp")]["p"] for c in part}
-        assert all(cell_settings(c)["p"] == 0.0 for c in part if c["algorithm"] == "dtp-bc")
+    assert {(c["rewards"], c["fit"]) for c in cells} == {(r, f) for r in ("original", "delayed") for f in (0, 1, 2)}
+    for c in cells:
+        rwdtp, rcdtp = winner[(c["dataset_id"], "rwdtp")], winner[(c["dataset_id"], "rcdtp")]
+        if c["algorithm"] == "rwdtp":
+            assert (c["gamma"], c["p"]) == (rwdtp["gamma"], rwdtp["p"])
+        elif c["algorithm"] == "dtp-bc":
+            assert c["gamma"] == rwdtp["gamma"] and "p" not in c      # DTP-BC at RWDTP's chosen gamma
+        else:
+            assert c["target"] == rcdtp["target"]
+    assert len({(c["gamma"], c["p"]) for c in cells if c["algorithm"] == "rwdtp"}) > 1   # winners differ by data
+
+
+def _winners(validation):
+    """A different winning candidate per dataset (the i-th dataset's i-th candidate, cyclically)."""
+    groups = {}
+    for c in validation:
+        groups.setdefault((c["dataset_id"], c["algorithm"]), []).append(c)
+    datasets = sorted({d for d, _ in groups})
+    return {(d, a): group[datasets.index(d) % len(group)] for (d, a), group in groups.items()}

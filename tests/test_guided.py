@@ -83,3 +83,22 @@ def test_with_a_real_iql_critic_on_pendulum(tmp_path, monkeypatch):
 
     result = evaluate(guided, data, episodes=2, seed=0, progress=False)
     assert result.returns.shape == (2,) and np.all(result.lengths == 200)
+
+
+def test_a_grid_keeps_its_iql_critic_and_reads_the_same_one_back(tmp_path, monkeypatch):
+    """A wall-clock budget does not give the same gradient steps twice, so a grid keeps each critic on disk:
+    a second process (here: a fresh memo) gets the critic the first one trained, not a new one."""
+    from dtp_course.experiments import grid
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    monkeypatch.setattr("dtp_course.fit_cache.models_root", lambda: tmp_path / "models")
+    data = load_dataset("dtp/pendulum/medium-v0", progress=False)
+    cell = {"dataset_id": data.dataset_id, "algorithm": "iql", "seed": 0, "steps": 30, "seconds": 60}
+    first, _ = grid.cell_policy(data, cell, grid.FitMemo())
+    saved = sorted(p.name for p in (tmp_path / "models").glob("*iql*"))
+    assert saved and any(name.endswith(".d3") for name in saved)
+    again, _ = grid.cell_policy(data, cell, grid.FitMemo())
+    states, actions = np.asarray(data.observations[:32]), np.asarray(data.actions[:32], dtype=np.float32)
+    np.testing.assert_allclose(again.algo_.predict_value(states, actions), first.algo_.predict_value(states, actions),
+                               rtol=1e-6)
+    assert again.steps_ == first.steps_

@@ -9,6 +9,7 @@ from dtp_course import OfflineDataset
 from dtp_course.recipes import recipes
 from dtp_course.store import load_dataset
 from dtp_course.demonstrators import kitchen
+from dtp_course.errors import InvalidInputError
 
 # FrankaKitchen-v1 adds uniform noise of robot_noise_ratio (0.01) x pos_noise_amp (at most 0.1) to each observed
 # position, so an observed position is within this of the true one (rad or m).
@@ -128,6 +129,14 @@ def test_task_orders_follow_d4rl_definitions():
     assert all(sum(task not in target for task in order) == 1 for order in mixed)
 
 
+def test_v0_task_orders_are_the_ones_the_v0_datasets_were_made_with():
+    """The first orders each v0 kind draws from seed 0, recorded when the v1 sets were added: a change to the
+    draws would silently change the v0 datasets."""
+    rng = np.random.default_rng(0)
+    drawn = {kind: [kitchen.task_orders(kind, rng) for _ in range(3)] for kind in ("complete", "partial", "mixed")}
+    assert drawn == GOLDEN_V0_ORDERS
+
+
 def test_mixed_v1_uses_d4rls_mixed_targets_in_the_kitchens_order_and_shuffled_the_same_draws():
     """D4RL registers kitchen-mixed-v0 on microwave, kettle, bottom burner, light switch; v1 does too."""
     targets = set(kitchen.MIXED_TARGET_TASKS)
@@ -142,7 +151,7 @@ def test_mixed_v1_uses_d4rls_mixed_targets_in_the_kitchens_order_and_shuffled_th
     assert {task for order in ordered for task in order} == set(kitchen.ALL_TASKS)
     assert {order[0] for order in ordered} == {"microwave", "kettle"}   # one of them is always drawn, and first
     assert len({order[0] for order in shuffled}) >= 6
-    with pytest.raises(ValueError, match="mixed-v1"):
+    with pytest.raises(InvalidInputError, match="mixed-v1"):
         kitchen.task_orders("complete", np.random.default_rng(0), version=1)
 
 
@@ -268,3 +277,7 @@ def test_kitchen_grid_rcdtp_grows_the_papers_1000_trees_of_depth_6():
                    for tree in trees for line in tree.splitlines() if "leaf=" in line]
     assert len(trees) == 1000
     assert max(leaf_depths) == 6  # the deepest leaf: the trees grow to the depth they are allowed, no deeper
+
+
+# tests/test_kitchen.py::test_v0_task_orders_are_the_ones_the_v0_datasets_were_made_with (from the code at 9a0940e)
+GOLDEN_V0_ORDERS = {'complete': [['microwave', 'kettle', 'light switch', 'slide cabinet'], ['microwave', 'kettle', 'light switch', 'slide cabinet'], ['microwave', 'kettle', 'light switch', 'slide cabinet']], 'partial': [['microwave', 'light switch', 'slide cabinet', 'bottom burner'], ['microwave', 'kettle', 'light switch', 'slide cabinet'], ['microwave', 'kettle', 'slide cabinet', 'top burner']], 'mixed': [['bottom burner', 'slide cabinet', 'microwave', 'light switch'], ['hinge cabinet', 'slide cabinet', 'kettle', 'light switch'], ['kettle', 'bottom burner', 'slide cabinet', 'microwave']]}

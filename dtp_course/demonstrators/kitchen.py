@@ -52,6 +52,7 @@ from ..envs.kitchen import (  # noqa: F401  (the env's names, kept importable fr
     make_env,
     object_qpos,
 )
+from ..errors import InvalidInputError
 from .kinematics import SiteKinematics, dls_step_within_limits, limit_norm, orientation_error
 
 __all__ = ["ENV_ID", "TARGET_TASKS", "ALL_TASKS", "KitchenKinematics", "KitchenDemonstrator", "PartPhase",
@@ -523,10 +524,10 @@ def task_orders(kind, rng, version=0):
 
     * mixed: three targets and one other subtask, done in the kitchen's fixed order (the order of ``ALL_TASKS``:
       microwave, kettle, bottom burner, top burner, light switch, slide cabinet, hinge cabinet).
-    * mixed-shuffled: the same draw, in a random order.
+    * mixed-shuffled: the same kind of draw, in a random order.
     """
     if (version, kind) not in KINDS:
-        raise ValueError(f"no kitchen dataset {kind}-v{version}: use one of "
+        raise InvalidInputError(f"no kitchen dataset {kind}-v{version}: use one of "
                          f"{', '.join(f'{k}-v{v}' for v, k in KINDS)}")
     targets_all = KINDS[version, kind][2]
     if kind == "complete" or (kind == "partial" and rng.random() < 0.5):

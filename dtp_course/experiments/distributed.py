@@ -87,7 +87,8 @@ def _tasks(cells):
     for index, cell in enumerate(cells):
         algorithm = Algorithm.parse(cell["algorithm"])
         if algorithm.critic or algorithm.neural == "iql":
-            key = ("iql", cell["dataset_id"], cell.get("rewards", "original"), cell["seed"])
+            key = ("iql", cell["dataset_id"], cell.get("rewards", "original"), cell["seed"], cell.get("fit", 0),
+                   cell.get("block"))
         else:
             key = ("cell", index)
         if key not in groups:

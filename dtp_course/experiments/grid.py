@@ -132,7 +132,8 @@ def start_target(dataset, rule):
     * None, ``""`` or ``"best"``: the policy's default, the best episode return in the data;
     * ``"qNN"``: the NN % quantile of the data's episode returns (``"q90"``, ``"q100"`` = the best);
     * ``"qNN+MM"``: that quantile plus MM % of the data's return range (``"q100+10"``: above the best);
-    * ``"xF"``: F times the best episode return in the data (``"x0.5"``: half of it; a sweep of targets);
+    * ``"xF"``: F times the best episode return in the data (``"x0.5"``: half of it; a sweep of targets on
+      data whose returns are positive: where the best return is negative, F < 1 asks for more than the best);
     * ``"capped"``: the best episode return capped at the dataset's expert reference (uses a reference score).
     """
     if rule in (None, "", "best"):
@@ -227,11 +228,11 @@ def cell_policy(dataset, cell, memo=None, n_jobs=None):
     budget = {k: settings.pop(k) for k in ("steps", "seconds") if k in settings}
     critic = None
     if algorithm.neural == "iql" or algorithm.critic:
-        from ..baselines import train_baseline
-
+        # Kept on disk like the other baselines (trained_baseline), so every cell of one data and budget uses the
+        # same critic, also after a resume: a wall-clock budget would not give the same steps twice.
         key = ("iql", content_hash(dataset), seed, json.dumps(budget, sort_keys=True))
         critic = memo.get(dataset.dataset_id, key,
-                          lambda: train_baseline("iql", dataset, seed=seed, progress=False, **budget))
+                          lambda: trained_baseline(dataset, "iql", {"top": 1.0, **budget}, seed))
         if algorithm.neural == "iql":
             return critic, critic.fit_time_
     guided = {k: settings.pop(k) for k in S.GUIDED if k in settings}
@@ -328,7 +329,7 @@ def run_cell(cell, datasets=None, memo=None, n_jobs=None):
     return {"key": row_key(cell), **{k: cell.get(k, "") for k in ("dataset_id", "algorithm", "seed", "rewards")},
             **protocol, **({"track": cell["track"]} if cell.get("track") else {}),
             **({"episode_steps": cell["episode_steps"]} if cell.get("episode_steps") else {}),
-            **({"start_target": round(target, 3)} if target is not None else {}),
+            **({"target": cell["target"], "start_target": round(target, 3)} if target is not None else {}),
             "settings": json.dumps(cell_settings(cell), sort_keys=True),
             "fit_seconds": round(fit_seconds, 2), "return_mean": round(result.mean_return, 3),
             "return_std": round(float(np.std(result.returns)), 3), "score": round(result.mean_score, 2),

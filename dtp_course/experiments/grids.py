@@ -8,7 +8,6 @@
     maze2d   trees against %BC and DT on the three mazes           -> results/maze2d.csv
     adroit   both policies on the four Adroit expert sets          -> results/adroit.csv
     kitchen  both policies on complete, partial and mixed          -> results/kitchen.csv
-    return-conditioning  RCDTP and DT asked for a sweep of targets -> results/return_conditioning.csv
 
 The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
 
@@ -26,7 +25,13 @@ and on the racecar (trained on one track, tested on all four):
                         50 test episodes on every track
 
 and the same pair on maze2d at D4RL's sizes (maze2d-validation, maze2d-test, with %BC and DT), on the kitchen
-(kitchen-validation, kitchen-test; kitchen-mixed: why the trees fail on the mixed data) and on Adroit door, hammer and relocate (adroit-validation, adroit-test).
+(kitchen-validation, kitchen-test) and on Adroit door, hammer and relocate (adroit-validation, adroit-test).
+Two more grids choose nothing:
+
+    return-conditioning  RCDTP and DT asked for a sweep of start targets on the v1 medium-replay sets
+                         (3 fits, test block)                          -> results/return_conditioning.csv
+    kitchen-mixed        why the trees failed on kitchen mixed: three definitions of the data, validation
+                         block only (it explains; it reports nothing)  -> results/kitchen_mixed.csv
 """
 
 from . import settings as S

@@ -39,7 +39,7 @@ def summarize(frame, by=("dataset_id", "algorithm")):
     """Mean and std over seeds of ``score`` (our references), ``score_d4rl`` (D4RL's, where the CSV has it)
     and ``fit_seconds``."""
     extra = {"score_d4rl": ("score_d4rl", "mean")} if "score_d4rl" in frame else {}
-    table = frame.groupby(list(by)).agg(score=("score", "mean"), score_std=("score", "std"), **extra,
+    table = frame.groupby(list(by), dropna=False).agg(score=("score", "mean"), score_std=("score", "std"), **extra,
                                         fit_seconds=("fit_seconds", "mean"), seeds=("seed", "nunique"))
     return table.round(2).reset_index()
 
@@ -119,7 +119,7 @@ def kitchen_with_paper(frame):
     DataFrame with columns data, algorithm, score, score_std, paper, fit_seconds, seeds.
     """
     table = summarize(frame)
-    table["data"] = table["dataset_id"].str.extract(r"dtp/kitchen/([a-z]+)-v0", expand=False)
+    table["data"] = table["dataset_id"].str.extract(r"dtp/kitchen/([a-z]+)-v\d+", expand=False)
     table = with_paper(table, lambda row: paper.tree_score(paper.KITCHEN.get(row["data"]), row["algorithm"]),
                        order=lambda row: (_index(KITCHEN_KINDS, row["data"]), row["algorithm"] != "rwdtp"))
     return table[["data", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
