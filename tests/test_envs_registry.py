@@ -23,7 +23,7 @@ HEAVY = ("pybullet", "mujoco", "gymnasium_robotics")
 EXPECTED_IDS = {
     "dtp/Racecar-v0", "dtp/Hover-v0", "dtp/HoverGoal-v0",
     "dtp/Maze2d_UMaze-v0", "dtp/Maze2d_Medium-v0", "dtp/Maze2d_Large-v0",
-    "dtp/FrankaKitchen-v0", "dtp/AdroitHandPen100-v1",
+    "dtp/FrankaKitchen-v0", "dtp/FrankaKitchenMixed-v0", "dtp/AdroitHandPen100-v1",
     "AdroitHandDoor-v1", "AdroitHandHammer-v1", "AdroitHandRelocate-v1", "AdroitHandPen-v1",
     "FrankaKitchen-v1", "PointMaze_UMaze-v3", "PointMaze_Medium-v3", "PointMaze_Large-v3",
 }
@@ -67,10 +67,12 @@ def test_envs_made_before_gymnasium_robotics_is_imported_work_silently():
         warnings.simplefilter("error")
         made = {}
         for env_id in ("AdroitHandDoor-v1", "PointMaze_Large-v3", "dtp/Maze2d_UMaze-v0", "dtp/FrankaKitchen-v0",
-                       "dtp/AdroitHandPen100-v1"):
+                       "dtp/FrankaKitchenMixed-v0", "dtp/AdroitHandPen100-v1"):
             env = gym.make(env_id)
             observation, _ = env.reset(seed=0)
             made[env_id] = [type(env.unwrapped).__name__, env.spec.max_episode_steps, len(observation)]
+            if "Kitchen" in env_id:
+                made[env_id].append(sorted(env.unwrapped.tasks_to_complete))
             if env_id == "PointMaze_Large-v3":
                 made[env_id].append(len(env.unwrapped.maze.maze_map))  # rows: gymnasium-robotics' LARGE_MAZE
             env.close()
@@ -81,7 +83,10 @@ def test_envs_made_before_gymnasium_robotics_is_imported_work_silently():
     assert report["AdroitHandDoor-v1"] == ["AdroitHandDoorEnv", 200, 39]
     assert report["PointMaze_Large-v3"][:2] == ["PointMazeEnv", 800] and report["PointMaze_Large-v3"][3] == 9
     assert report["dtp/Maze2d_UMaze-v0"] == ["PointMazeEnv", 300, 4]
-    assert report["dtp/FrankaKitchen-v0"] == ["KitchenEnv", 400, 30]
+    assert report["dtp/FrankaKitchen-v0"] == ["KitchenEnv", 400, 30,
+                                              ["kettle", "light switch", "microwave", "slide cabinet"]]
+    assert report["dtp/FrankaKitchenMixed-v0"] == ["KitchenEnv", 400, 30,
+                                                   ["bottom burner", "kettle", "light switch", "microwave"]]
     assert report["dtp/AdroitHandPen100-v1"] == ["AdroitHandPenEnv", 100, 45]
     assert report["door spec after"] == GYMNASIUM_ROBOTICS_ENVS["AdroitHandDoor-v1"][0]  # its own spec now
 
