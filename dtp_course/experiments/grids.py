@@ -135,11 +135,9 @@ def _protocol_grids(name, dataset_ids, base, rwdtp_candidates, rcdtp_targets=Non
         return validation_cells(dataset_ids(), candidates, targets, base=base)
 
     def test(seeds=(0, 1, 2)):
-        from .grid import read_rows, results_dir
-        from .protocol import choose, test_cells
+        from .protocol import test_cells
 
-        rows = read_rows(results_dir() / GRIDS[f"{name}-validation"][1])
-        chosen = choose(rows, validation(), validation_grid=f"{name}-validation")
+        chosen = _chosen_on_validation(name, validation())
         return test_cells(chosen, fits=tuple(seeds), base=base) + (extra_test(tuple(seeds)) if extra_test else [])
 
     validation.__doc__ = f"Candidate settings of both tree policies on {name}'s validation block (seeds unused)."
@@ -180,12 +178,17 @@ def iql_test_cells(seeds=(0, 1, 2)):
     return cells
 
 
-def _chosen_on_table1_validation():
+def _chosen_on_validation(name, validation_cells):
+    """The settings chosen on ``<name>-validation``'s committed rows (raises until every cell has its row)."""
     from .grid import read_rows, results_dir
     from .protocol import choose
 
-    rows = read_rows(results_dir() / GRIDS["table1-validation"][1])
-    return choose(rows, table1_validation_cells(), validation_grid="table1-validation")
+    rows = read_rows(results_dir() / GRIDS[f"{name}-validation"][1])
+    return choose(rows, validation_cells, validation_grid=f"{name}-validation")
+
+
+def _chosen_on_table1_validation():
+    return _chosen_on_validation("table1", table1_validation_cells())
 
 
 def delayed_test_cells(seeds=(0, 1, 2)):
