@@ -290,18 +290,27 @@ def recipes():
 
 
     _KITCHEN_KINDS_V1 = {
+        "complete": "as dtp/kitchen/complete-v0, recorded in an env that does not stop at the fourth target, so "
+                    "every demonstration keeps its 5 steps after it (return-to-go 0; in complete-v0 the smallest "
+                    "return-to-go is 1 and RWDTP gives the slide cabinet's steps weight 0)",
         "mixed": "every demonstration does three of D4RL's mixed target tasks (microwave, kettle, bottom burner, "
                  "light switch) and one of the top burner, slide cabinet and hinge cabinet, in the kitchen's fixed "
                  "order (microwave, kettle, bottom burner, top burner, light switch, slide cabinet, hinge cabinet); "
                  "none solves the whole target set",
         "mixed-shuffled": "as dtp/kitchen/mixed-v1, but each demonstration does its four subtasks in a random order",
+        "mixed-400": "as dtp/kitchen/mixed-v1 with 400 demonstrations (about D4RL's 137k steps) instead of 100, "
+                     "from the same seed: its first 100 episodes are mixed-v1's",
     }
+    # One seed per set; mixed-400-v1 shares mixed-v1's, so that it extends it.
+    _KITCHEN_SEEDS = {(0, "complete"): 200_000, (0, "partial"): 210_000, (0, "mixed"): 220_000,
+                      (1, "mixed"): 230_000, (1, "mixed-shuffled"): 240_000, (1, "complete"): 250_000,
+                      (1, "mixed-400"): 230_000}
 
     def _kitchen_recipes():
         kinds = [(0, kind, what) for kind, what in _KITCHEN_KINDS.items()] + [
             (1, kind, what) for kind, what in _KITCHEN_KINDS_V1.items()]
-        for kind_index, (version, kind, what) in enumerate(kinds):
-            seed = 200_000 + 10_000 * kind_index
+        for version, kind, what in kinds:
+            seed = _KITCHEN_SEEDS[version, kind]
             (full, quick), env_id, targets = kitchen.KINDS[version, kind]
             yield DatasetRecipe(
                 dataset_id=f"dtp/kitchen/{kind}-v{version}",
@@ -314,7 +323,8 @@ def recipes():
                             f"gravity feed-forward, phase machines), recorded DART-style: the arm runs with AR(1) action "
                             f"perturbations (std U{kitchen.PERTURBATION_STD} per episode, correlation "
                             f"{kitchen.PERTURBATION_CORRELATION}) and the data hold the clean corrective action; "
-                            f"{full} episodes (quick mode {quick}), each ending 5 steps after its last subtask. Reward: the "
+                            f"{full} episodes (quick mode {quick}), each ending 5 steps after its last subtask or where the env "
+                            "terminates on the last target. Reward: the "
                             "env's, one per completed target task. References 0 and 4 tasks (D4RL). Not D4RL's human "
                             "teleoperation data; see data/cards/kitchen.md.",
                 observation_names=kitchen.OBSERVATION_NAMES,

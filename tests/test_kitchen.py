@@ -152,7 +152,24 @@ def test_mixed_v1_uses_d4rls_mixed_targets_in_the_kitchens_order_and_shuffled_th
     assert {order[0] for order in ordered} == {"microwave", "kettle"}   # one of them is always drawn, and first
     assert len({order[0] for order in shuffled}) >= 6
     with pytest.raises(InvalidInputError, match="mixed-v1"):
-        kitchen.task_orders("complete", np.random.default_rng(0), version=1)
+        kitchen.task_orders("partial", np.random.default_rng(0), version=1)
+
+
+def test_mixed_400_extends_mixed_v1_and_complete_v1_keeps_a_tail_after_the_last_target():
+    """mixed-400-v1 draws like mixed-v1 from its seed, so its first episodes are mixed-v1's; complete-v1's
+    episodes go on after the fourth target, so its smallest return-to-go is 0 (complete-v0's is 1)."""
+    from dtp_course.returns import returns_to_go
+
+    mixed, larger = load_dataset("dtp/kitchen/mixed-v1", progress=False), load_dataset("dtp/kitchen/mixed-400-v1", progress=False)
+    n = len(mixed)
+    assert np.array_equal(larger.observations[:n], mixed.observations)
+    assert np.array_equal(larger.actions[:n], mixed.actions)
+    rng = np.random.default_rng(3)
+    assert kitchen.task_orders("mixed-400", rng, version=1) == kitchen.task_orders("mixed", np.random.default_rng(3), version=1)
+    for version, smallest in ((0, 1.0), (1, 0.0)):
+        data = load_dataset(f"dtp/kitchen/complete-v{version}", progress=False)
+        assert set(data.episode_returns()) == {4.0}
+        assert returns_to_go(data.rewards, data.episode_starts).min() == smallest
 
 
 def test_mixed_v1_env_rewards_d4rls_mixed_targets_and_not_the_slide_cabinet():

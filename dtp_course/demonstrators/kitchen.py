@@ -495,9 +495,17 @@ KINDS = {
     (0, "complete"): ((100, 2), ENV_ID, TARGET_TASKS),
     (0, "partial"): ((100, 4), ENV_ID, TARGET_TASKS),
     (0, "mixed"): ((100, 4), ENV_ID, TARGET_TASKS),
+    (1, "complete"): ((100, 2), ENV_ID, TARGET_TASKS),
     (1, "mixed"): ((100, 4), MIXED_ENV_ID, MIXED_TARGET_TASKS),
     (1, "mixed-shuffled"): ((100, 4), MIXED_ENV_ID, MIXED_TARGET_TASKS),
+    (1, "mixed-400"): ((400, 4), MIXED_ENV_ID, MIXED_TARGET_TASKS),
 }
+# Sets whose demonstrations do their subtasks in the kitchen's fixed order (the order of ALL_TASKS).
+FIXED_ORDER = {(1, "mixed"), (1, "mixed-400")}
+# Sets recorded in an env that does not terminate when the last target is done, so every episode keeps its
+# tail of steps after it (return-to-go 0). In complete-v0 every episode ends on the completing step, so its
+# smallest return-to-go is 1 and RWDTP's min-max scaling gives every last-subtask step weight 0.
+KEEP_TAIL = {(1, "complete")}
 
 
 def perturbation_step(noise, rng, std, correlation=PERTURBATION_CORRELATION):
@@ -520,11 +528,15 @@ def task_orders(kind, rng, version=0):
     * partial: half the demonstrations do the four targets, the others three targets and one of ``OTHER_TASKS``.
     * mixed: three targets and one of ``OTHER_TASKS``, in a random order; never the whole target set.
 
-    Version 1 (D4RL's mixed target set ``MIXED_TARGET_TASKS``; others: top burner, slide cabinet, hinge cabinet):
+    Version 1:
 
-    * mixed: three targets and one other subtask, done in the kitchen's fixed order (the order of ``ALL_TASKS``:
+    * complete: as in version 0 (``TARGET_TASKS`` in D4RL's order); the episodes keep their tail (``KEEP_TAIL``).
+    * mixed (D4RL's mixed target set ``MIXED_TARGET_TASKS``; others: top burner, slide cabinet, hinge cabinet):
+      three targets and one other subtask, done in the kitchen's fixed order (the order of ``ALL_TASKS``:
       microwave, kettle, bottom burner, top burner, light switch, slide cabinet, hinge cabinet).
     * mixed-shuffled: the same kind of draw, in a random order.
+    * mixed-400: as mixed, 400 demonstrations instead of 100 (about D4RL's 137k steps). Made from mixed's
+      seed, its first 100 episodes are mixed-v1's.
     """
     if (version, kind) not in KINDS:
         raise InvalidInputError(f"no kitchen dataset {kind}-v{version}: use one of "
@@ -539,7 +551,7 @@ def task_orders(kind, rng, version=0):
     if kind == "partial":
         return tasks
     shuffled = [str(task) for task in rng.permutation(tasks)]
-    return sorted(tasks, key=ALL_TASKS.index) if (version, kind) == (1, "mixed") else shuffled
+    return sorted(tasks, key=ALL_TASKS.index) if (version, kind) in FIXED_ORDER else shuffled
 
 
 def record_episode(env, demonstrator, seed, index, rng, tail=5):
@@ -572,7 +584,9 @@ def make_episodes(kind, seed, progress=True, version=0):
     """Episodes of ``dtp/kitchen/<kind>-v<version>`` (see :func:`task_orders`); sizes follow quick mode.
 
     complete keeps only episodes that finished all four targets (the others are rolled again with new
-    seeds); the mixed sets drop any episode that happened to finish all four.
+    seeds); the mixed sets drop any episode that happened to finish all four. Each episode ends 5 steps after
+    the demonstrator's last subtask, or earlier where the env terminates on the last target (all but
+    ``KEEP_TAIL``).
     """
     from tqdm.auto import tqdm
 
@@ -580,7 +594,7 @@ def make_episodes(kind, seed, progress=True, version=0):
 
     episodes_full_quick, env_id, targets = KINDS[version, kind]
     n_episodes = pick(*episodes_full_quick)
-    env = gym.make(env_id)
+    env = gym.make(env_id, **({"terminate_on_tasks_completed": False} if (version, kind) in KEEP_TAIL else {}))
     rng = np.random.default_rng(seed)
     episodes, attempt = [], 0
     with tqdm(total=n_episodes, desc=f"making dtp/kitchen/{kind}-v{version}", disable=not progress) as bar:

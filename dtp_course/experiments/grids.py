@@ -269,9 +269,12 @@ maze2d_validation_cells, maze2d_test_cells = _protocol_grids(
     MAZE2D_RWDTP_CANDIDATES, MAZE2D_RCDTP_TARGETS, extra_test=_maze2d_baselines)
 
 
-# Kitchen: RWDTP's p (gamma = 1: the return counts the tasks still to do), the paper's K and D. The mixed set is
-# v1, on D4RL's kitchen-mixed target set (microwave, kettle, bottom burner, light switch; see kitchen_mixed_cells).
-KITCHEN_PROTOCOL_IDS = ("dtp/kitchen/complete-v0", "dtp/kitchen/partial-v0", "dtp/kitchen/mixed-v1")
+# Kitchen: RWDTP's p (gamma = 1: the return counts the tasks still to do), the paper's K and D. The mixed sets are
+# v1, on D4RL's kitchen-mixed target set (microwave, kettle, bottom burner, light switch; see kitchen_mixed_cells),
+# with 100 and 400 demonstrations (mixed-400-v1 extends mixed-v1); complete-v1 is complete-v0 with a tail after
+# the last target (see dtp_course.demonstrators.kitchen.KEEP_TAIL).
+KITCHEN_PROTOCOL_IDS = ("dtp/kitchen/complete-v0", "dtp/kitchen/complete-v1", "dtp/kitchen/partial-v0",
+                        "dtp/kitchen/mixed-v1", "dtp/kitchen/mixed-400-v1")
 kitchen_validation_cells, kitchen_test_cells = _protocol_grids(
     "kitchen", lambda: list(KITCHEN_PROTOCOL_IDS),
     lambda dataset_id, algorithm: {} if algorithm == "rcdtp" else {"gamma": 1.0},
