@@ -75,9 +75,10 @@ def test_cli_workers_flag_runs_the_grid(store, tmp_path, capsys, monkeypatch):
     assert "dashboard" in capsys.readouterr().out
 
 
-def test_a_scheduler_that_does_not_answer_is_one_line(store, capsys):
+def test_a_scheduler_that_does_not_answer_is_one_line(store, capsys, monkeypatch):
     with pytest.raises(DTPError, match="no Dask scheduler answers"):
         experiments.distributed.connect("tcp://127.0.0.1:1", timeout=2)
+    monkeypatch.setattr(experiments.distributed, "CONNECT_TIMEOUT", 2)   # the CLI's wait, shortened
     assert main(["reproduce", "table1", "--seeds", "0", "--dataset", "hopper/medium-v0", "--algorithm", "rwdtp",
                  "--scheduler", "tcp://127.0.0.1:1", "--out", str(store.parent / "t.csv")]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -40,10 +40,15 @@ def local_cluster(n_workers):
                         silence_logs=40)
 
 
-def connect(address, timeout=10):
-    """A ``Client`` of the scheduler at ``address``; a scheduler that does not answer is a DTPError."""
+CONNECT_TIMEOUT = 10  # seconds to wait for a scheduler that does not answer
+
+
+def connect(address, timeout=None):
+    """A ``Client`` of the scheduler at ``address``; a scheduler that does not answer within ``timeout`` seconds
+    (default ``CONNECT_TIMEOUT``) is a DTPError."""
     from distributed import Client
 
+    timeout = CONNECT_TIMEOUT if timeout is None else timeout
     try:
         return Client(address, timeout=f"{timeout}s")
     except (OSError, TimeoutError, ValueError) as error:
