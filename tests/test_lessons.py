@@ -21,7 +21,8 @@ PROCESS_WORDS = re.compile(
 WORK_DATE = re.compile(r"\b20\d\d-\d\d-\d\d\b")
 
 # Lessons in the lesson shape (objectives, prerequisites, run time, next, exercises with checks, questions).
-LESSONS = ("00_start_here", "01_cartpole_pendulum", "04_franka_kitchen", "06_racecar", "07_drone", "11_explainability", "12_return_conditioning")
+LESSONS = ("00_start_here", "01_cartpole_pendulum", "04_franka_kitchen", "06_racecar", "07_drone", "10_speed", "11_explainability",
+           "12_return_conditioning")
 
 
 def _cells(path):
