@@ -275,6 +275,10 @@ maze2d_validation_cells, maze2d_test_cells = _protocol_grids(
 # the last target (see dtp_course.demonstrators.kitchen.KEEP_TAIL).
 KITCHEN_PROTOCOL_IDS = ("dtp/kitchen/complete-v0", "dtp/kitchen/complete-v1", "dtp/kitchen/partial-v0",
                         "dtp/kitchen/mixed-v1", "dtp/kitchen/mixed-400-v1")
+# The course's kitchen sets, one per D4RL definition (complete, partial, mixed): the rows lessons report. They
+# were fixed before their test rows existed; complete-v0 and mixed-v1 stay in the grid as the comparison.
+KITCHEN_COURSE_IDS = {"complete": "dtp/kitchen/complete-v1", "partial": "dtp/kitchen/partial-v0",
+                      "mixed": "dtp/kitchen/mixed-400-v1"}
 kitchen_validation_cells, kitchen_test_cells = _protocol_grids(
     "kitchen", lambda: list(KITCHEN_PROTOCOL_IDS),
     lambda dataset_id, algorithm: {} if algorithm == "rcdtp" else {"gamma": 1.0},
