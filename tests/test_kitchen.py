@@ -155,15 +155,20 @@ def test_mixed_v1_uses_d4rls_mixed_targets_in_the_kitchens_order_and_shuffled_th
         kitchen.task_orders("partial", np.random.default_rng(0), version=1)
 
 
-def test_mixed_400_extends_mixed_v1_and_complete_v1_keeps_a_tail_after_the_last_target():
+def test_mixed_400_extends_mixed_v1_and_complete_v1_keeps_a_tail_after_the_last_target(monkeypatch):
     """mixed-400-v1 draws like mixed-v1 from its seed, so its first episodes are mixed-v1's; complete-v1's
     episodes go on after the fourth target, so its smallest return-to-go is 0 (complete-v0's is 1)."""
     from dtp_course.returns import returns_to_go
 
-    mixed, larger = load_dataset("dtp/kitchen/mixed-v1", progress=False), load_dataset("dtp/kitchen/mixed-400-v1", progress=False)
-    n = len(mixed)
-    assert np.array_equal(larger.observations[:n], mixed.observations)
-    assert np.array_equal(larger.actions[:n], mixed.actions)
+    recipe, larger = recipes()["dtp/kitchen/mixed-v1"], recipes()["dtp/kitchen/mixed-400-v1"]
+    assert larger.seed == recipe.seed and larger.env_id == recipe.env_id
+    monkeypatch.setitem(kitchen.KINDS, (1, "mixed"), ((1, 1),) + kitchen.KINDS[1, "mixed"][1:])
+    monkeypatch.setitem(kitchen.KINDS, (1, "mixed-400"), ((2, 2),) + kitchen.KINDS[1, "mixed-400"][1:])
+    first = kitchen.make_episodes("mixed", recipe.seed, progress=False, version=1)
+    extended = kitchen.make_episodes("mixed-400", recipe.seed, progress=False, version=1)
+    assert len(first) == 1 and len(extended) == 2
+    for key in ("observations", "actions", "rewards"):
+        assert np.array_equal(getattr(first[0], key), getattr(extended[0], key)), key
     rng = np.random.default_rng(3)
     assert kitchen.task_orders("mixed-400", rng, version=1) == kitchen.task_orders("mixed", np.random.default_rng(3), version=1)
     for version, smallest in ((0, 1.0), (1, 0.0)):
