@@ -291,8 +291,8 @@ def recipes():
 
     _KITCHEN_KINDS_V1 = {
         "complete": "as dtp/kitchen/complete-v0, recorded in an env that does not stop at the fourth target, so "
-                    "every demonstration keeps its 5 steps after it (return-to-go 0; in complete-v0 the smallest "
-                    "return-to-go is 1 and RWDTP gives the slide cabinet's steps weight 0)",
+                    "every demonstration keeps its steps after it until the controller has finished, about 30 (return-to-go "
+                    "0; in complete-v0 the smallest return-to-go is 1 and RWDTP gives the slide cabinet's steps weight 0)",
         "mixed": "every demonstration does three of D4RL's mixed target tasks (microwave, kettle, bottom burner, "
                  "light switch) and one of the top burner, slide cabinet and hinge cabinet, in the kitchen's fixed "
                  "order (microwave, kettle, bottom burner, top burner, light switch, slide cabinet, hinge cabinet); "
