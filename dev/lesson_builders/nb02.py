@@ -1,0 +1,366 @@
+import sys; from pathlib import Path; sys.path.insert(0, str(Path(__file__).resolve().parent))
+from nbbuild import md, code, write
+
+cells = [
+md(r"""
+# 02 · MuJoCo locomotion: the paper's Table 1 on data made here
+
+**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about 3 minutes in full mode
+on a 2-core CPU, with making its one dataset on first use (quick mode about 1); the last cell prints this run's.
+**Next:** [03 · Adroit](03_adroit.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
+[how to read our numbers](reading_our_numbers.md).
+
+**What you will learn**
+- how D4RL defines its four locomotion datasets (*medium*, *medium-replay*, *medium-expert*, *expert*) from one
+  SAC training run, and how this course made the same four from SAC runs trained here;
+- to read a score on two scales: ours (100 = our expert) and D4RL's (100 = D4RL's expert);
+- that RWDTP on a replay buffer is one weighted XGBoost fit, and why the weights can beat the data;
+- Table 1 under a protocol a reviewer accepts: settings chosen on validation episodes, three fits per cell that
+  differ by their data, 50 test episodes each, beside the paper's numbers;
+- which of the paper's claims hold on our data.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+import time
+
+from dtp_course.config import quick_mode
+
+lesson_start = time.perf_counter()
+print("mode:", "quick (DTP_QUICK=1: a small replay set, 2 evaluation episodes)" if quick_mode() else "full")
+"""),
+md(r"""
+## Setup
+"""),
+code(r"""
+import json
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import xgboost as xgb
+from IPython.display import Markdown, display
+
+from dtp_course import RWDTP, evaluate, load_dataset, plots
+from dtp_course.config import REPO_ROOT, pick
+from dtp_course.experiments import paper, protocol
+from dtp_course.experiments.grid import BLOCKS
+from dtp_course.experiments.tables import summarize_fits
+from dtp_course.policies import rwdtp_weights
+
+ROBOTS, KINDS = protocol.ROBOTS, protocol.KINDS
+RESULTS = REPO_ROOT / "results"
+TEST_SEED, TEST_EPISODES = BLOCKS["test"][0], pick(10, 2)   # live; the grid uses 50 per fit
+"""),
+md(r"""
+## Section 1 · Demonstrators trained here
+
+D4RL's locomotion data come from one Soft Actor-Critic (SAC) run per robot, trained online. We cannot download
+them, so each robot has a SAC run of its own, trained on this machine (`dtp-course demonstrators train ROBOT`,
+seeded and resumable; `data/cards/locomotion.md` tells the whole story). From the run we take what D4RL took:
+
+- **expert**: the best checkpoint (re-scored on 20 noise-free episodes);
+- **medium**: the checkpoint at about a third of the expert's return;
+- **medium-replay**: every transition the run stored in its replay buffer up to the medium checkpoint, with the
+  actions as taken: the exploration of a learner, from falling at once to medium play;
+- **medium-expert**: medium's episodes, then expert's.
+
+The expert's return on D4RL's scale says how strong our demonstrator is in D4RL's units (100 = D4RL's expert).
+"""),
+code(r"""
+rows = []
+for robot in ROBOTS:
+    run = json.loads((REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac.json").read_text())
+    low, high = paper.D4RL_REFERENCES[robot]
+    rows.append({"robot": robot, "expert step": run["expert"]["step"],
+                 "expert return": f"{run['expert']['return_mean']:.0f} ± {run['expert']['return_std']:.0f}",
+                 "expert, D4RL's scale": 100 * (run["expert"]["return_mean"] - low) / (high - low),
+                 "medium step": run["medium"]["step"], "medium return": run["medium"]["return_mean"],
+                 "replay steps": run["replay"]["steps"]})
+demonstrators = pd.DataFrame(rows).set_index("robot")
+demonstrators.round(1)
+"""),
+code(r"""
+fig, axes = plt.subplots(1, 3, figsize=(15, 3.2))
+for ax, robot in zip(axes, ROBOTS):
+    curve = pd.read_csv(REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac-curve.csv")
+    ax.plot(curve["step"], curve["eval_return_mean"], label="evaluation (5 episodes, no noise)")
+    run = json.loads((REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac.json").read_text())
+    for kind, colour in (("medium", "tab:orange"), ("expert", "tab:green")):
+        ax.axvline(run[kind]["step"], color=colour, linestyle="--", label=f"{kind} checkpoint")
+    ax.set(title=f"{robot}: SAC learning curve", xlabel="environment steps", ylabel="return")
+axes[0].legend(fontsize=7);
+"""),
+md(r"""
+## Section 2 · The twelve datasets, on two scales
+
+A normalized score maps a return $R$ to
+
+$$\text{score}(R) = 100\,\frac{R - R_\text{random}}{R_\text{expert} - R_\text{random}} ,$$
+
+where the references are a uniform random policy and an expert. On **our scale** the expert is ours (the
+noise-free expert actor); on **D4RL's scale** it is D4RL's published expert return. The table gives each
+dataset's mean episode return on both (`dtp-course datasets describe ... --out results/locomotion_datasets.csv`).
+
+**Think first:** which of the four sets should return weighting help most, and why?
+"""),
+code(r"""
+datasets = pd.read_csv(RESULTS / "locomotion_datasets.csv").set_index("dataset_id")
+datasets[["steps", "episodes", "return_mean", "return_max", "return_top10_mean", "score", "score_d4rl"]].round(1)
+"""),
+md(r"""
+The replay set is the interesting one: its mean is low, but its best episodes are far better. Here is hopper's,
+loaded live (made in under a minute on first use):
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+data = load_dataset("dtp/hopper/medium-replay-v1")
+print(data)
+plots.episode_returns(data, title="hopper medium-replay: a learner's episodes, worst to medium");
+"""),
+md(r"""
+## Section 3 · The key step on a replay buffer, in plain code
+
+RWDTP weighs sample $n$ by its return-to-go $R_n = \sum_{k \ge n} \gamma^{k-n} r_k$, min-max scaled over the
+data to $\tilde R_n \in [0, 1]$ and raised to a power, $w_n = \tilde R_n^{\,p}$, and fits XGBoost with those
+weights:
+
+$$\min_f \; \sum_n w_n \, \lVert f(s_n) - a_n \rVert^2 .$$
+
+With $p = 0$ every sample weighs the same: behaviour cloning with trees (**DTP-BC**). Below, one weighted
+`XGBRegressor` and the package's `RWDTP` with the same settings, checked to act identically.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+settings = {"gamma": 1.0, "p": 4.0, "n_estimators": 100, "max_depth": 11, "max_bin": 64}
+print("settings:", settings)
+weights = rwdtp_weights(data.rewards, data.episode_starts, gamma=settings["gamma"], p=settings["p"])
+plain = xgb.XGBRegressor(n_estimators=100, max_depth=11, max_bin=64, tree_method="hist", random_state=0)
+start = time.perf_counter()
+plain.fit(data.observations, data.actions, sample_weight=weights)
+print(f"plain XGBoost: {len(data):,} samples in {time.perf_counter() - start:.1f} s")
+rwdtp = RWDTP(**settings, seed=0, verbose=False).fit(data)
+same = np.allclose(np.clip(plain.predict(data.observations[:1000]), -1, 1), rwdtp.act(data.observations[:1000]), atol=1e-5)
+n_eff = weights.sum() ** 2 / (weights ** 2).sum()
+print(f"RWDTP acts as the plain fit: {same}; effective sample size {n_eff:,.0f} of {len(data):,}")
+"""),
+md(r"""
+**Think first:** the data average a score near 10 on our scale. Can a policy fitted on them do much better?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+live = {}
+for label, policy in (("RWDTP (p = 4)", rwdtp), ("DTP-BC (p = 0)", RWDTP(**(settings | {"p": 0.0}), seed=0,
+                                                                              verbose=False).fit(data))):
+    live[label] = evaluate(policy, data, episodes=TEST_EPISODES, seed=TEST_SEED, progress=False)
+    print(f"{label:15s}", live[label])
+print(f"the data: mean score {data.normalized_score(data.episode_returns().mean()):.1f}")
+"""),
+md(r"""
+## Section 4 · Choosing the settings on validation episodes
+
+For every dataset, `dtp-course reproduce table1-validation` fitted RWDTP with $\gamma \in \{1, 0.99\}$ and
+$p \in \{1, 4\}$, and RCDTP once (K = 1000, D = 6), started at four targets that come from the data alone:
+the median, the 90 % quantile and the best of its episode returns, and the best plus 10 % of their range.
+Each candidate played 20 episodes of the **validation** block of env seeds; the best per dataset and policy was
+kept. The reported block (Section 5) was not looked at.
+"""),
+code(r"""
+validation = pd.read_csv(RESULTS / "table1_validation.csv")
+cells = protocol.validation_cells(protocol.locomotion_ids())
+chosen = protocol.choose(validation.to_dict("records"), cells)
+choices = pd.DataFrame([{"dataset": d.split("/", 1)[1], "algorithm": a, **o} for (d, a), o in chosen.items()])
+choices.pivot_table(index="dataset", columns="algorithm", values=["gamma", "p", "target"], aggfunc="first",
+                    sort=False)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rw = choices[choices["algorithm"] == "rwdtp"]
+rc = choices[choices["algorithm"] == "rcdtp"]
+display(Markdown(
+    f"On validation, RWDTP chose $\\gamma = 1$ on {int((rw['gamma'] == 1.0).sum())} of {len(rw)} datasets and "
+    f"$p = 4$ on {int((rw['p'] == 4.0).sum())}; RCDTP's start target above the best episode (`q100+10`) won on "
+    f"{int((rc['target'] == 'q100+10').sum())}, the best episode (`q100`) on {int((rc['target'] == 'q100').sum())}, "
+    f"a lower quantile on {int(rc['target'].isin(['q50', 'q90']).sum())}."))
+"""),
+md(r"""
+## Section 5 · Table 1: three fits, 50 test episodes each, two scales
+
+`dtp-course reproduce table1-test --seeds 0 1 2` fitted each chosen setting on three data (fit 0: the dataset as
+stored; fits 1 and 2: bootstrap resamples of its episodes) and played each fit on 50 episodes of the **test**
+block. DTP-BC ran beside RWDTP at RWDTP's chosen $\gamma$. `score` and `score_d4rl` are means over the fits;
+`sd` is the standard deviation over the fits (data and evaluation together); `se` is the mean standard error
+over a fit's 50 episodes.
+"""),
+code(r"""
+test = pd.read_csv(RESULTS / "table1_test.csv")
+table = summarize_fits(test)
+table["robot"], table["kind"] = zip(*table["dataset_id"].str.split("/").str[1:3].map(
+    lambda parts: (parts[0], parts[1].rsplit("-", 1)[0])))
+table["paper (D4RL)"] = [paper.TABLE1.get((r, k), (np.nan, np.nan))[0 if a == "rwdtp" else 1]
+                         if a in ("rwdtp", "rcdtp") else np.nan
+                         for r, k, a in zip(table["robot"], table["kind"], table["algorithm"])]
+table["data (D4RL)"] = [datasets.loc[d, "score_d4rl"] for d in table["dataset_id"]]
+shown = table.rename(columns={"score_std_over_fits": "sd", "score_sem": "se"})
+shown.pivot_table(index=["robot", "kind"], columns="algorithm",
+                  values=["score", "sd", "score_d4rl", "paper (D4RL)"], sort=False).round(1)
+"""),
+code(r"""
+fig, ax = plt.subplots(figsize=(13, 4))
+order = [(r, k) for r in ROBOTS for k in KINDS]
+x = np.arange(len(order))
+for i, algorithm in enumerate(("rwdtp", "rcdtp", "dtp-bc")):
+    rows = shown[shown["algorithm"] == algorithm].set_index(["robot", "kind"]).reindex(order)
+    ax.bar(x + (i - 1) * 0.27, rows["score_d4rl"], 0.27, yerr=rows["sd"] * rows["score_d4rl"] / rows["score"],
+           capsize=2, label=f"{algorithm} (ours, D4RL's scale)")
+paper_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
+ax.scatter(x - 0.27, paper_rows["paper (D4RL)"], marker="D", color="k", zorder=3, label="paper, RWDTP")
+paper_rows = shown[shown["algorithm"] == "rcdtp"].set_index(["robot", "kind"]).reindex(order)
+ax.scatter(x, paper_rows["paper (D4RL)"], marker="D", color="grey", zorder=3, label="paper, RCDTP")
+data_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
+ax.scatter(x, data_rows["data (D4RL)"], marker="_", s=400, color="tab:red", zorder=3, label="the data's mean")
+ax.set_xticks(x, [f"{r}\n{k}" for r, k in order], fontsize=7)
+ax.set(ylabel="normalized score, D4RL's scale",
+       title="Table 1: our data (bars: mean of 3 fits; error bars: sd over fits) vs the paper on D4RL's data")
+ax.legend(ncol=3, fontsize=7);
+"""),
+md(r"""
+## Section 6 · The paper's claims on our data
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+cell = shown.set_index(["robot", "kind", "algorithm"])
+
+
+def value(robot, kind, algorithm, column="score_d4rl"):
+    return cell.loc[(robot, kind, algorithm), column]
+
+
+def beats(robot, kind, a, b):
+    gap = value(robot, kind, a, "score") - value(robot, kind, b, "score")
+    return gap > 2 * np.hypot(value(robot, kind, a, "sd"), value(robot, kind, b, "sd")) / np.sqrt(3)
+
+
+lines = []
+for robot in ROBOTS:
+    data_score = datasets.loc[f"dtp/{robot}/medium-replay-v1", "score_d4rl"]
+    lines.append(f"- **{robot} medium-replay**: data {data_score:.1f}, DTP-BC {value(robot, 'medium-replay', 'dtp-bc'):.1f}, "
+                 f"RWDTP {value(robot, 'medium-replay', 'rwdtp'):.1f}, RCDTP {value(robot, 'medium-replay', 'rcdtp'):.1f} "
+                 f"(paper {paper.TABLE1[(robot, 'medium-replay')][0]:.1f} / {paper.TABLE1[(robot, 'medium-replay')][1]:.1f}); "
+                 f"RWDTP above DTP-BC by more than two standard errors: {'yes' if beats(robot, 'medium-replay', 'rwdtp', 'dtp-bc') else 'no'}.")
+wme = ("walker2d", "medium-expert")
+lines.append(f"- **walker2d medium-expert, RCDTP against RWDTP** (the paper: {paper.TABLE1[wme][1]:.1f} against "
+             f"{paper.TABLE1[wme][0]:.1f}): ours {value(*wme, 'rcdtp'):.1f} against {value(*wme, 'rwdtp'):.1f}; "
+             f"RWDTP ahead by more than two standard errors: {'yes' if beats(*wme, 'rwdtp', 'rcdtp') else 'no'}.")
+experts = [(r, k) for r in ROBOTS for k in ("expert", "medium-expert")]
+near = [f"{r} {k}" for r, k in experts if value(r, k, "rwdtp", "score") >= 90]
+lines.append(f"- **Expert-level play from expert and medium-expert data** (RWDTP at 90 or more on our scale): "
+             f"{len(near)} of {len(experts)} cells ({', '.join(near) or 'none'}).")
+display(Markdown("On D4RL's scale, mean of three fits:\n\n" + "\n".join(lines)))
+"""),
+md(r"""
+## How our data differ from D4RL's
+
+| | D4RL `*-v2` | `dtp/<robot>/*-v1` (here) |
+|---|---|---|
+| demonstrator | SAC, trained to D4RL's expert level | SAC, trained here to the returns of Section 1 (weaker on halfcheetah and walker2d) |
+| medium-replay | the replay buffer up to the medium checkpoint | the same, from our run: its size is where our run reached a third of its expert |
+| sampling | the policy's own Gaussian | the same |
+| references | D4RL's random and expert returns | ours (random policy, noise-free expert) *and* D4RL's, both reported |
+| fits per cell | 5 training seeds | 3 fits that differ by their data (bootstrap), 50 test episodes each |
+
+## Takeaways
+- D4RL's four datasets are four slices of one training run; with a SAC run of our own we made the same four.
+- Always say which scale a score is on. Ours tells how close a policy comes to *our* expert, D4RL's how strong
+  it is in absolute terms; compare with the paper only on D4RL's.
+- RWDTP is a weighted regression: on a replay buffer the weights $\tilde R^{\,p}$ pick out the better episodes'
+  actions, which is how a tree policy can score above the data it was fitted on.
+- A score means little without its protocol: settings chosen on validation episodes, several fits that differ by
+  their data, a test block nobody looked at.
+
+## Exercises
+
+### Exercise 1 · A score on D4RL's scale, by hand
+
+Our hopper expert's 20-episode mean return is in `demonstrators`. Put it on D4RL's scale with D4RL's hopper
+references (`paper.D4RL_REFERENCES["hopper"]` = (random, expert)).
+"""),
+code(r"""
+def check_d4rl(score):
+    assert score is not None, "set your_score first"
+    expected = paper.d4rl_score("dtp/hopper/expert-v1", [float(demonstrators.loc["hopper", "expert return"].split(" ")[0])])[0]
+    assert np.isclose(score, expected, atol=0.1), "100 (R - R_random) / (R_expert - R_random), D4RL's references"
+    print(f"correct: {score:.1f} on D4RL's scale")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_score = None  # your code
+check_d4rl(your_score)
+"""),
+code(r"""
+# Worked solution
+low, high = paper.D4RL_REFERENCES["hopper"]
+check_d4rl(100 * (float(demonstrators.loc["hopper", "expert return"].split(" ")[0]) - low) / (high - low))
+""", hidden=True),
+md(r"""
+### Exercise 2 · How much data do the weights keep?
+
+Compute the effective sample size $n_\text{eff} = (\sum w)^2 / \sum w^2$ of the RWDTP weights on hopper
+medium-replay for $p = 1$ ($\gamma = 1$), as a fraction of the samples. **Think first:** more or less than for
+$p = 4$?
+"""),
+code(r"""
+def check_n_eff(fraction):
+    assert fraction is not None, "set your_fraction first"
+    w = rwdtp_weights(data.rewards, data.episode_starts, gamma=1.0, p=1.0)
+    assert np.isclose(fraction, w.sum() ** 2 / (w ** 2).sum() / len(w)), "(sum w)^2 / sum(w^2) / samples"
+    print(f"correct: p = 1 keeps {fraction:.0%} of the samples' worth, p = 4 {n_eff / len(data):.0%}")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_fraction = None  # your code
+check_n_eff(your_fraction)
+"""),
+code(r"""
+# Worked solution
+w1 = rwdtp_weights(data.rewards, data.episode_starts, gamma=1.0, p=1.0)
+check_n_eff(w1.sum() ** 2 / (w1 ** 2).sum() / len(w1))
+""", hidden=True),
+md(r"""
+### Exercise 3 · The top 10 % of episodes
+
+The datasets table gives `return_top10_mean`, the mean return of the best tenth of the episodes. Compute it for
+hopper medium-replay from `data.episode_returns()`.
+"""),
+code(r"""
+def check_top10(value):
+    assert value is not None, "set your_top10 first"
+    assert np.isclose(value, datasets.loc[data.dataset_id, "return_top10_mean"], atol=0.05) or quick_mode(), \
+        "sort the returns, keep the last len // 10, average them"
+    print(f"correct: the best tenth of the episodes average {value:.1f}, the whole set "
+          f"{data.episode_returns().mean():.1f}")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_top10 = None  # your code
+check_top10(your_top10)
+"""),
+code(r"""
+# Worked solution
+returns = np.sort(data.episode_returns())
+check_top10(returns[-max(1, len(returns) // 10):].mean())
+""", hidden=True),
+md(r"""
+## Questions
+1. What separates D4RL's four datasets of one robot, and which should return weighting help most?
+2. Why does 100 on our scale not mean 100 on D4RL's, and which scale compares with the paper?
+3. Why must RCDTP's start target come from the data alone?
+4. Why do three fits that differ by their data say more than three evaluations of one fit?
+
+**Next:** [03 · Adroit](03_adroit.ipynb).
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+print(f"this run took {(time.perf_counter() - lesson_start) / 60:.1f} min")
+"""),
+]
+write(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[2] / "notebooks") + "/" + "02_mujoco_locomotion.ipynb", cells)

@@ -1,0 +1,456 @@
+import sys; from pathlib import Path; sys.path.insert(0, str(Path(__file__).resolve().parent))
+from nbbuild import md, code, write
+
+cells = [
+md(r"""
+# 04 · Franka Kitchen: scripted subtask controllers, D4RL-style datasets, trees that chain tasks
+
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 3 minutes in full mode on
+a 2-core CPU with the datasets on disk; making them first takes about 40 minutes once
+(`dtp-course datasets make dtp/kitchen/complete-v1`, `complete-v0`, `partial-v0`, `mixed-400-v1`); quick mode
+about 2. The last cell
+prints this run's. **Next:** [05 · Maze2d](05_maze2d.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
+[how to read our numbers](reading_our_numbers.md).
+
+**What you will learn**
+- how Franka Kitchen's arm is driven: the action names a joint *velocity*, but the env turns it into a target for
+  a *position servo*, so the arm sags under gravity unless the controller adds $g(q) / k_p$;
+- how a scripted controller reaches a handle: damped least-squares inverse kinematics on MuJoCo's Jacobian, and
+  small phase machines (approach, grip, drive the part along its own joint, let go);
+- how D4RL's three kitchen datasets are defined (*complete*, *partial*, *mixed*, each with its target set) and
+  how we rebuild them with scripted demonstrators and DART perturbations;
+- why the trees fail on *mixed* data whose subtask order is random, and succeed when the data keep an order;
+- what a sparse task reward does to RWDTP's weights and RCDTP's return-to-go, and why a dataset whose episodes
+  stop on their last task gives that task weight 0;
+- how the trees score under the held-out protocol next to the paper's (D4RL human data), and what two changes
+  to the data (a tail after the last task, four times the demonstrations) did to the score.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+import time
+
+from dtp_course.config import quick_mode
+
+lesson_start = time.perf_counter()
+print("mode:", "quick (DTP_QUICK=1: 2-4 episodes per dataset, 20 trees, 1 evaluation episode)" if quick_mode()
+      else "full")
+"""),
+md(r"""
+## Setup
+"""),
+code(r"""
+import json
+
+import gymnasium as gym
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import Markdown, display
+
+from dtp_course import RCDTP, RWDTP, evaluate, load_dataset
+from dtp_course.config import REPO_ROOT, pick
+from dtp_course.demonstrators import kitchen
+from dtp_course.experiments import grids, paper
+from dtp_course.experiments.grid import BLOCKS, start_target
+from dtp_course.experiments.tables import summarize_fits
+from dtp_course.policies import rwdtp_weights
+from dtp_course.returns import returns_to_go
+
+KINDS = ["complete", "partial", "mixed"]
+DATA_IDS = grids.KITCHEN_COURSE_IDS   # complete-v1, partial-v0, mixed-400-v1; Section 5 also tests complete-v0, mixed-v1
+KIND_OF = {"complete-v0": "complete", "complete-v1": "complete", "partial-v0": "partial", "mixed-v1": "mixed",
+           "mixed-400-v1": "mixed"}
+RESULTS = REPO_ROOT / "results"
+TEST_SEED, TEST_EPISODES = BLOCKS["test"][0], pick(10, 1)   # live; the grid uses 50 per fit
+"""),
+md(r"""
+## Section 1 · Velocity actions on position servos, and gravity
+
+`FrankaKitchen-v1` (gymnasium-robotics 1.4.2) clips the action $a$ to $[-1, 1]$, scales it to 2 rad/s and sets
+every actuator's target to
+
+$$q^\text{target} = q^\text{observed} + 2\,a\,\Delta t, \qquad \Delta t = 0.08\ \text{s}.$$
+
+The actuators are position servos, $\tau = k_p\,(q^\text{target} - q)$, with $k_p = 870$ on joints 1-4 and 120
+on 5-7. A zero action therefore does not hold the arm: the servo only pushes once the arm has sagged by
+$g(q) / k_p$, and the next target starts from the sagged angle, so the arm keeps sinking.
+`KitchenKinematics.to_action` adds the gravity torques $g(q)$ (`mujoco.mj_rne` at zero velocity, on a private
+copy of the model) as feed-forward.
+
+**Think first:** which joints will sink most without it?
+"""),
+code(r"""
+kin = kitchen.KitchenKinematics()
+for compensate in (False, True):
+    env = gym.make(kitchen.ENV_ID)
+    observation, _ = env.reset(seed=0)
+    start = observation[:9].copy()
+    for _ in range(20):
+        action = kin.to_action(observation, start) if compensate else np.zeros(9)
+        observation, *_ = env.step(action)
+    print(f"{'gravity feed-forward' if compensate else 'zero velocity       '}: joint drift after 20 steps "
+          f"{np.round(observation[:7] - start[:7], 3)} rad")
+print("gravity torques at the start pose (N m):", kin.gravity(kitchen.object_qpos(observation))[:7].round(1))
+"""),
+md(r"""
+The observation (30 numbers, the positions of D4RL's kitchen observation) holds the 9 robot joint angles and the
+21 joint positions of the kitchen's parts, and no velocities. The controller copies them into its private model,
+so it knows where every handle is. One damped least-squares step of the end effector towards the microwave
+handle:
+
+$$\Delta q = J^\top \bigl(J J^\top + \lambda^2 I\bigr)^{-1} e ,$$
+
+with $J$ the Jacobian of the end-effector site (position and, weighted, orientation rows) and $e$ the error. The
+start pose sits on joint 2's lower limit, so a joint that would be pushed past its limit is dropped from $J$ and
+the step solved again:
+"""),
+code(r"""
+env = gym.make(kitchen.ENV_ID)
+observation, _ = env.reset(seed=0)
+qpos = kitchen.object_qpos(observation)           # robot 9 + objects 21, from the observation
+ee, axes = kin.ee(qpos)
+handle = kin.site_pos("microhandle_site", qpos)
+print("end effector", ee.round(3), " microwave handle", handle.round(3))
+print("joint 2 at", qpos[1].round(3), "limit", kin.model.jnt_range[1].round(4))
+targets = kin.ik_step(qpos, handle, axes=kitchen.FORWARD, max_step=0.07)
+print("joint step dq:", (targets - qpos[:7]).round(3), "(joint 2 stays put)")
+"""),
+md(r"""
+Each subtask is a phase machine over these tools (`dtp_course/demonstrators/kitchen.py`): **microwave** and
+**slide cabinet** grip the handle and drive it to where it *would be* with the part's joint a little further
+open; **light switch** pushes the lever; the **burners** grip a knob and turn the wrist; the **kettle** is gripped,
+lifted, carried and set down. A `KitchenDemonstrator(tasks)` chains them. The success rates, 20 seeded episodes
+each, no action noise (`python benchmarks/kitchen_controllers.py --episodes 20`):
+"""),
+code(r"""
+controllers = pd.read_csv(RESULTS / "kitchen_controllers_noise0.csv")
+controllers[["tasks", "episodes", "success_rate", "per_task", "mean_steps"]]
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def chain_frames(tasks, seed=0, every=50, size=200):
+    env = gym.make(kitchen.ENV_ID, render_mode="rgb_array", width=size, height=size)
+    demonstrator = kitchen.KitchenDemonstrator(tasks)
+    demonstrator.start_episode(np.random.default_rng(seed))
+    observation, _ = env.reset(seed=seed)
+    frames, done = [], []
+    for t in range(env.spec.max_episode_steps):
+        if t % every == 0:
+            frames.append((t, env.render()))
+        observation, reward, terminated, truncated, info = env.step(demonstrator(observation))
+        done = info["episode_task_completions"]
+        if terminated or truncated:
+            frames.append((t + 1, env.render()))
+            break
+    env.close()
+    return frames, list(done)
+
+frames, done = chain_frames(kitchen.TARGET_TASKS)
+fig, axes = plt.subplots(1, len(frames), figsize=(1.8 * len(frames), 2.2))
+for ax, (t, frame) in zip(axes, frames):
+    ax.imshow(frame)
+    ax.set_xticks([]), ax.set_yticks([])
+    ax.set_title(f"step {t}", fontsize=8)
+fig.suptitle(f"Scripted chain, seed 0: completed {done}", fontsize=9)
+fig.tight_layout()
+"""),
+md(r"""
+## Section 2 · The `complete`, `partial` and `mixed` datasets
+
+D4RL's kitchen data are human teleoperation, cut into three sets: *complete* (the four target tasks, microwave →
+kettle → light switch → slide cabinet, in order), *partial* (some demonstrations solve that target set, the others
+do other subtasks) and *mixed*. D4RL evaluates *mixed* on a **different target set**: microwave, kettle, bottom
+burner and light switch (its `kitchen-mixed-v0` env is `KitchenMicrowaveKettleBottomBurnerLightV0`), and no
+demonstration in it does all four. Ours follow the same definitions with the scripted controllers, recorded
+**DART-style** (Laskey et al. 2017): the env is stepped with the demonstrator's action plus a slowly varying
+perturbation, and the data store the demonstrator's *clean* action for the state actually reached, so the data
+show how to get back to the path.
+
+- *complete* (`complete-v1`): rollouts that finished all four targets, each going on for a few steps after the
+  fourth (Section 3 says why that matters);
+- *partial* (`partial-v0`): half four-target rollouts, half three targets plus one of the bottom burner, top
+  burner and hinge cabinet;
+- *mixed* (`mixed-400-v1`, env `dtp/FrankaKitchenMixed-v0`): three of the mixed targets and one of the top
+  burner, slide cabinet and hinge cabinet, done in the kitchen's fixed order (microwave, kettle, bottom burner,
+  top burner, light switch, slide cabinet, hinge cabinet); any rollout that finished all four targets is dropped.
+  400 demonstrations, about D4RL's 137k steps; its first 100 are the set `mixed-v1`.
+
+The reward is 1 on the step a target task completes (each once); at evaluation the episode ends when all four
+are done. The references are D4RL's, 0 and 4 tasks, so the score is $25 \times$ tasks completed.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+start = time.perf_counter()
+datasets = {kind: load_dataset(DATA_IDS[kind], progress=False) for kind in KINDS}
+print(f"loaded (made if missing) in {time.perf_counter() - start:.0f} s")
+pd.DataFrame([{"dataset": d.dataset_id, "episodes": d.n_episodes, "steps": len(d),
+               "mean tasks done": d.episode_returns().mean(), "share with all 4": (d.episode_returns() == 4).mean()}
+              for d in datasets.values()]).round(2)
+"""),
+code(r"""
+# NBVAL_CHECK_OUTPUT
+print("complete: all episodes return 4:", bool(np.all(datasets["complete"].episode_returns() == 4)))
+print("mixed: no episode returns 4:   ", bool(np.all(datasets["mixed"].episode_returns() < 4)))
+"""),
+md(r"""
+## Section 3 · What a task reward does to the weights
+
+With $\gamma = 1$ the return of a step is the number of target tasks still to be completed in its episode: on
+*complete* the microwave's steps have $R = 4$ and the slide cabinet's $R = 1$. RWDTP scales the returns between
+the smallest and the largest in the data, $\tilde R = (R - R_\min) / (R_\max - R_\min)$, before $w = \tilde R^{\,p}$.
+
+Our first *complete* set, `complete-v0`, was recorded in the evaluation env, which stops an episode on the step
+that completes its fourth target; `complete-v1` was recorded with that stop switched off, so each demonstration
+goes on until its controller has finished (steps with nothing left to do; the cell counts them). **Think first:** in
+`complete-v0`, what is $R_\min$, and what weight do the slide cabinet's steps get?
+"""),
+code(r"""
+complete_v0 = load_dataset("dtp/kitchen/complete-v0", progress=False)
+rows = []
+for data in (complete_v0, datasets["complete"]):
+    rtg = returns_to_go(data.rewards, data.episode_starts)
+    for p in (1.0, 4.0):
+        w = rwdtp_weights(data.rewards, data.episode_starts, gamma=1.0, p=p)
+        rows.append({"data": data.dataset_id, "R_min": rtg.min(), "p": p, "weight, 1 task left": w[rtg == 1].mean(),
+                     "weight, 4 left": w[rtg == 4].mean(), "share of 1-left steps at weight 0": (w[rtg == 1] == 0).mean(),
+                     "steps with 0 left per episode": (rtg == 0).sum() / data.n_episodes})
+weights_table = pd.DataFrame(rows)
+weights_table.round(4)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+v0, v1 = (weights_table[(weights_table["data"] == d) & (weights_table["p"] == 1.0)].iloc[0]
+          for d in ("dtp/kitchen/complete-v0", DATA_IDS["complete"]))
+display(Markdown(
+    f"In `complete-v0` the smallest return is **{v0['R_min']:.0f}**, so the slide cabinet's steps get "
+    f"$\\tilde R = 0$: **{v0['share of 1-left steps at weight 0']:.0%}** of them have weight 0 for every $p > 0$, and "
+    f"RWDTP does not fit them at all. In `complete-v1` the tail holds $R = {v1['R_min']:.0f}$, and the slide "
+    f"cabinet's steps weigh **{v1['weight, 1 task left']:.3f}** at $p = 1$, a quarter of the microwave's "
+    f"({v1['weight, 4 left']:.3f}). Section 5 tests what that changes."))
+rtg = returns_to_go(datasets["complete"].rewards, datasets["complete"].episode_starts)   # for Exercise 2
+"""),
+md(r"""
+RCDTP reads the same count as its return-to-go: "four tasks to go" is the start, "one to go" the slide cabinet.
+
+## Section 4 · Live fits on *complete*, test episodes
+
+The live run fits both policies on *complete* with the settings chosen on validation episodes (Section 5) and
+plays them on a small test block.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+validation = pd.read_csv(RESULTS / "kitchen_validation.csv")
+best = validation.loc[validation.groupby(["dataset_id", "algorithm"])["score"].idxmax()]
+chosen = {(row.dataset_id, row.algorithm): json.loads(row.key) for row in best.itertuples()}
+complete = DATA_IDS["complete"]
+rw_p, rc_rule = chosen[(complete, "rwdtp")]["p"], chosen[(complete, "rcdtp")]["target"]
+print(f"chosen on validation for complete: RWDTP p = {rw_p}, RCDTP start target {rc_rule}")
+policies = {"RWDTP": RWDTP(gamma=1.0, p=rw_p, n_estimators=pick(100, 20), max_depth=11, max_bin=64, seed=0,
+                           verbose=False),
+            "RCDTP": RCDTP(n_estimators=pick(1000, 20), max_depth=6, max_bin=64, seed=0, verbose=False)}
+live = []
+for name, policy in policies.items():
+    policy.fit(data)
+    target = start_target(data, rc_rule) if name == "RCDTP" else None
+    result = evaluate(policy, data, episodes=TEST_EPISODES, seed=TEST_SEED, target_return=target, progress=False)
+    live.append({"policy": name, "fit s": policy.fit_time_, "tasks done": result.mean_return,
+                 "score": result.mean_score, "± se": result.score_sem})
+pd.DataFrame(live).round(2)
+"""),
+md(r"""
+## Section 5 · Under the protocol, beside the paper
+
+`dtp-course reproduce kitchen-validation` tried RWDTP with $p \in \{1, 4\}$ ($\gamma = 1$, K = 100, D = 11) and
+RCDTP (K = 1000, D = 6) started at four targets from the data's episode returns, on 20 validation episodes.
+`dtp-course reproduce kitchen-test --seeds 0 1 2` fitted the chosen settings and DTP-BC on three data (fit 0 as
+stored, fits 1-2 bootstrap resamples of the episodes), 50 test episodes each. Beside the course's three sets the
+grid ran the two earlier ones, `complete-v0` (no tail) and `mixed-v1` (100 demonstrations), to test what each
+change did. The paper's numbers are on D4RL's human data (quoted, not re-run).
+"""),
+code(r"""
+test = pd.read_csv(RESULTS / "kitchen_test.csv")
+table = summarize_fits(test)
+table["data"] = table["dataset_id"].str.split("/").str[2]
+table["paper (D4RL data)"] = [paper.KITCHEN[KIND_OF[d]][0 if a == "rwdtp" else 1] if a in ("rwdtp", "rcdtp") else np.nan
+                              for d, a in zip(table["data"], table["algorithm"])]
+order = ["complete-v1", "partial-v0", "mixed-400-v1", "complete-v0", "mixed-v1"]
+table["_order"] = table["data"].map(order.index)
+table = table.sort_values(["_order", "algorithm"]).drop(columns="_order")
+table[["data", "algorithm", "score", "score_std_over_fits", "score_sem", "fits", "episodes", "paper (D4RL data)"]].round(1)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+cell = table.set_index(["data", "algorithm"])
+
+def three(data):
+    return (f"RWDTP {cell.loc[(data, 'rwdtp'), 'score']:.1f} ± {cell.loc[(data, 'rwdtp'), 'score_std_over_fits']:.1f}, "
+            f"RCDTP {cell.loc[(data, 'rcdtp'), 'score']:.1f} ± {cell.loc[(data, 'rcdtp'), 'score_std_over_fits']:.1f}, "
+            f"DTP-BC {cell.loc[(data, 'dtp-bc'), 'score']:.1f} ± {cell.loc[(data, 'dtp-bc'), 'score_std_over_fits']:.1f}")
+
+def change(before, after, algorithm):
+    a, b = cell.loc[(after, algorithm)], cell.loc[(before, algorithm)]
+    spread = max(a["score_std_over_fits"], b["score_std_over_fits"])
+    verdict = "more than" if abs(a["score"] - b["score"]) > spread else "within"
+    return f"{algorithm.upper()} {b['score']:.1f} → {a['score']:.1f} ({verdict} the larger sd over fits, {spread:.1f})"
+
+lines = [f"- *{KIND_OF[data]}* (`{data}`): {three(data)} (paper {paper.KITCHEN[KIND_OF[data]][0]:.0f} / "
+         f"{paper.KITCHEN[KIND_OF[data]][1]:.0f})" for data in order[:3]]
+lines += ["", "What the two changes to the data did (mean over fits):",
+          "- a tail after the last task (`complete-v0` → `complete-v1`): "
+          + "; ".join(change("complete-v0", "complete-v1", a) for a in ("rwdtp", "rcdtp", "dtp-bc")) + ";",
+          "- four times the demonstrations (`mixed-v1` → `mixed-400-v1`): "
+          + "; ".join(change("mixed-v1", "mixed-400-v1", a) for a in ("rwdtp", "rcdtp", "dtp-bc")) + "."]
+display(Markdown("Mean over fits ± sd over fits:\n\n" + "\n".join(lines)))
+"""),
+md(r"""
+Three properties of the data decide these scores; the card `data/cards/kitchen.md` has the measurements:
+
+1. **Recoveries in the data (DART).** Fitted on clean demonstrations only, the trees end beside the microwave
+   handle: the data never show a way back.
+2. **No velocities in the observation.** With velocities observed, the trees pulled the door at a third of the
+   demonstrator's speed: small velocities go with slow phases in the data, so a slow arm stays slow (the
+   "copycat" problem). D4RL's kitchen observation has no velocities either.
+3. **The order of subtasks** (next section).
+
+## Section 6 · Why *mixed* failed: the order of the subtasks
+
+A first version of our *mixed* data (`mixed-v0`) scored far below the paper. It differed from D4RL's in two ways:
+it was scored on the *complete* target set, and each demonstration did its four subtasks in a **random order**.
+`dtp-course reproduce kitchen-mixed` separates the two on the validation block (20 episodes; nothing here looks
+at the test block), with RWDTP ($\gamma = 1$, $p = 1$) and RCDTP (start target: the data's best return):
+
+- `mixed-v0`: the complete set's targets, random order;
+- `mixed-v1`: D4RL's mixed targets, the kitchen's fixed order (the first 100 demonstrations of the set used
+  above);
+- `mixed-shuffled-v1`: D4RL's mixed targets, the same kind of draw as `mixed-v1`, random order;
+
+and on `mixed-v1` also D4RL's 280-step episodes beside our 400.
+
+**Think first:** from the start state, what does a policy imitating `mixed-shuffled-v1` see the data do next?
+"""),
+code(r"""
+mixed = pd.read_csv(RESULTS / "kitchen_mixed.csv")
+mixed["steps"] = mixed["episode_steps"].fillna(400).astype(int) if "episode_steps" in mixed else 400
+mixed["data"] = mixed["dataset_id"].str.split("/").str[2]
+mixed.pivot_table(index=["data", "steps"], columns="algorithm", values=["score", "score_sem"]).round(1)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+cell = mixed.set_index(["data", "steps", "algorithm"])["score"]
+def both(data, steps=400):
+    return f"{cell.get((data, steps, 'rwdtp'), float('nan')):.1f} / {cell.get((data, steps, 'rcdtp'), float('nan')):.1f}"
+sem = mixed.set_index(["data", "steps", "algorithm"])["score_sem"]
+gap = {a: cell[("mixed-v1", 400, a)] - cell[("mixed-shuffled-v1", 400, a)] for a in ("rwdtp", "rcdtp")}
+clear = all(gap[a] > 2 * np.hypot(sem[("mixed-v1", 400, a)], sem[("mixed-shuffled-v1", 400, a)]) for a in gap)
+display(Markdown(
+    f"RWDTP / RCDTP on validation episodes: `mixed-v1` **{both('mixed-v1')}**, `mixed-shuffled-v1` "
+    f"**{both('mixed-shuffled-v1')}**, `mixed-v0` **{both('mixed-v0')}**; `mixed-v1` with 280-step episodes "
+    f"**{both('mixed-v1', 280)}**. "
+    + ("Same targets, only the order changed: the fixed order scores more than two standard errors higher for "
+       "both policies, so the order decides." if clear else
+       "The difference the order makes is within two standard errors for at least one policy here.")))
+"""),
+md(r"""
+With a random order the data leave the start state towards many different parts, and the state says what is done
+but not what comes next: a policy that regresses on those actions averages them and heads nowhere. Return weights
+cannot help, because every first subtask appears in episodes of every return. With a fixed order the same pieces
+chain: the data's episodes each stop one target short, but the order is shared, so the policy can stitch them.
+We cannot inspect D4RL's human demonstrations here; people doing four subtasks tend to keep a few habitual orders,
+which is closer to a fixed order than to a random one. That part is a hypothesis, not a measurement.
+
+## How our data differ from D4RL's
+
+| | D4RL `kitchen-*-v0` | `dtp/kitchen/*` (here) |
+|---|---|---|
+| demonstrator | humans teleoperating in VR (Relay Policy Learning) | scripted: DLS IK, gravity feed-forward, phase machines |
+| variety | many people, many ways, natural recoveries | the same phases every time; DART perturbations with the clean action recorded |
+| size | 4k / 137k / 137k steps | about 30k / 33k / 136k steps (100 / 100 / 400 episodes) |
+| *mixed* | human orders, targets microwave, kettle, bottom burner, light switch | the same targets; the kitchen's fixed order |
+| episode length | 280 steps | 400 (our chain needs about 270-300 for the four targets) |
+| observation | 30 joint positions + a constant 30-dim goal | the same 30 joint positions |
+
+## Takeaways
+- Imitating a scripted expert needs recoveries in the data: record the clean action on perturbed states (DART).
+- What the policy sees matters as much as how much data it gets: observed velocities let the trees copy "slow"
+  from "slow".
+- A velocity action on a position servo needs gravity feed-forward, or the arm sinks.
+- Stitching needs pieces that fit: data whose subtasks come in a random order leave the policy no next step to
+  imitate (Section 6).
+- A sparse task reward makes RWDTP's weight and RCDTP's return-to-go a count of tasks still ahead. Min-max
+  scaling then gives the steps with the smallest return in the data weight 0: in data whose episodes stop on
+  their last task, the whole last subtask (Section 3). Section 5 measures what a tail after it changes, and what
+  four times the data change on *mixed*.
+
+## Exercises
+
+### Exercise 1 · When does a task count?
+
+The env counts a task as done when its joints are within `BONUS_THRESH` = 0.3 of the goal. Write `needed(task)`,
+the joint value at which a one-joint task first counts (starting from 0), from `kitchen._GOALS`.
+"""),
+code(r"""
+def check_needed(needed):
+    assert np.isclose(needed("microwave"), -0.45) and np.isclose(needed("slide cabinet"), 0.07), \
+        "goal minus 0.3 towards the start (0)"
+    print("correct: the microwave counts from -0.45 rad, the slide cabinet from 0.07 m")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+def needed(task):
+    raise NotImplementedError("Exercise 1: the joint value at which `task` first counts as completed")
+
+check_needed(needed)
+"""),
+code(r"""
+# Worked solution
+def needed(task):
+    (index,), (goal,) = kitchen._GOALS[task]
+    return round(goal - np.sign(goal) * kitchen.BONUS_THRESH, 2)
+
+check_needed(needed)
+""", hidden=True),
+md(r"""
+### Exercise 2 · The weight of the last subtask, with a tail
+
+`complete-v1`'s episodes go on for a few steps after their last task, so the data hold $R = 0$ and
+$\tilde R = R / 4$. For $p = 2$, what is the weight of a step with one task left, relative to a step with four
+left? Compute it from `rtg` (complete-v1's returns-to-go; do not type the number).
+"""),
+code(r"""
+def check_ratio(ratio):
+    assert ratio is not None, "set your_ratio first"
+    assert np.isclose(ratio, ((1 / rtg.max()) ** 2) / ((4 / rtg.max()) ** 2)), "(R / 4) ** 2 at R = 1, over the same at R = 4"
+    print(f"correct: {ratio:.4f}, where complete-v0 gives 0")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_ratio = None  # your code
+check_ratio(your_ratio)
+"""),
+code(r"""
+# Worked solution
+scaled = rtg / rtg.max()                      # R / 4, with R_min = 0
+check_ratio(((scaled[rtg == 1] ** 2).mean()) / ((scaled[rtg == 4] ** 2).mean()))
+""", hidden=True),
+md(r"""
+## Further reading
+- Gupta et al., *Relay Policy Learning* (2019): the kitchen and its human demonstrations.
+- Fu et al., *D4RL* (2020), Section 5: the three kitchen datasets.
+- Laskey et al., *DART* (2017): noise injection for robust imitation.
+
+## Questions
+1. Why do clean demonstrations alone leave the arm stuck beside the microwave handle, and how do DART's perturbed
+   rollouts help?
+2. Why can observed velocities make a cloned policy slow (the copycat problem)?
+3. In shuffled *mixed* data, what does the state fail to tell the policy, and why does a fixed order fix it?
+4. Why do the slide cabinet's steps get weight 0 in `complete-v0`, and why does a tail of steps with nothing left
+   to do change that?
+
+**Next:** [05 · Maze2d](05_maze2d.ipynb).
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+print(f"this run took {(time.perf_counter() - lesson_start) / 60:.1f} min")
+"""),
+]
+write(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[2] / "notebooks") + "/" + "04_franka_kitchen.ipynb", cells)

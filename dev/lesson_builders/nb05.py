@@ -1,0 +1,350 @@
+import sys; from pathlib import Path; sys.path.insert(0, str(Path(__file__).resolve().parent))
+from nbbuild import md, code, write
+
+cells = [
+md(r"""
+# 05 · Maze2d: sparse rewards, and are tree policies only as good as behaviour cloning?
+
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 6 minutes in full mode on
+a 2-core CPU, 3 of them making the umaze dataset on first use (quick mode about 1); the last cell prints this
+run's. **Next:** [06 · Racecar](06_racecar.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
+[how to read our numbers](reading_our_numbers.md).
+
+**What you will learn**
+- how D4RL's maze2d data were made (a planner driving a point mass to random goals in one continuing stream,
+  rewarded only near a *fixed* evaluation goal) and how this course rebuilds them, at D4RL's sizes, on
+  gymnasium-robotics' PointMaze;
+- how a continuing stream becomes episodes, and why that cut decides returns and returns-to-go;
+- why a discount turns a sparse reward into weights that point at the goal (RWDTP);
+- why a return-conditioned tree cannot be asked for more than its data showed: every target above its highest
+  split on the return-to-go acts the same (RCDTP);
+- whether the trees beat behaviour cloning (trees with $p = 0$, and neural BC on the top 10 % and on all
+  segments) and a Decision Transformer, under the held-out protocol.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+import time
+
+from dtp_course.config import quick_mode
+
+lesson_start = time.perf_counter()
+print("mode:", "quick (DTP_QUICK=1: 10 segments per maze, 2 evaluation episodes)" if quick_mode() else "full")
+"""),
+md(r"""
+## Setup
+"""),
+code(r"""
+import json
+
+import gymnasium as gym
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import Markdown, display
+
+from dtp_course import RCDTP, RWDTP, evaluate, load_dataset, plots
+from dtp_course.config import REPO_ROOT, pick
+from dtp_course.demonstrators import maze2d
+from dtp_course.experiments import paper
+from dtp_course.experiments.grid import BLOCKS, start_target
+from dtp_course.experiments.tables import summarize_fits
+from dtp_course.returns import discounted_returns, return_weights, returns_to_go
+
+RESULTS = REPO_ROOT / "results"
+VALIDATION_SEED, TEST_SEED = BLOCKS["validation"][0], BLOCKS["test"][0]
+EPISODES = pick(10, 2)   # live evaluations; the grid uses 20 validation and 50 test episodes per fit
+"""),
+md(r"""
+## Section 1 · The task: reach one fixed goal, rewarded only when there
+
+D4RL's maze2d (Fu et al., 2020) is a point mass (a ball pushed by a 2-D force in $[-1, 1]^2$) in three mazes.
+The reward is **sparse**: $r_t = 1$ on every step the ball is within 0.45 m of the maze's goal, 0 otherwise; the
+episode never ends early (300 steps in umaze, 600 in medium, 800 in large), so the return counts the steps spent
+at the goal. The goal is fixed per maze and **not part of the observation** $(x, y, v_x, v_y)$.
+"""),
+code(r"""
+# NBVAL_CHECK_OUTPUT
+env = gym.make(maze2d.ENV_IDS["umaze"])
+observation, _ = env.reset(seed=0)
+print(env.spec.id, "| observation:", maze2d.OBSERVATION_NAMES, "| action:", env.action_space)
+print({maze: maze2d.EPISODE_STEPS[maze] for maze in maze2d.MAZES}, "steps per evaluation episode")
+print("goal cells (row, col):", maze2d.GOAL_CELLS)
+"""),
+md(r"""
+### The planner, in plain code
+
+The demonstrator is D4RL's: a **breadth-first search over maze cells** gives, for each cell, the neighbour one
+step closer to the target, and a **PD controller** pushes the ball towards the centre $c$ of that next cell,
+
+$$a = \operatorname{clip}\bigl(10\,(c - p) - v,\; -1,\; 1\bigr),$$
+
+with $p$ the position and $v$ the velocity. In the target cell, $c$ is the target itself, so the ball stops there.
+"""),
+code(r"""
+# NBVAL_CHECK_OUTPUT
+towards_goal = maze2d.next_cells("umaze", maze2d.GOAL_CELLS["umaze"])  # cell -> next cell on the way
+print(towards_goal)
+
+
+def planner_action(observation, maze="umaze", target=maze2d.GOAL_CELLS["umaze"]):
+    position, velocity = observation[:2], observation[2:]
+    step = maze2d.next_cells(maze, target)[maze2d.cell_of(maze, position)]
+    return np.clip(10.0 * (maze2d.cell_centre(maze, step) - position) - 1.0 * velocity, -1.0, 1.0)
+
+
+print(planner_action(observation).round(3), maze2d.MazePlanner("umaze")(observation).round(3))
+"""),
+md(r"""
+## Section 2 · One continuing stream, cut into segments
+
+As in D4RL, the data are **one long run**: the noisy planner (action noise std 0.5) drives to a random target
+cell; within 0.25 m of its centre it draws a new one, and so on, never resetting. The reward is the env's, for
+the *fixed evaluation goal*, so the stream earns reward only when a random target leads the ball through it.
+
+The stream is cut into **segments of the evaluation length**; those are the episodes: returns and
+returns-to-go restart at every segment. `dtp/maze2d/<maze>-v1` holds D4RL's sizes: 1M, 2M and 4M steps (quick mode:
+10 segments). Only umaze is loaded here; the other two are read from the grid in Section 6.
+
+**Think first:** the planner reaches every target it is given. Will behaviour cloning on this stream go to the
+evaluation goal?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+start = time.perf_counter()
+data = load_dataset("dtp/maze2d/umaze-v1")
+returns = data.episode_returns()
+print(f"{data}  (ready in {time.perf_counter() - start:.0f} s)")
+print(f"segments with any reward: {np.mean(returns > 0):.0%}; best segment {returns.max():.0f} of "
+      f"{maze2d.EPISODE_STEPS['umaze']} steps at the goal; references: random {data.ref_min_score:.1f}, "
+      f"planner {data.ref_max_score:.1f} steps at the goal")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+episodes = list(data.iter_episodes())
+shown = list(np.argsort(-returns, kind="stable")[:2]) + [int(np.flatnonzero(returns == 0)[0])]
+fig, axes = plt.subplots(1, 2, figsize=(9, 4))
+plots.maze_paths("umaze", [episodes[i][0][:, :2] for i in shown], ax=axes[0],
+                 labels=[f"segment {i}, return {returns[i]:.0f}" for i in shown],
+                 title="umaze data: the two best segments and one without reward")
+plots.episode_returns(data, ax=axes[1], title="umaze: return of each 300-step segment")
+fig.tight_layout()
+"""),
+md(r"""
+## Section 3 · RWDTP: a discount makes the weights point at the goal
+
+RWDTP weights sample $n$ by its discounted return $R_n = \sum_{k \ge n} \gamma^{k-n} r_k$, min-max scaled and
+raised to a power: $w_n = \tilde R_n^{\,p}$. With a sparse reward, $R_n$ is large only when the goal is reached
+*soon* after step $n$, and "soon" is about $1 / (1 - \gamma)$ steps: 100 for $\gamma = 0.99$. The map shows where
+the weight lies.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+w = return_weights(discounted_returns(data.rewards, data.episode_starts, gamma=0.99), p=8.0)
+heavy = w > 0.01
+fig, ax = plt.subplots(figsize=(5, 4))
+ax.scatter(data.observations[~heavy, 0], data.observations[~heavy, 1], s=1, color="lightgray", label="weight ≤ 0.01")
+ax.scatter(data.observations[heavy, 0], data.observations[heavy, 1], s=2, c=w[heavy], cmap="viridis",
+           label="weight > 0.01 (colour = weight)")
+ax.set(xlabel="x (m)", ylabel="y (m)", title="umaze, γ = 0.99, p = 8: the weight lies on the way into the goal")
+ax.legend(fontsize=7, loc="lower left")
+print(f"{np.mean(heavy):.1%} of {len(w):,} samples weigh more than 0.01")
+"""),
+md(r"""
+## Section 4 · RCDTP: a tree cannot be asked for more than its data showed
+
+RCDTP fits $\pi(s_t, \hat R_t, t) \approx a_t$ with the undiscounted return-to-go $\hat R_t$ of the segment.
+At run time the target starts at $\hat R_0$ and falls by each reward. A tree splits each feature at thresholds
+it saw in the data, so for **every** $\hat R$ above the highest threshold on the return-to-go it takes the same
+branch: asking for 2× or 5× the best segment gives exactly the same actions, until the target has fallen below
+that threshold.
+
+**Think first:** the best umaze segment spends under a third of its steps at the goal. What will RCDTP do once
+its target is used up?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rcdtp = RCDTP(n_estimators=pick(1000, 50), max_depth=6, max_bin=64, seed=0, verbose=False).fit(data)
+trees = rcdtp.model_.get_booster().trees_to_dataframe()
+rtg_feature = f"f{data.observations.shape[1]}"          # features: x, y, vx, vy, RTG, t
+highest_split = trees.loc[trees["Feature"] == rtg_feature, "Split"].max()
+print(f"RCDTP fitted in {rcdtp.fit_time_:.0f} s; best segment return {returns.max():.0f}; "
+      f"highest split on the return-to-go {highest_split:.1f}")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rules = ("q50", "q90", "q100", "q100+100", "q100+200", "q100+400")
+rows = []
+for rule in rules:
+    target = start_target(data, rule)
+    result = evaluate(rcdtp, data, episodes=EPISODES, seed=VALIDATION_SEED, target_return=target, progress=False)
+    rows += [{"rule": rule, "target": target, "achieved": r} for r in result.returns]
+targets = pd.DataFrame(rows)
+ax = plots.target_vs_achieved(targets.assign(policy="RCDTP"), title="umaze, validation episodes: asked vs achieved")
+ax.axvline(highest_split, color="tab:red", linestyle=":", label="highest split on the return-to-go")
+ax.legend(fontsize=7)
+targets.groupby("rule", sort=False)[["target", "achieved"]].mean().round(1)
+"""),
+md(r"""
+The achieved return stops following the target once the target passes the highest split: above it, the trees
+cannot tell the targets apart. And no segment in the data stays at the goal (the planner leaves for its next
+random target), so even the best segments' return-to-go says "pass through the goal, then go on".
+"""),
+md(r"""
+## Section 5 · Settings chosen on validation episodes
+
+`dtp-course reproduce maze2d-validation` tried RWDTP with $\gamma \in \{0.99, 0.9975\}$ and $p \in \{4, 8\}$, and
+RCDTP started at the best segment's return and at 2×, 3× and 5× it (`q100`, `q100+100`, `q100+200`, `q100+400`:
+the best plus 100 %, 200 % and 400 % of the returns' range), 20 validation episodes each.
+"""),
+code(r"""
+validation = pd.read_csv(RESULTS / "maze2d_validation.csv")
+validation["candidate"] = [json.loads(k).get("target") or f"γ = {json.loads(k)['gamma']}, p = {json.loads(k)['p']:.0f}"
+                           for k in validation["key"]]
+validation["maze"] = validation["dataset_id"].str.split("/").str[1].str.rsplit("-", n=1).str[0]
+validation.pivot_table(index=["algorithm", "candidate"], columns="maze", values="score", sort=False).round(1)
+"""),
+md(r"""
+## Section 6 · All three mazes under the protocol, beside the paper
+
+`dtp-course reproduce maze2d-test --seeds 0 1 2` fitted each chosen setting on three data (fit 0 as stored,
+fits 1-2 bootstrap resamples of the segments) and played 50 test episodes per fit. Neural BC on the top 10 % and
+on all segments, and the Decision Transformer, trained until their validation score stopped improving for 5
+checks or 20 minutes had passed. The paper's numbers are on D4RL's data (quoted, not re-run); ours are on
+D4RL's scale too (D4RL's maze2d references).
+"""),
+code(r"""
+test = pd.read_csv(RESULTS / "maze2d_test.csv")
+test["method"] = [f"bc-{round(100 * json.loads(s)['top'])}" if a == "bc" else a
+                  for a, s in zip(test["algorithm"], test["settings"])]
+table = summarize_fits(test, by=("dataset_id", "method"))
+table["maze"] = table["dataset_id"].str.split("/").str[1].str.rsplit("-", n=1).str[0]
+table["paper"] = [paper.MAZE2D.get(m, (np.nan,) * 3)[list(maze2d.MAZES).index(z)]
+                  for m, z in zip(table["method"], table["maze"])]
+table.pivot_table(index="method", columns="maze", values=["score_d4rl", "score_std_over_fits", "paper"],
+                  sort=False).round(1)
+"""),
+code(r"""
+fig, ax = plt.subplots(figsize=(7, 4))
+budgets = test[test["method"].isin(["bc-10", "bc-100", "dt"]) & test["curve"].notna()]
+for (method, maze), rows in budgets.groupby(["method", "dataset_id"]):
+    curve = pd.DataFrame(json.loads(rows.iloc[0]["curve"]))
+    ax.plot(curve["train_seconds"], curve["score"], marker=".", label=f"{method}, {maze.split('/')[1]}")
+trees = validation.loc[validation.groupby(["dataset_id", "algorithm"])["score"].idxmax()]
+for _, row in trees.iterrows():
+    ax.scatter(row["fit_seconds"], row["score"], marker="s" if row["algorithm"] == "rwdtp" else "D", s=50,
+               zorder=3, label=f"{row['algorithm']}, {row['maze']}")
+ax.set_xscale("log")
+ax.set(xlabel="training seconds (log scale)", ylabel="validation score (our scale)",
+       title="Score against training time (fit 0; validation episodes)")
+ax.legend(fontsize=6, ncol=2);
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+scores = table.pivot_table(index="maze", columns="method", values="score", sort=False)
+sd = table.pivot_table(index="maze", columns="method", values="score_std_over_fits", sort=False)
+fits = table.pivot_table(index="maze", columns="method", values="fits", sort=False)
+
+
+def above(a, b, maze):
+    noise = 2 * np.hypot(sd.loc[maze, a], sd.loc[maze, b]) / np.sqrt(min(fits.loc[maze, a], fits.loc[maze, b]))
+    return scores.loc[maze, a] - scores.loc[maze, b] > noise
+
+
+lines = []
+for tree in ("rwdtp", "rcdtp"):
+    for rival in ("dt", "bc-10", "dtp-bc"):
+        if rival in scores and tree in scores:
+            wins = [m for m in maze2d.MAZES if m in scores.index and above(tree, rival, m)]
+            lines.append(f"- {tree} above {rival} by more than two standard errors on {len(wins)} of 3 mazes"
+                         + (f" ({', '.join(wins)})" if wins else ""))
+display(Markdown("\n".join(lines)))
+"""),
+md(r"""
+## Takeaways
+- A sparse reward plus a discount is a direction: the weights $\tilde R^{\,p}$ with $\gamma < 1$ single out the
+  steps just before each goal visit, and near the goal their actions average to "stop here".
+- Behaviour cloning, with trees or a network, copies the wandering of a planner with random targets; filtering
+  the best segments helps only where a segment is mostly goal (umaze).
+- A return-conditioned tree cannot extrapolate in its return-to-go: targets above the highest split all act the
+  same, and a target that runs out leaves the goal. RCDTP needs data whose best segments do what you want.
+- Compare at honest budgets: the trees fit in seconds; the plot shows what minutes of neural training bought.
+
+## Exercises
+
+### Exercise 1 · The discounted return by hand
+
+Compute the discounted return $R_n$ ($\gamma = 0.99$) of the first segment by a backward loop,
+$R_n = r_n + \gamma R_{n+1}$, and check it against `discounted_returns`.
+"""),
+code(r"""
+def check_returns(first_segment_returns):
+    assert first_segment_returns is not None, "return the array for the first segment"
+    length = maze2d.EPISODE_STEPS["umaze"]
+    expected = discounted_returns(data.rewards, data.episode_starts, gamma=0.99)[:length]
+    assert np.allclose(first_segment_returns, expected), "R_n = r_n + 0.99 R_(n+1), from the segment's end"
+    print(f"correct: R_0 = {first_segment_returns[0]:.3f}")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+def discounted(rewards, gamma):
+    raise NotImplementedError("Exercise 1: a backward loop over one segment's rewards")
+
+check_returns(discounted(data.rewards[:maze2d.EPISODE_STEPS["umaze"]], 0.99))
+"""),
+code(r"""
+# Worked solution
+def discounted(rewards, gamma):
+    out, running = np.zeros(len(rewards)), 0.0
+    for n in range(len(rewards) - 1, -1, -1):
+        running = rewards[n] + gamma * running
+        out[n] = running
+    return out
+
+check_returns(discounted(data.rewards[:maze2d.EPISODE_STEPS["umaze"]], 0.99))
+""", hidden=True),
+md(r"""
+### Exercise 2 · Two targets that act the same
+
+Pick two start targets above `highest_split` and check that RCDTP's first action is the same for both, from the
+same start state, while a target well below the best segment's return gives another.
+"""),
+code(r"""
+def check_same(first, second, low):
+    assert first is not None and second is not None and low is not None, "three actions"
+    assert np.allclose(first, second), "above the highest split the trees take the same branches"
+    print(f"same action for both high targets: {np.round(first, 3)}; for the low target {np.round(low, 3)}")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+def first_action(policy, target, observation):
+    raise NotImplementedError("Exercise 2: reset the policy with the target, act on the observation")
+
+observation, _ = gym.make(maze2d.ENV_IDS["umaze"]).reset(seed=TEST_SEED)
+check_same(first_action(rcdtp, 2 * highest_split, observation), first_action(rcdtp, 5 * highest_split, observation),
+           first_action(rcdtp, 1.0, observation))
+"""),
+code(r"""
+# Worked solution
+def first_action(policy, target, observation):
+    policy.reset(np.array([target]))
+    return policy.act(observation[None])[0]
+
+observation, _ = gym.make(maze2d.ENV_IDS["umaze"]).reset(seed=TEST_SEED)
+check_same(first_action(rcdtp, 2 * highest_split, observation), first_action(rcdtp, 5 * highest_split, observation),
+           first_action(rcdtp, 1.0, observation))
+""", hidden=True),
+md(r"""
+## Questions
+1. Why does plain behaviour cloning wander in a maze whose data were made by a planner that reaches every goal?
+2. Why does filtered BC (top 10 %) do well in umaze but not in the large maze?
+3. Why can a return-conditioned tree not be asked for more than its data showed? What would a network do there?
+4. How would you change the data so that RCDTP's best segments stay at the goal?
+
+**Next:** [06 · Racecar](06_racecar.ipynb).
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+print(f"this run took {(time.perf_counter() - lesson_start) / 60:.1f} min")
+"""),
+]
+write(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[2] / "notebooks") + "/" + "05_maze2d.ipynb", cells)

@@ -1,0 +1,326 @@
+import sys; from pathlib import Path; sys.path.insert(0, str(Path(__file__).resolve().parent))
+from nbbuild import md, code, write
+
+cells = [
+md(r"""
+# 08 · Delayed rewards: what happens when the reward only arrives at the end?
+
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 4 minutes in full mode on
+a 2-core CPU with the dataset on disk (six fits on hopper's medium-replay set and 10 live test episodes
+each; the grid of Section 3 is read from `results/delayed_test.csv`); quick mode about a minute. The last
+cell prints this run's. **Next:** [09 · The return power p](09_return_power_p.ipynb). Terms:
+[glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
+
+**What you will learn**
+- the paper's delayed-reward test: every episode's total reward is moved onto its last step, so the data say
+  *how good* an episode was but not *when* it went well or badly;
+- why, from the formulas alone, that leaves DTP-BC untouched, turns RWDTP's weights into one weight per episode,
+  and turns RCDTP's return-to-go into an episode label;
+- what the three policies do on the four hopper sets under the held-out protocol, beside the paper.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+import time
+
+from dtp_course.config import quick_mode
+
+lesson_start = time.perf_counter()
+print("mode:", "quick (DTP_QUICK=1: small datasets, 2 live episodes)" if quick_mode() else "full")
+"""),
+md(r"""
+## Setup
+
+The settings are the ones chosen for each set on validation episodes with the *original* rewards
+(`results/table1_validation.csv`, lesson 02); the delayed-reward fits reuse them, as the paper does.
+"""),
+code(r"""
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import Markdown, display
+
+from dtp_course import RCDTP, RWDTP, evaluate, load_dataset
+from dtp_course.config import REPO_ROOT, pick
+from dtp_course.experiments import grids, paper, protocol
+from dtp_course.experiments.grid import BLOCKS, read_rows, start_target
+from dtp_course.experiments.settings import LOCOMOTION
+from dtp_course.experiments.tables import summarize_fits
+from dtp_course.returns import delay_rewards, discounted_returns, return_weights, returns_to_go
+
+DATA_ID = "dtp/hopper/medium-replay-v1"
+TEST_SEED = BLOCKS["test"][0]
+LIVE_EPISODES = pick(10, 2)
+chosen = protocol.choose(read_rows(REPO_ROOT / "results" / "table1_validation.csv"),
+                         [c for c in grids.table1_validation_cells() if c["dataset_id"] == DATA_ID])
+SETTINGS = {"rwdtp": {**LOCOMOTION.tree("rwdtp"), **chosen[(DATA_ID, "rwdtp")]},
+            "rcdtp": {**LOCOMOTION.tree("rcdtp"), **chosen[(DATA_ID, "rcdtp")]}}
+SETTINGS["dtp-bc"] = {**SETTINGS["rwdtp"], "p": 0.0}
+for name, settings in SETTINGS.items():
+    print(f"{name}: {settings}")
+replay = load_dataset(DATA_ID)
+replay
+"""),
+md(r"""
+## 1 · The transformation, and what each policy sees
+
+`delay_rewards` puts each episode's sum of rewards on its last step and zeros elsewhere. For an episode of
+length $T$ with return $G = \sum_{k=0}^{T-1} r_k$, the delayed rewards are $r'_t = 0$ for $t < T-1$ and
+$r'_{T-1} = G$. Then, with $\gamma = 1$:
+
+- RWDTP's return $R_t = \sum_{k \ge t} r'_k = G$ for every step. Before, $R_t$ was the reward still ahead, so
+  the last steps of *every* episode had returns near 0 and weights near 0; after, every step of an episode gets
+  its episode's weight, and the min-max scaling now runs from the worst episode's $G$ (weight 0) to the best's
+  (weight 1). Samples are ranked by how good their episode was, no longer by how much of it was still ahead.
+  With $\gamma < 1$, $R_t = \gamma^{T-1-t} G$ also favours late steps;
+- RCDTP's return-to-go feature $\hat R_t = G$ for the whole episode: it no longer says how much reward is *left*;
+  the feature that conditions the policy becomes an episode label;
+- DTP-BC ($p = 0$): weight 1 everywhere, before and after.
+
+The key step in plain numpy, checked against the package:
+"""),
+code(r"""
+def delay_by_hand(rewards, episode_starts):
+    starts = np.flatnonzero(episode_starts)
+    ends = np.append(starts[1:], len(rewards)) - 1            # last step of each episode
+    delayed = np.zeros(len(rewards))
+    delayed[ends] = np.add.reduceat(rewards, starts)          # each episode's sum on its last step
+    return delayed
+
+delayed_rewards = delay_by_hand(replay.rewards, replay.episode_starts)
+print("same as dtp_course.returns.delay_rewards:",
+      np.allclose(delayed_rewards, delay_rewards(replay.rewards, replay.episode_starts)))
+delayed = replay.with_rewards(delayed_rewards)
+"""),
+code(r"""
+# NBVAL_CHECK_OUTPUT
+print("episode returns unchanged:", np.allclose(replay.episode_returns(), delayed.episode_returns()))
+"""),
+md(r"""
+**Think first:** in the plot below, how will RWDTP's weight along the episode look after delaying: falling
+towards the end, as before, or flat?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+lengths = np.diff(np.append(np.flatnonzero(replay.episode_starts), len(replay)))
+episode = int(np.argmax(lengths > pick(200, 20)))              # the first episode longer than 200 steps
+first = int(np.flatnonzero(replay.episode_starts)[episode])
+end = first + int(lengths[episode])
+gamma, p = SETTINGS["rwdtp"]["gamma"], SETTINGS["rwdtp"]["p"]
+fig, axes = plt.subplots(1, 3, figsize=(15, 3))
+for data, label in ((replay, "original"), (delayed, "delayed")):
+    axes[0].plot(data.rewards[first:end], label=label)
+    weights = return_weights(discounted_returns(data.rewards, data.episode_starts, gamma=gamma), p=p)
+    axes[1].plot(weights[first:end], label=label)
+    axes[2].plot(returns_to_go(data.rewards, data.episode_starts)[first:end], label=label)
+axes[0].set(title="reward per step", xlabel="step in episode", ylabel="reward")
+axes[1].set(title=f"RWDTP weight (gamma = {gamma:g}, p = {p:g})", xlabel="step in episode", ylabel="weight w")
+axes[2].set(title="RCDTP return-to-go feature", xlabel="step in episode", ylabel="return-to-go")
+for ax in axes:
+    ax.legend()
+fig.suptitle(f"One episode of {DATA_ID} ({end - first} steps)")
+fig.tight_layout()
+"""),
+md(r"""
+## 2 · Live: the three policies, both reward versions
+
+Each policy is fitted on the original and on the delayed rewards, and every fit is scored on the env's true
+rewards, on the first episodes of the test block. RCDTP starts at the target its chosen rule reads from the
+data; the target then counts down by the *true* rewards, which are not delayed. A policy trained on delayed
+rewards is asked to act under a rule it never saw in training: that mismatch is part of what the experiment
+measures.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rows = []
+for algorithm in ("dtp-bc", "rwdtp", "rcdtp"):
+    settings = dict(SETTINGS[algorithm])
+    rule = settings.pop("target", None)
+    for label, data in (("original", replay), ("delayed", delayed)):
+        Policy = RCDTP if algorithm == "rcdtp" else RWDTP
+        policy = Policy(**settings, seed=0, verbose=False).fit(data)
+        target = start_target(data, rule) if algorithm == "rcdtp" else None
+        result = evaluate(policy, replay, episodes=LIVE_EPISODES, seed=TEST_SEED, target_return=target,
+                          progress=False)
+        rows.append({"algorithm": algorithm, "rewards": label, "score": result.mean_score,
+                     "score_sem": result.score_sem, "fit seconds": policy.fit_time_})
+live = pd.DataFrame(rows)
+live.pivot(index="algorithm", columns="rewards", values="score").round(1)
+"""),
+md(r"""
+`LIVE_EPISODES` episodes (10 in full mode, 2 in quick mode) and one fit per cell: read these as a
+demonstration, and Section 3 for the result.
+
+## 3 · Under the protocol: four hopper sets, three fits per cell, beside the paper
+
+`dtp-course reproduce delayed-test --seeds 0 1 2` fits DTP-BC, RWDTP and RCDTP with the chosen settings on the
+original and on the delayed rewards of each hopper set, on three data per cell (fit 0: the data as stored; fits
+1-2: bootstrap resamples of the episodes), and plays each fit on the 50 episodes of the test block. `change %` is
+the delayed score against the original one; the paper's delayed scores are on D4RL's data and scale,
+**quoted, not rerun**.
+"""),
+code(r"""
+grid = pd.read_csv(REPO_ROOT / "results" / "delayed_test.csv")
+summary = summarize_fits(grid, by=("dataset_id", "algorithm", "rewards"))
+summary["kind"] = summary["dataset_id"].str.extract(r"hopper/([a-z-]+)-v1")[0]
+wide = summary.pivot_table(index=["kind", "algorithm"], columns="rewards",
+                           values=["score", "score_d4rl", "score_std_over_fits"])
+table = pd.DataFrame({
+    "original": wide[("score", "original")], "delayed": wide[("score", "delayed")],
+    "sd over fits (delayed)": wide[("score_std_over_fits", "delayed")],
+    "delayed, D4RL scale": wide[("score_d4rl", "delayed")]})
+table["change %"] = 100 * (table["delayed"] - table["original"]) / table["original"].abs()
+table["paper, delayed (D4RL scale)"] = [paper.tree_score(paper.DELAYED.get(kind), algorithm)
+                                        for kind, algorithm in table.index]
+table = table.reindex([(k, a) for k in grids.KINDS for a in ("dtp-bc", "rwdtp", "rcdtp") if (k, a) in table.index])
+table.round(1)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+fig, ax = plt.subplots(figsize=(9, 3.5))
+kinds = [k for k in grids.KINDS if k in table.index.get_level_values(0)]
+for i, algorithm in enumerate(("dtp-bc", "rwdtp", "rcdtp")):
+    part = table.xs(algorithm, level="algorithm").reindex(kinds)
+    ax.bar(np.arange(len(kinds)) + 0.27 * (i - 1), part["delayed"] - part["original"], width=0.27,
+           yerr=part["sd over fits (delayed)"], capsize=3, label=algorithm.upper())
+ax.axhline(0, color="black", lw=0.8)
+ax.set(xticks=range(len(kinds)), xticklabels=kinds, xlabel="hopper dataset",
+       ylabel="delayed - original (score points)",
+       title="Score change when all reward arrives at the episode's end (3 fits; bars: sd over fits, delayed)")
+ax.legend()
+fig.tight_layout()
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def line(algorithm):
+    part = table.xs(algorithm, level="algorithm")
+    return ", ".join(f"{kind} {row['original']:.1f} → {row['delayed']:.1f} ({row['change %']:+.0f}%)"
+                     for kind, row in part.iterrows())
+
+def paper_change(algorithm):
+    # The paper's own change on D4RL's hopper sets (quoted, not rerun): Table 1 against its delayed-reward table.
+    changes = []
+    for kind in grids.KINDS:
+        before = paper.tree_score(paper.TABLE1.get(("hopper", kind)), algorithm)
+        after = paper.tree_score(paper.DELAYED.get(kind), algorithm)
+        changes.append(f"{kind} {100 * (after - before) / before:+.0f}%")
+    return ", ".join(changes)
+
+display(Markdown("\n".join([
+    f"- **DTP-BC** (ignores rewards): {line('dtp-bc')}.",
+    f"- **RWDTP**: {line('rwdtp')}.",
+    f"- **RCDTP**: {line('rcdtp')}.",
+    "",
+    f"The paper's changes on D4RL's hopper data (quoted, not rerun): RWDTP {paper_change('rwdtp')}; "
+    f"RCDTP {paper_change('rcdtp')}. Compare each of our changes with the spread over fits in the table before "
+    "calling it a drop.",
+])))
+"""),
+md(r"""
+## Takeaways
+- Delaying rewards keeps *which* episodes were good and removes *when*. DTP-BC ignores rewards: the same data,
+  weights all 1 and the same seeds give the same trees, so its two columns must be equal, a check on the
+  pipeline.
+- RWDTP with $\gamma = 1$ gives every step its episode's weight after delaying; it loses the ranking of steps
+  within an episode (by reward still ahead). Where the data mix qualities, that can matter; where whole good
+  episodes are what the weights must find, it should matter less.
+- RCDTP's return-to-go becomes an episode label, and at run time it counts down by rewards it was never trained
+  to count down by. Section 3 shows, with three fits per cell, how much that costs on each set.
+
+## Exercises
+
+### Exercise 1 · The weight after delaying
+
+With delayed rewards and $\gamma = 1$, every step of an episode has $R_t = G$. Compute RWDTP's weights for
+`delayed` with the chosen $p$ (`return_weights(discounted_returns(...), p)`) and return the number of distinct
+weight values within the episode of Section 1 (from `first` to `end`).
+"""),
+code(r"""
+def check_distinct(value):
+    assert value is not None, "set your_count first"
+    weights = return_weights(discounted_returns(delayed.rewards, delayed.episode_starts, gamma=1.0), p=p)
+    expected = len(np.unique(weights[first:end]))
+    assert value == expected, "one weight for the whole episode: R_t = G at every step"
+    print(f"correct: {value} distinct weight in an episode of {end - first} steps")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_count = None  # your code
+check_distinct(your_count)
+"""),
+code(r"""
+# Worked solution
+weights = return_weights(discounted_returns(delayed.rewards, delayed.episode_starts, gamma=1.0), p=p)
+check_distinct(len(np.unique(weights[first:end])))
+""", hidden=True),
+md(r"""
+### Exercise 2 · Hold the target
+
+Trained on delayed rewards, RCDTP saw a return-to-go that stays at $G$ all episode. Write a wrapper
+`HoldTarget(policy)` that forwards `reset` and `act` to a fitted RCDTP but in `observe` advances only the
+timestep (pass zero rewards to the wrapped policy's `observe`), so the target stays where it started, as in
+training. The check fits a tiny RCDTP (5 trees), calls `act` and `observe` three times, and looks at the target
+and the timestep.
+"""),
+code(r"""
+def check_hold(wrapper_class):
+    assert wrapper_class is not None, "define HoldTarget first"
+    base = RCDTP(**{**{k: v for k, v in SETTINGS["rcdtp"].items() if k != "target"}, "n_estimators": 5},
+                 seed=0, verbose=False).fit(delayed)
+    held = wrapper_class(base)
+    held.reset(123.0)
+    observation = replay.observations[:1]
+    for _ in range(3):
+        held.act(observation)
+        held.observe(np.array([10.0]))
+    assert np.allclose(base.target_return, 123.0), "the target must not move"
+    assert np.all(base.timestep == 3), "the timestep must advance"
+    print("correct: target held at 123, timestep 3")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+HoldTarget = None  # your code: class HoldTarget: ...
+check_hold(HoldTarget)
+"""),
+code(r"""
+# Worked solution
+class HoldTarget:
+    # A fitted RCDTP whose target does not count down: rewards only advance the timestep.
+    def __init__(self, policy):
+        self.policy = policy
+
+    def __getattr__(self, name):                 # max_return_, reference scores, check_env, ...
+        return getattr(self.policy, name)
+
+    def reset(self, target_return=None):
+        self.policy.reset(target_return)
+        return self
+
+    def act(self, observation):
+        return self.policy.act(observation)
+
+    def observe(self, reward):
+        self.policy.observe(np.zeros_like(np.asarray(reward, dtype=float)))
+
+check_hold(HoldTarget)
+""", hidden=True),
+md(r"""
+Try it: evaluate `HoldTarget(policy)` for the RCDTP fitted on `delayed` in Section 2 and compare with the
+plain policy (question 3).
+
+## Questions
+1. With all reward on the last step, what does RWDTP's weight of a sample become with $\gamma = 1$, and with
+   $\gamma < 1$?
+2. Why is DTP-BC unaffected by delaying the rewards?
+3. What does RCDTP's return-to-go input become when rewards are delayed, and would holding the target at run
+   time (Exercise 2) help? Why or why not?
+4. Why does this experiment need three fits per cell before a drop can be called a drop?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+print(f"this run: {(time.perf_counter() - lesson_start) / 60:.1f} minutes")
+"""),
+md(r"""
+**Next:** [09 · The return power p](09_return_power_p.ipynb).
+"""),
+]
+write(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[2] / "notebooks") + "/" + "08_delayed_rewards.ipynb", cells)

@@ -1,0 +1,435 @@
+import sys; from pathlib import Path; sys.path.insert(0, str(Path(__file__).resolve().parent))
+from nbbuild import md, code, write
+
+cells = [
+md(r"""
+# 11 · Explainability: seeing what a tree policy decided
+
+**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb) and the locomotion data of
+[02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 4 minutes in full mode on a quiet 2-core
+CPU with the datasets on disk (seven fits on 1M-step sets; the last cell prints this run's); quick mode about a
+minute. **Next:** [12 · Return conditioning](12_return_conditioning.ipynb). Terms: [glossary](glossary.md).
+Scores and their ±: [how to read our numbers](reading_our_numbers.md).
+
+**What you will learn**
+- how to read one weak policy (a single tree) of a boosted ensemble, and check that the ensemble is the sum of
+  its trees;
+- what XGBoost's *gain* importance measures (and what it does not), and which observation entries the policies
+  split on for CartPole, Pendulum, hopper and walker2d;
+- what a policy does over a plane of states: CartPole's push-right boundary and Pendulum's torque surface;
+- how far RWDTP's and RCDTP's actions are from each other and from the data.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+import time
+
+from dtp_course.config import quick_mode
+
+lesson_start = time.perf_counter()
+print("mode:", "quick (DTP_QUICK=1: small datasets)" if quick_mode() else "full")
+"""),
+md(r"""
+## Setup
+
+The locomotion sets are the SAC-made `v1` sets of lesson 02 (`data/cards/locomotion.md`): our own demonstrators,
+not D4RL's, so the importances below describe *our* hopper and walker2d. The settings are the course's
+locomotion defaults, printed here.
+"""),
+code(r"""
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import xgboost as xgb
+from IPython.display import Markdown, display
+
+from dtp_course import RCDTP, RWDTP, evaluate, load_dataset, plots
+from dtp_course.config import pick
+from dtp_course.experiments.settings import LOCOMOTION
+
+
+def make_policy(algorithm, **overrides):
+    # RWDTP or RCDTP with the course's locomotion settings, changed by overrides.
+    Policy = RCDTP if algorithm == "rcdtp" else RWDTP
+    return Policy(**{**LOCOMOTION.tree(algorithm), **overrides}, seed=0, verbose=False)
+
+
+print("RWDTP:", LOCOMOTION.tree("rwdtp"))
+print("RCDTP:", LOCOMOTION.tree("rcdtp"))
+cartpole = load_dataset("dtp/cartpole/medium-v0")
+pendulum = load_dataset("dtp/pendulum/medium-v0")
+cartpole
+"""),
+md(r"""
+## 1 · One tree of the CartPole ensemble
+
+A policy of $K$ trees is hard to read as a whole, but each tree is small. To make the picture readable we fit
+RWDTP on CartPole with trees of depth **3** instead of 11: eight leaves per tree. CartPole's action is discrete,
+so XGBoost fits a binary classifier. Tree $k$ sends a state $s$ to one of its leaves and adds that leaf's value
+$f_k(s)$ to the *log-odds of pushing right*:
+
+$$m(s) = b + \sum_{k=1}^{K} f_k(s), \qquad \pi(s) = \begin{cases}\text{right} & m(s) > 0\\ \text{left} & \text{otherwise,}\end{cases}$$
+
+with $b$ a base score.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+shallow = RWDTP(gamma=1.0, p=1.0, n_estimators=100, max_depth=3, seed=0, verbose=False).fit(cartpole)
+print(f"fit {shallow.fit_time_:.2f} s;", evaluate(shallow, cartpole, episodes=10, seed=0, progress=False))
+"""),
+md(r"""
+Tree 0, the first weak policy. Move the slider (in a live JupyterLab) to see the others: later trees correct what
+the earlier ones got wrong.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def draw_tree(index):
+    plots.tree(shallow, index, title=f"Tree {index} of 100: each leaf adds log-odds of 'push right'")
+
+slider = plots.with_slider(draw_tree, options=range(shallow.n_estimators), value=0, description="tree")
+"""),
+md(r"""
+The ensemble really is the sum of its trees. `pred_leaf=True` tells which leaf each tree sends a state to;
+`trees_to_dataframe()` holds every node, and a leaf's value sits in its `Gain` column. Adding the leaf values to
+the base score gives the margin $m(s)$ XGBoost itself computes:
+"""),
+code(r"""
+# NBVAL_CHECK_OUTPUT
+booster = shallow.model_.get_booster()
+states = cartpole.observations[:5]
+leaves = booster.predict(xgb.DMatrix(states), pred_leaf=True)          # (5 states, 100 trees): leaf ids
+table = booster.trees_to_dataframe().set_index(["Tree", "Node"])["Gain"]  # a leaf's "Gain" is its value
+leaf_values = np.array([[table[(tree, leaf)] for tree, leaf in enumerate(row)] for row in leaves])
+base = float(booster.predict(xgb.DMatrix(states[:1]), output_margin=True)[0]) - leaf_values[0].sum()
+margin_by_hand = base + leaf_values.sum(axis=1)
+margin_xgboost = booster.predict(xgb.DMatrix(states), output_margin=True)
+print("sum of leaves = XGBoost's margin:", np.allclose(margin_by_hand, margin_xgboost, atol=1e-4))
+print("push right exactly when the margin > 0:", np.array_equal(margin_xgboost > 0, shallow.predict(states) == 1))
+"""),
+md(r"""
+## 2 · What the policies split on: gain importance
+
+Each split of a tree reduces the training loss by some amount, its *gain*. XGBoost's `gain` importance, which
+`policy.feature_importances_` reports, is the **mean** gain of the splits on each feature, normalised so the
+features sum to 1:
+
+$$I_j = \frac{\bar g_j}{\sum_{j'} \bar g_{j'}}, \qquad \bar g_j = \frac{1}{|S_j|}\sum_{\text{splits } n \in S_j} g_n ,$$
+
+where $S_j$ is the set of splits on feature $j$ over all trees. It says which observation entries the policy
+*uses*, and how much a typical split on them helps the fit; it does not say which entries cause the policy's
+success. A feature split on rarely but well can rank above one split on everywhere (exercise 1 compares it with
+the *total* gain).
+
+**Think first:** hopper's expert hops steadily; its medium policy often falls. Which observation entries would you
+expect a policy imitating each to lean on?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+policies = {
+    "CartPole medium": RWDTP(gamma=1.0, p=1.0, n_estimators=100, max_depth=11, seed=0, verbose=False).fit(cartpole),
+    "Pendulum medium": RWDTP(gamma=0.99, p=4.0, n_estimators=100, max_depth=11, seed=0, verbose=False).fit(pendulum),
+}
+datasets = {"CartPole medium": cartpole, "Pendulum medium": pendulum}
+for robot in ("hopper", "walker2d"):
+    for kind in ("expert", "medium"):
+        datasets[f"{robot} {kind}"] = load_dataset(f"dtp/{robot}/{kind}-v1")
+        policies[f"{robot} {kind}"] = make_policy("rwdtp").fit(datasets[f"{robot} {kind}"])
+pd.DataFrame({name: {"steps": len(datasets[name]), "fit seconds": round(p.fit_time_, 1),
+                     "features": len(p.feature_names_)} for name, p in policies.items()}).T
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+fig, axes = plt.subplots(2, 3, figsize=(16, 10), gridspec_kw={"height_ratios": [1, 1.7]})
+for ax, name in zip(axes.flat, ["CartPole medium", "Pendulum medium", "hopper expert",
+                                "hopper medium", "walker2d expert", "walker2d medium"]):
+    plots.feature_importance(policies[name], ax=ax, title=f"RWDTP on {name}")
+fig.tight_layout()
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def top_feature(policy):
+    return policy.feature_names_[int(np.argmax(policy.feature_importances_))]
+
+top = {name: (top_feature(p), float(np.max(p.feature_importances_))) for name, p in policies.items()}
+display(Markdown("Largest gain share of each policy: " + "; ".join(
+    f"{name}: **{feature}** ({share:.0%})" for name, (feature, share) in top.items()) + "."))
+"""),
+md(r"""
+### Feature ranking for hopper
+
+The paper ranks hopper's features by importance. Here is the same table on our hopper data, for RWDTP on expert
+and medium data and RCDTP on expert data; RCDTP also sees the return-to-go and the timestep,
+
+$$a = \pi_{\text{RC}}(s_t, \hat R_t, t), \qquad \hat R_t = \sum_{t' \ge t} r_{t'} .$$
+
+Rank 1 is the feature with the largest gain share. The RCDTP fit ($K = 1000$ trees) is the longest cell of this
+lesson.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+hopper_expert = datasets["hopper expert"]
+rcdtp_hopper = make_policy("rcdtp").fit(hopper_expert)
+print(f"RCDTP fit on {len(hopper_expert):,} steps: {rcdtp_hopper.fit_time_:.0f} s")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def ranks(policy):
+    share = pd.Series(policy.feature_importances_, index=policy.feature_names_)
+    return share.rank(ascending=False, method="min").astype("Int64")  # missing where a policy lacks the feature
+
+rank_table = pd.DataFrame({"RWDTP, expert": ranks(policies["hopper expert"]),
+                           "RWDTP, medium": ranks(policies["hopper medium"]),
+                           "RCDTP, expert": ranks(rcdtp_hopper)})
+rank_table.sort_values("RWDTP, expert")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+conditioning = rank_table.loc[["return-to-go", "timestep"], "RCDTP, expert"]
+display(Markdown(
+    f"On hopper expert RCDTP ranks the return-to-go **{conditioning['return-to-go']}** and the timestep "
+    f"**{conditioning['timestep']}** of {len(rank_table)} features (rank 1: the largest mean gain per split)."))
+"""),
+md(r"""
+## 3 · CartPole: where does the policy push right?
+
+Fix the cart at the centre and at rest, and sweep the two features that dominate CartPole's importance plot: pole
+angle and pole angular velocity. The policy's action over that plane is a map; the black line is its decision
+boundary. A sensible balance controller pushes right when the pole falls right (positive angle or angular
+velocity).
+
+**Think first:** a linear feedback law $a = \mathbb{1}[k_\theta \theta + k_\omega \dot\theta > 0]$ has a straight
+boundary through the origin. Will the trees' boundary be straight?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+cartpole_policy = policies["CartPole medium"]
+angles = np.linspace(-0.21, 0.21, 121)            # rad; the episode ends beyond ±0.2095
+velocities = np.linspace(-2.0, 2.0, 121)          # rad/s
+A, V = np.meshgrid(angles, velocities)
+grid = np.column_stack([np.zeros(A.size), np.zeros(A.size), A.ravel(), V.ravel()]).astype(np.float32)
+push_right = cartpole_policy.predict(grid).reshape(A.shape)
+
+ax = plots.action_map(angles, velocities, push_right, "pole angle (rad)", "pole angular velocity (rad/s)",
+                      "action (0 = push left, 1 = push right)", discrete=True,
+                      title="CartPole RWDTP: push right above the black line (cart at rest, centred)")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+falls_right = (A + 0.1 * V) > 0                    # a linear law: angle plus a tenth of a second of velocity
+agree = float(np.mean(push_right.astype(bool) == falls_right))
+display(Markdown(f"The trees push right where the linear law $\\theta + 0.1\\,\\dot\\theta > 0$ does on "
+                 f"**{agree:.0%}** of this plane: a staircase that follows a line."))
+"""),
+md(r"""
+## 4 · Pendulum: the torque surface
+
+Pendulum's observation is $(\cos\theta, \sin\theta, \dot\theta)$, so we sweep the angle $\theta$ (0 = upright)
+and the angular velocity, and build the observation from them. The torque the trees predict is piecewise constant:
+a tree policy is a lookup table over boxes of the state space.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+pendulum_policy = policies["Pendulum medium"]
+thetas = np.linspace(-np.pi, np.pi, 121)          # rad, 0 = upright
+omegas = np.linspace(-8.0, 8.0, 121)              # rad/s
+T, W = np.meshgrid(thetas, omegas)
+pendulum_grid = np.column_stack([np.cos(T.ravel()), np.sin(T.ravel()), W.ravel()]).astype(np.float32)
+torque = pendulum_policy.predict(pendulum_grid)[:, 0].reshape(T.shape)
+
+ax = plots.action_map(thetas, omegas, torque, "angle θ (rad, 0 = upright)", "angular velocity θ̇ (rad/s)",
+                      "torque (N m)", title="Pendulum RWDTP: swing-up far from upright, balance near θ = 0")
+"""),
+md(r"""
+## 5 · How far apart are the actions? RWDTP, RCDTP and the data on hopper expert
+
+On states of the hopper expert set we compare three actions: RWDTP's, RCDTP's (conditioned on the return-to-go
+and timestep the data had at that state) and the dataset's own. The distance is Euclidean in the 3-D action space
+(each torque in $[-1, 1]$). The dataset's actions are *samples* of the SAC actor, $\tanh(\mu(s) + \sigma(s)\,\xi)$
+with $\xi \sim \mathcal N(0, I)$, so a policy that regresses on them learns their average and cannot, and should
+not, match each one.
+
+**Think first:** which pair will be closest?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+from dtp_course.returns import returns_to_go
+
+rng = np.random.default_rng(0)
+rows = rng.choice(len(hopper_expert), size=pick(20_000, 2_000), replace=False)
+states = hopper_expert.observations[rows]
+rtg = returns_to_go(hopper_expert.rewards, hopper_expert.episode_starts)[rows]
+rw_actions = policies["hopper expert"].predict(states)
+rc_actions = rcdtp_hopper.predict(states, rtg, hopper_expert.timesteps[rows])
+data_actions = hopper_expert.actions[rows]
+
+distances = {"RWDTP vs RCDTP": np.linalg.norm(rw_actions - rc_actions, axis=1),
+             "RWDTP vs data": np.linalg.norm(rw_actions - data_actions, axis=1),
+             "RCDTP vs data": np.linalg.norm(rc_actions - data_actions, axis=1)}
+ax = plots.action_distances(distances, title="hopper expert: distance between the actions of each pair, per state")
+summary = pd.DataFrame({k: {"median": np.median(v), "90th percentile": np.percentile(v, 90)}
+                        for k, v in distances.items()}).round(3)
+summary
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+m = summary.loc["median"]
+closest = m.idxmin()
+why = ("RCDTP also sees the return-to-go and the timestep, which inside one episode nearly name the very sample "
+       "it was fitted on, so its 1000 trees can follow the sampled actions themselves, noise included"
+       if closest == "RCDTP vs data" else
+       "both regress on the sampled actions and land near their average, where the sampling noise cancels")
+display(Markdown(
+    f"Medians: RWDTP to RCDTP **{m['RWDTP vs RCDTP']:.3f}**, RWDTP to the data **{m['RWDTP vs data']:.3f}**, "
+    f"RCDTP to the data **{m['RCDTP vs data']:.3f}**. The closest pair is **{closest}**: {why}."))
+"""),
+md(r"""
+## Takeaways
+- A boosted tree policy is a sum of small, readable trees; each leaf adds a fixed amount to the output, and
+  `pred_leaf` plus `trees_to_dataframe` trace any action back to the splits that made it.
+- `feature_importances_` is the *mean* gain per split, normalised (section 2); it shows which observation entries a
+  policy leans on, not why it succeeds. The largest shares are printed under the bar plots.
+- Maps over two state variables make the control law visible: CartPole's boundary follows a line through the
+  origin in steps; Pendulum's torque surface is a lookup table of boxes.
+- Section 5's sentence, rendered from the run, names the closest pair of actions. On the full hopper expert data
+  the two policies agree with each other more than with the sampled actions: regression averages the
+  demonstrator's sampling noise. On a small set, RCDTP's return-to-go and timestep can instead let it follow the
+  samples themselves (run the lesson in quick mode and compare).
+
+## Exercises
+
+### Exercise 1 · Gain importance by hand
+
+From `booster.trees_to_dataframe()` of the shallow CartPole policy, compute each feature's **mean** gain over its
+splits (rows whose `Feature` is not `"Leaf"`), normalised to sum to 1, as an array in the order of
+`shallow.feature_names_` (XGBoost names the features `f0`, `f1`, ...). Then compute the *total* gain share the
+same way and say which feature moves the most between the two.
+"""),
+code(r"""
+def check_gain_shares(shares):
+    assert shares is not None, "return an array of one share per feature"
+    shares = np.asarray(shares, dtype=float)
+    assert shares.shape == (len(shallow.feature_names_),), "one share per feature, in feature order"
+    assert np.isclose(shares.sum(), 1.0), "the shares sum to 1"
+    assert np.allclose(shares, shallow.feature_importances_, atol=1e-5), \
+        "mean gain per split on each feature (not the total), divided by the sum over features"
+    print("correct: your shares equal feature_importances_")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+def gain_shares(policy):
+    nodes = policy.model_.get_booster().trees_to_dataframe()
+    return None  # your code
+
+check_gain_shares(gain_shares(shallow))
+"""),
+code(r"""
+# Worked solution
+def gain_shares(policy, how="mean"):
+    nodes = policy.model_.get_booster().trees_to_dataframe()
+    splits = nodes[nodes["Feature"] != "Leaf"]
+    gain = splits.groupby("Feature")["Gain"].agg(how)
+    gain = gain.reindex([f"f{j}" for j in range(len(policy.feature_names_))], fill_value=0.0)
+    return (gain / gain.sum()).to_numpy()
+
+check_gain_shares(gain_shares(shallow))
+compare = pd.DataFrame({"mean gain (XGBoost's)": gain_shares(shallow), "total gain": gain_shares(shallow, "sum")},
+                       index=shallow.feature_names_).round(3)
+compare
+""", hidden=True),
+md(r"""
+### Exercise 2 · One action by hand
+
+Predict Pendulum's torque for the state $\theta = 0.3$ rad, $\dot\theta = -1$ rad/s from the trees alone: the
+leaf each tree sends it to (`pred_leaf=True`), those leaves' values, and the base score (the margin minus the leaf
+sum, as in section 1). For a regressor the margin *is* the prediction.
+"""),
+code(r"""
+pendulum_state = np.array([[np.cos(0.3), np.sin(0.3), -1.0]], dtype=np.float32)
+
+
+def check_torque(torque):
+    assert torque is not None, "compute the torque first"
+    expected = float(pendulum_policy.predict(pendulum_state)[0, 0])
+    assert np.isclose(float(torque), expected, atol=1e-4), "base score + the sum of the 100 leaf values"
+    print(f"correct: {float(torque):.4f} N m, as the policy predicts")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_torque = None  # your code
+check_torque(your_torque)
+"""),
+code(r"""
+# Worked solution
+pendulum_booster = pendulum_policy.model_.get_booster()
+leaf_ids = pendulum_booster.predict(xgb.DMatrix(pendulum_state), pred_leaf=True)[0]
+nodes = pendulum_booster.trees_to_dataframe().set_index(["Tree", "Node"])["Gain"]
+leaf_sum = sum(nodes[(tree, leaf)] for tree, leaf in enumerate(leaf_ids))
+# the base score: XGBoost's own margin minus the leaf sum, read on this state (as in section 1)
+base_score = float(pendulum_booster.predict(xgb.DMatrix(pendulum_state), output_margin=True)[0]) - leaf_sum
+check_torque(base_score + leaf_sum)
+print(f"base {base_score:.4f} + leaves {leaf_sum:.4f}")
+""", hidden=True),
+md(r"""
+### Exercise 3 · The boundary over the cart's own state
+
+Build CartPole's push-right map over **cart position** (-2.4 m to 2.4 m, 121 points) and **cart velocity**
+(-2 to 2 m/s, 121 points), with the pole upright and still: an array of shape (121 velocities, 121 positions)
+of actions. Does the policy bring the cart back to the centre?
+"""),
+code(r"""
+cart_positions = np.linspace(-2.4, 2.4, 121)       # m
+cart_speeds = np.linspace(-2.0, 2.0, 121)          # m/s
+
+
+def check_cart_map(actions):
+    assert actions is not None, "return the (121, 121) array of actions"
+    actions = np.asarray(actions)
+    assert actions.shape == (121, 121), "rows: cart velocity; columns: cart position"
+    X, V = np.meshgrid(cart_positions, cart_speeds)
+    states = np.column_stack([X.ravel(), V.ravel(), np.zeros(X.size), np.zeros(X.size)]).astype(np.float32)
+    assert np.array_equal(actions, cartpole_policy.predict(states).reshape(X.shape)), \
+        "columns 0 and 1 vary, pole angle and angular velocity stay 0"
+    print(f"correct: the policy pushes right on {actions.mean():.0%} of this plane")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+def cart_map(policy):
+    return None  # your code: build the states like section 3, with columns 0 and 1 varying
+
+check_cart_map(cart_map(cartpole_policy))
+"""),
+code(r"""
+# Worked solution
+def cart_map(policy):
+    X, V = np.meshgrid(cart_positions, cart_speeds)
+    states = np.column_stack([X.ravel(), V.ravel(), np.zeros(X.size), np.zeros(X.size)]).astype(np.float32)
+    return policy.predict(states).reshape(X.shape)
+
+actions = cart_map(cartpole_policy)
+check_cart_map(actions)
+ax = plots.action_map(cart_positions, cart_speeds, actions, "cart position (m)", "cart velocity (m/s)",
+                      "action (0 = push left, 1 = push right)", discrete=True,
+                      title="CartPole RWDTP with the pole upright: where it pushes right")
+""", hidden=True),
+md(r"""
+With the pole upright and still, the pole's splits dominate and the cart's own state matters less; where it does,
+a balance law first pushes the cart *towards* the side it is moving to, to tip the pole back, then follows.
+Compare with the importance bars of section 2.
+
+## Questions
+1. What does one leaf of a boosted tree contribute to the policy's output, and how is a discrete action read from
+   the sum?
+2. `feature_importances_` is the mean gain per split. Name a case where a feature ranks high on it but low on the
+   total gain.
+3. Why does gain importance say which features a policy uses, not which ones cause its success?
+4. On states of the data, RCDTP can sit closer to the sampled actions than RWDTP. Why, and does that make it the
+   better policy on states the data never visited?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+print(f"this run: {(time.perf_counter() - lesson_start) / 60:.1f} minutes")
+"""),
+md(r"""
+**Next:** [12 · Return conditioning](12_return_conditioning.ipynb).
+"""),
+]
+write(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[2] / "notebooks") + "/" + "11_explainability.ipynb", cells)

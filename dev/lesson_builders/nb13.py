@@ -1,0 +1,274 @@
+import sys; from pathlib import Path; sys.path.insert(0, str(Path(__file__).resolve().parent))
+from nbbuild import md, code, write
+
+cells = [
+md(r"""
+# 13 · Trees with a critic: DTP + IQL on non-expert data
+
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) and [09 · The return power p](09_return_power_p.ipynb).
+**Run time:** about 5 minutes in full mode on a quiet 2-core CPU with the dataset on disk (one RWDTP fit, a
+two-minute IQL critic and about 30 live episodes; the grid of Section 5 is read from `results/iql_test.csv`);
+quick mode about a minute. The last cell prints this run's. **Next:** [14 · When trees work](14_when_trees_work.ipynb).
+Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
+
+**What you will learn**
+- the paper's appendix idea: let an offline critic (IQL, trained by d3rlpy) choose among a few actions sampled
+  around the tree policy's action, so the policy stays near the data but leans towards higher value;
+- how to build it in a few lines (`dtp_course.guided.CriticGuided`) and check one guided step by hand;
+- what a critic needs before its choices help, read from a grid that gives the critic 20 minutes of this machine;
+- how far the chosen actions move from the data's actions.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+import time
+
+from dtp_course.config import quick_mode
+
+lesson_start = time.perf_counter()
+print("mode:", "quick (DTP_QUICK=1: small dataset, a 30-second critic, 1 episode per policy)" if quick_mode()
+      else "full")
+"""),
+md(r"""
+## Setup
+
+The data are hopper's medium-replay set (`v1`: the SAC run's replay buffer up to the medium checkpoint,
+`data/cards/locomotion.md`). RWDTP uses the setting chosen for this set on validation episodes
+(`results/table1_validation.csv`), or the course's default while that grid is incomplete; it is printed below.
+"""),
+code(r"""
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from IPython.display import Markdown, display
+
+from dtp_course import RWDTP, evaluate, load_dataset, plots
+from dtp_course.baselines import train_baseline
+from dtp_course.config import REPO_ROOT, pick
+from dtp_course.errors import DTPError
+from dtp_course.experiments import grids, paper, protocol
+from dtp_course.experiments.grid import BLOCKS, read_rows, row_key
+from dtp_course.experiments.settings import GUIDED, IQL_TEST_BUDGET, LOCOMOTION
+from dtp_course.guided import CriticGuided
+
+DATA_ID = "dtp/hopper/medium-replay-v1"
+TEST_SEED = BLOCKS["test"][0]
+replay = load_dataset(DATA_ID)
+try:
+    chosen = protocol.choose(read_rows(REPO_ROOT / "results" / "table1_validation.csv"),
+                             [c for c in grids.table1_validation_cells() if c["dataset_id"] == DATA_ID])
+    RWDTP_SETTINGS = {**LOCOMOTION.tree("rwdtp"), **chosen[(DATA_ID, "rwdtp")]}
+    print("RWDTP, chosen on validation episodes:", RWDTP_SETTINGS)
+except DTPError:
+    RWDTP_SETTINGS = LOCOMOTION.tree("rwdtp")
+    print("RWDTP, the course's default (the validation grid is incomplete):", RWDTP_SETTINGS)
+print("guided sampling (the paper's):", GUIDED)
+replay
+"""),
+md(r"""
+## 1 · The two parts: a tree policy and a critic
+
+IQL (Kostrikov et al. 2022) learns a critic $Q(s, a)$ from the data alone: an expectile regression of a value
+$V(s)$ on $Q$, and a TD target that only uses actions in the data,
+
+$$L_V = \mathbb E\bigl[\,|\tau - \mathbb 1(Q(s,a) < V(s))|\,(Q(s,a) - V(s))^2\bigr], \qquad
+L_Q = \mathbb E\bigl[(r + \gamma V(s') - Q(s,a))^2\bigr].$$
+
+We use only its critic, which d3rlpy exposes as `predict_value(observations, actions)`. Here the critic trains
+for **two minutes** (quick mode 30 seconds), enough to show the mechanism. The grid of Section 5 gives each
+critic **20 minutes** (`IQL_TEST_BUDGET`), the budget the course gives every neural baseline.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rwdtp = RWDTP(**RWDTP_SETTINGS, seed=0, verbose=False).fit(replay)
+iql = train_baseline("iql", replay, seed=0, progress=False, steps=1_000_000, seconds=pick(120, 30))
+print(f"RWDTP fit {rwdtp.fit_time_:.1f} s; IQL {iql.steps_} gradient steps in {iql.fit_time_:.0f} s")
+"""),
+md(r"""
+## 2 · One guided step, by hand
+
+Sample $N$ actions around the tree's action (Gaussian, std $\sigma$, clipped to the action box), ask the critic for
+each one's value, keep the best:
+
+$$a_i = \mathrm{clip}\bigl(\pi(s) + \sigma\,\epsilon_i\bigr),\quad \epsilon_i \sim \mathcal N(0, I), \qquad
+a = \arg\max_i Q(s, a_i),$$
+
+with the paper's $N = 10$, $\sigma = 0.2$.
+"""),
+code(r"""
+state = replay.observations[123]
+rng = np.random.default_rng(0)
+proposal = rwdtp.act(state)                                             # (3,) the tree's action
+candidates = np.clip(proposal + 0.2 * rng.normal(size=(10, 3)), -1, 1).astype(np.float32)
+values = iql.algo_.predict_value(np.repeat(state[None], 10, axis=0), candidates)
+table = pd.DataFrame(candidates, columns=["thigh", "leg", "foot"]).assign(**{"Q(s, a)": values})
+print("tree's action:", proposal.round(3), " critic's pick: row", int(values.argmax()))
+table.round(3)
+"""),
+md(r"""
+`CriticGuided` does exactly this for a batch of states at every step.
+
+**Think first:** the critic saw only the data's actions. What can it say about an action the data never took?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rwdtp_iql = CriticGuided(rwdtp, iql, **GUIDED, seed=0)
+episodes = pick(10, 1)
+live = {name: evaluate(policy, replay, episodes=episodes, seed=TEST_SEED, progress=False)
+        for name, policy in {"RWDTP": rwdtp, "RWDTP + IQL": rwdtp_iql, "IQL (its own actor)": iql}.items()}
+live_table = pd.DataFrame({name: {"score": r.mean_score, "± se": r.score_sem, "D4RL scale": paper.d4rl_score(DATA_ID, r.returns).mean()}
+                           for name, r in live.items()}).T
+ax = live_table["score"].plot.bar(yerr=live_table["± se"], capsize=3, color="tab:purple", figsize=(6, 3), rot=0)
+ax.set(ylabel="normalized score (ours; bars: ± 1 se)",
+       title=f"hopper medium-replay, live: a two-minute critic, {episodes} test episodes")
+live_table.round(1)
+"""),
+md(r"""
+## 3 · How far from the data do the actions move?
+
+For states of the dataset, the distance between the policy's action and the action the data took there, for
+RWDTP with and without the critic. The samples spread the actions by $\sigma = 0.2$ per joint; if the critic
+only picked noise, the distances would grow by about that much.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rows = np.random.default_rng(0).choice(len(replay), size=pick(5_000, 500), replace=False)
+states, taken = replay.observations[rows], replay.actions[rows]
+guided = CriticGuided(rwdtp, iql, **GUIDED, seed=0).reset()
+distances = {"RWDTP vs data": np.linalg.norm(rwdtp.predict(states) - taken, axis=1),
+             "RWDTP + IQL vs data": np.linalg.norm(guided.act(states) - taken, axis=1)}
+ax = plots.action_distances(distances, title="hopper medium-replay: distance to the data's action, per state")
+pd.DataFrame({k: {"median": np.median(v), "90th percentile": np.percentile(v, 90)} for k, v in distances.items()}).round(3)
+"""),
+md(r"""
+## 4 · The six non-expert datasets, under the protocol
+
+`dtp-course reproduce iql-test --seeds 0 1 2` runs RWDTP and RCDTP (the settings chosen on validation episodes),
+each alone and guided by an IQL critic, and IQL alone, on the medium and medium-replay sets of all three robots:
+three data per cell (fit 0: as stored; fits 1-2: bootstrap resamples of the episodes), 50 test episodes each,
+each critic trained for 20 minutes. The paper's averages over its six D4RL datasets are on D4RL's scale: compare
+them with our **D4RL-scale** column, and remember the data differ.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+path = REPO_ROOT / "results" / "iql_test.csv"
+grid = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=["key", "score", "score_d4rl", "fit_seconds"])
+try:
+    expected = pd.DataFrame([{**c, "key": row_key(c)} for c in grids.iql_test_cells((0, 1, 2))])
+except DTPError as error:   # the cells follow the validation choice: no choice, no cells yet
+    expected = pd.DataFrame(columns=["key", "dataset_id", "algorithm", "fit"])
+    print("not yet:", error)
+done = expected.merge(grid[["key", "score", "score_d4rl", "fit_seconds"]], on="key", how="left")
+print(f"{done['score'].notna().sum()} of {len(expected)} cells run")
+summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
+               .agg(score=("score", "mean"), sd_over_fits=("score", "std"), d4rl=("score_d4rl", "mean"),
+                    fits=("fit", "nunique")).round(1).reset_index())
+wide = summary.pivot(index="dataset_id", columns="algorithm", values="d4rl") if len(summary) else pd.DataFrame()
+if len(wide):
+    wide.loc["average (ours, D4RL scale)"] = wide.mean()
+    wide.loc["average (paper, D4RL data)"] = pd.Series(paper.IQL_AVERAGES)
+wide.round(1)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+if len(wide) and wide.drop(index=["average (paper, D4RL data)"]).notna().all().all():
+    ours = wide.loc["average (ours, D4RL scale)"]
+    gain = {tree: ours[f"{tree}+iql"] - ours[tree] for tree in ("rwdtp", "rcdtp")}
+    display(Markdown(
+        f"Averages over the six sets, D4RL scale: RWDTP **{ours['rwdtp']:.1f}** → with the critic "
+        f"**{ours['rwdtp+iql']:.1f}** ({gain['rwdtp']:+.1f}); RCDTP **{ours['rcdtp']:.1f}** → "
+        f"**{ours['rcdtp+iql']:.1f}** ({gain['rcdtp']:+.1f}); IQL alone **{ours['iql']:.1f}**. The paper: "
+        f"{paper.IQL_AVERAGES['rwdtp']:.1f} → {paper.IQL_AVERAGES['rwdtp+iql']:.1f} and "
+        f"{paper.IQL_AVERAGES['rcdtp']:.1f} → {paper.IQL_AVERAGES['rcdtp+iql']:.1f}."))
+else:
+    display(Markdown("The grid is not complete yet; the table lists the cells that have run."))
+"""),
+md(r"""
+## Takeaways
+- Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's favourite.
+  The tree keeps the policy near the data; the critic only chooses within a small ball around it.
+- The critic's choice is only as good as its values. A critic trained briefly (Sections 1-3) has seen few
+  updates; the grid of Section 4 gives it the budget of every other baseline and reports the result with the
+  paper's beside it.
+- More candidates help only if the critic ranks them right: with a poor critic, more samples make it likelier to
+  find an action it over-values (Exercise 1).
+
+## Exercises
+
+### Exercise 1 · How many candidates?
+
+Write `score_vs_samples(ns)`: for each $N$ in `ns`, the mean score of `CriticGuided(rwdtp, iql, n_samples=N,
+std=0.2, seed=0)` over `pick(3, 1)` test episodes (`seed=TEST_SEED`). Return a DataFrame with columns `n_samples`
+and `score`. What is the guided policy with $N = 1$?
+"""),
+code(r"""
+def check_samples(table):
+    assert table is not None, "return the DataFrame"
+    assert list(table["n_samples"]) == [1, 10], "one row per N, in order"
+    one = evaluate(CriticGuided(rwdtp, iql, n_samples=1, std=0.2, seed=0), replay, episodes=pick(3, 1),
+                   seed=TEST_SEED, progress=False).mean_score
+    assert np.isclose(table["score"].iloc[0], one), "evaluate(..., episodes=pick(3, 1), seed=TEST_SEED).mean_score"
+    print(table.round(1).to_string(index=False))
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+def score_vs_samples(ns):
+    return None  # your code
+
+check_samples(score_vs_samples([1, 10]))
+"""),
+code(r"""
+# Worked solution
+def score_vs_samples(ns):
+    rows = []
+    for n in ns:
+        guided = CriticGuided(rwdtp, iql, n_samples=n, std=0.2, seed=0)
+        rows.append({"n_samples": n, "score": evaluate(guided, replay, episodes=pick(3, 1), seed=TEST_SEED,
+                                                       progress=False).mean_score})
+    return pd.DataFrame(rows)
+
+check_samples(score_vs_samples([1, 10]))
+""", hidden=True),
+md(r"""
+With $N = 1$ the critic has nothing to choose: the policy is RWDTP plus Gaussian noise of std 0.2.
+
+### Exercise 2 · `CriticGuided` by hand
+
+Reproduce `CriticGuided(rwdtp, iql, n_samples=10, std=0.2, seed=0).reset().act(state)` for the `state` of
+Section 2 without calling it: a fresh `np.random.default_rng(0)`, noise of shape `(1, 10, 3)`, clip to
+$[-1, 1]$, the critic's values, the argmax.
+"""),
+code(r"""
+def check_by_hand(action):
+    assert action is not None, "return the chosen action, shape (3,)"
+    expected = CriticGuided(rwdtp, iql, n_samples=10, std=0.2, seed=0).reset().act(state)
+    assert np.allclose(action, expected, atol=1e-6), "same noise draw (shape (1, 10, 3)), same clip, argmax of Q"
+    print("correct:", np.round(action, 3))
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_action = None  # your code
+check_by_hand(your_action)
+"""),
+code(r"""
+# Worked solution
+noise = np.random.default_rng(0).normal(size=(1, 10, 3))
+candidates = np.clip(rwdtp.act(state[None])[:, None, :] + 0.2 * noise, -1, 1).astype(np.float32)[0]
+values = iql.algo_.predict_value(np.repeat(state[None], 10, axis=0), candidates)
+check_by_hand(candidates[values.argmax()])
+""", hidden=True),
+md(r"""
+## Questions
+1. Why does sampling actions around the tree's action keep the policy close to the data?
+2. With one sample, what is the critic-guided policy?
+3. What can a critic add that return weighting cannot, and what must be true of the critic for it to help?
+4. Why compare our averages with the paper's on D4RL's scale, and why is that comparison still loose?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+print(f"this run: {(time.perf_counter() - lesson_start) / 60:.1f} minutes")
+"""),
+md(r"""
+**Next:** [14 · When trees work](14_when_trees_work.ipynb).
+"""),
+]
+write(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).resolve().parents[2] / "notebooks") + "/" + "13_iql_guided.ipynb", cells)
