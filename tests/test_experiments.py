@@ -62,10 +62,11 @@ def _add_rows(out, writer, n):
 
 
 def test_two_processes_adding_rows_to_one_csv_keep_each_others_rows(tmp_path):
+    # spawn, not fork: a worker that ran the SAC tests has JAX loaded, and forking its threads can deadlock
     import multiprocessing
 
     out = tmp_path / "grid.csv"
-    workers = [multiprocessing.get_context("fork").Process(target=_add_rows, args=(out, w, 40)) for w in "ab"]
+    workers = [multiprocessing.get_context("spawn").Process(target=_add_rows, args=(out, w, 40)) for w in "ab"]
     for worker in workers:
         worker.start()
     for worker in workers:
