@@ -181,6 +181,80 @@ display(Markdown(
     "data from a real replay buffer."))
 """),
 md(r"""
+## Exercises
+
+### Exercise 1 · Is the gain larger than the noise?
+
+A difference between two cells means something only when it is larger than their spread over fits. For each
+kitchen set of the course, compute RWDTP's mean minus DTP-BC's mean over the fits of `course_sets`
+(Section 3), and the standard error of that difference,
+$$\mathrm{se} = \sqrt{\frac{s_\mathrm{RWDTP}^2}{n_\mathrm{RWDTP}} + \frac{s_\mathrm{DTP\text{-}BC}^2}{n_\mathrm{DTP\text{-}BC}}},$$
+with $s$ the standard deviation over fits and $n$ the number of fits. Return a DataFrame indexed by `dataset_id`
+with the columns `gain` and `se`.
+
+**Think first:** with three fits a cell, how large must a gain be before you would trust it?
+"""),
+code(r"""
+def check_gain(frame):
+    assert frame is not None, "set your_gain first"
+    cells = course_sets.groupby(["dataset_id", "algorithm"])["score"].agg(["mean", "var", "size"])
+    rw, bc = cells.xs("rwdtp", level="algorithm"), cells.xs("dtp-bc", level="algorithm")
+    expected = pd.DataFrame({"gain": rw["mean"] - bc["mean"], "se": np.sqrt(rw["var"] / rw["size"] + bc["var"] / bc["size"])})
+    frame = frame.loc[expected.index]
+    assert np.allclose(frame["gain"], expected["gain"]), "gain: RWDTP's mean minus DTP-BC's, per dataset"
+    assert np.allclose(frame["se"], expected["se"]), "se: the square root of the two variances of the mean, summed"
+    clear = expected.index[expected["gain"].abs() > 2 * expected["se"]]
+    print("correct; a gain beyond two standard errors on:", ", ".join(clear) or "none of the sets")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_gain = None  # your code
+check_gain(your_gain)
+"""),
+code(r"""
+# Worked solution
+cells = course_sets.groupby(["dataset_id", "algorithm"])["score"].agg(["mean", "std", "size"])
+rw, bc = cells.xs("rwdtp", level="algorithm"), cells.xs("dtp-bc", level="algorithm")
+check_gain(pd.DataFrame({"gain": rw["mean"] - bc["mean"],
+                         "se": np.sqrt(rw["std"] ** 2 / rw["size"] + bc["std"] ** 2 / bc["size"])}))
+""", hidden=True),
+md(r"""
+### Exercise 2 · What the time buys
+
+`results/speed.csv` ([lesson 10](10_speed.ipynb)) holds each method's training seconds and test score on hopper
+expert-v1. Take the rows of its last run (the latest `date` of each algorithm). Return
+`(ratio, gain)` for the best-scoring neural baseline: how many times RWDTP's fitting time it trained, and how
+many points (our scale) it scored above RWDTP.
+"""),
+code(r"""
+speed = pd.read_csv(RESULTS / "speed.csv")
+speed = speed[speed["dataset_id"] == "dtp/hopper/expert-v1"].sort_values("date").groupby("algorithm").tail(1)
+speed.set_index("algorithm")[["fit_seconds", "gradient_steps", "score", "score_d4rl"]]
+"""),
+code(r"""
+def check_time(answer):
+    assert answer is not None, "set your_time first"
+    ratio, gain = answer
+    table = speed.set_index("algorithm")
+    best = table.drop(["rwdtp", "rcdtp"]).sort_values("score").iloc[-1]
+    assert np.isclose(ratio, best["fit_seconds"] / table.loc["rwdtp", "fit_seconds"], rtol=1e-3), \
+        "ratio: the best baseline's training seconds over RWDTP's fit seconds"
+    assert np.isclose(gain, best["score"] - table.loc["rwdtp", "score"], atol=0.05), \
+        "gain: that baseline's score minus RWDTP's"
+    print(f"correct: {best.name} trained {ratio:.1f} times as long as RWDTP fitted and scored {gain:+.1f} points")
+"""),
+code(r"""
+# NBVAL_RAISES_EXCEPTION
+your_time = None  # your code
+check_time(your_time)
+"""),
+code(r"""
+# Worked solution
+table = speed.set_index("algorithm")
+best = table.drop(["rwdtp", "rcdtp"]).sort_values("score").iloc[-1]
+check_time((best["fit_seconds"] / table.loc["rwdtp", "fit_seconds"], best["score"] - table.loc["rwdtp", "score"]))
+""", hidden=True),
+md(r"""
 ## Takeaways
 - Trees copy well: where the data hold one good behaviour, DTP-BC is as good as anything (Section 1).
 - Return weighting is a *choice* among the data's actions: it helps exactly when the data mix good and bad
