@@ -34,6 +34,7 @@ from .errors import DTPError
 # dtp_course.demonstrators.sac_robots.ROBOTS, dtp_course.demonstrators.locomotion.ROBOTS and
 # dtp_course.experiments.GRIDS.
 ROBOT_NAMES = ("halfcheetah", "hopper", "walker2d")
+HAND_ROBOT_NAMES = ("pen",)   # dtp_course.demonstrators.sac_robots.HAND_ROBOTS: SAC training only
 GRID_NAMES = ("adroit", "adroit-test", "adroit-validation", "delayed", "delayed-test", "iql", "iql-test", "kitchen",
               "kitchen-mixed", "kitchen-test", "kitchen-validation", "maze2d", "maze2d-test", "maze2d-validation",
               "p-sweep", "p-sweep-test", "racecar-test", "racecar-validation", "return-conditioning", "table1",
@@ -353,7 +354,7 @@ def build_parser():
                                                           metavar="COMMAND")
     train_demo = demonstrators_commands.add_parser(
         "train", help="train (or resume) one robot's SAC run into data/checkpoints/<robot>-sac")
-    train_demo.add_argument("robot", choices=ROBOT_NAMES)
+    train_demo.add_argument("robot", choices=ROBOT_NAMES + HAND_ROBOT_NAMES)
     train_demo.add_argument("--steps", type=_int(1), help="env steps of the whole run (default 1,000,000)")
     train_demo.add_argument("--seed", type=_int(0), help="seed (default 0; a resumed run keeps its own)")
     train_demo.add_argument("--resume", action="store_true", help="continue the run's checkpoint")

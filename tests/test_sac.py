@@ -146,3 +146,24 @@ def test_export_without_a_run_is_one_line(tmp_path, monkeypatch, capsys):
     assert len(err) == 1 and "no SAC run to export" in err[0] and not (tmp_path / "checkpoints").exists()
     assert main(["demonstrators", "export", "ant"]) == 2          # an unknown robot: argparse's one line
     assert "invalid choice" in capsys.readouterr().err
+
+
+def test_the_pen_trains_through_the_cli_and_export_refuses_it(tmp_path, monkeypatch, capsys):
+    from dtp_course import cli
+    from dtp_course.demonstrators import sac_robots
+    from dtp_course.envs.adroit import PEN_ENV_ID
+
+    assert sac_robots.HAND_ROBOTS["pen"].env_id == PEN_ENV_ID and cli.HAND_ROBOT_NAMES == tuple(sac_robots.HAND_ROBOTS)
+    assert sac_robots.HAND_ROBOTS["pen"].config.episode_steps == 100      # D4RL's pen episodes
+    monkeypatch.setattr(sac_robots, "CHECKPOINTS", tmp_path / "checkpoints")
+    monkeypatch.setitem(sac_robots.HAND_ROBOTS, "pen", sac_robots.SACRobot(PEN_ENV_ID, 3076.8,
+                                                                           dataclasses.replace(TINY, total_steps=450)))
+    assert cli.main(["demonstrators", "train", "pen"]) == 0
+    status = sac_robots.status("pen")
+    assert (status["env_id"], status["step"]) == (PEN_ENV_ID, 450)
+    actor = load_actor(sorted((sac_robots.checkpoint_dir("pen") / "actors").glob("*.npz"))[-1])
+    assert numpy_actor_action(actor, np.zeros(45)).shape == (24,)
+    with pytest.raises(DTPError, match="locomotion"):
+        sac_robots.export("pen")
+    capsys.readouterr()
+    assert cli.main(["demonstrators", "export", "pen"]) != 0     # not a choice of export

@@ -1,4 +1,4 @@
-"""SAC demonstrators of the three MuJoCo robots: their settings, checkpoint folders and a checked ``train``.
+"""SAC demonstrators of the three MuJoCo robots and the Adroit pen: settings, checkpoint folders, a checked ``train``.
 
 Each robot has one SAC run (:mod:`.sac`) with fixed settings and seed,
 checkpointed in ``data/checkpoints/<robot>-sac/`` (not committed). The command
@@ -15,6 +15,10 @@ calls :func:`train`, which checks everything before it writes anything:
 
 A refused call leaves every file as it was. The committed ARS runs
 (:mod:`.locomotion`, ``dtp-course demonstrators show ROBOT``) are another thing.
+
+The pen (:data:`HAND_ROBOTS`) trains the same way (``dtp-course demonstrators train pen``), on D4RL's
+100-step pen episodes: the scripted pen controller of :mod:`.adroit` only holds the pen, and a learned
+policy is the attempt at one that turns it to the goal. :func:`export` is for the locomotion robots only.
 """
 
 import contextlib
@@ -27,9 +31,10 @@ from pathlib import Path
 from ..atomic import atomic_target
 from ..config import REPO_ROOT
 from ..errors import CorruptFileError, DTPError, InvalidInputError
+from ..envs.adroit import PEN_ENV_ID
 from .sac import CHECKPOINT_VERSION, SACConfig
 
-__all__ = ["ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
+__all__ = ["ROBOTS", "HAND_ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
            "compact_replay", "replay_episodes"]
 
 MAX_SEED = 2 ** 31 - 1  # JAX's PRNGKey takes a 32-bit seed
@@ -59,6 +64,12 @@ ROBOTS = {
     "halfcheetah": SACRobot("HalfCheetah-v5", 7000),
     "walker2d": SACRobot("Walker2d-v5", 3500),
 }
+# The pen, on D4RL's 100-step episodes; its target is D4RL's pen expert reference return (the aim that matters is
+# the success rate: the pen held at the goal orientation for 20 steps of an episode, envs.adroit.episode_success).
+HAND_ROBOTS = {
+    "pen": SACRobot(PEN_ENV_ID, 3076.8, SACConfig(hidden=256, total_steps=1_000_000, episode_steps=100,
+                                                  eval_episodes=10)),
+}
 
 CHECKPOINTS = REPO_ROOT / "data" / "checkpoints"
 
@@ -69,9 +80,10 @@ def checkpoint_dir(robot):
 
 
 def _robot(name):
-    if name not in ROBOTS:
-        raise InvalidInputError(f"unknown robot {name!r}; choose one of {', '.join(sorted(ROBOTS))}")
-    return ROBOTS[name]
+    robots = {**ROBOTS, **HAND_ROBOTS}
+    if name not in robots:
+        raise InvalidInputError(f"unknown robot {name!r}; choose one of {', '.join(sorted(robots))}")
+    return robots[name]
 
 
 def _check_int(value, name, low, high=None):
@@ -347,6 +359,9 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
 
     from .sac import _atomic_savez, load_actor
 
+    if robot in HAND_ROBOTS:
+        raise InvalidInputError(f"export makes the locomotion datasets' demonstrators; {robot!r} is not one "
+                                f"(choose one of {', '.join(sorted(ROBOTS))})")
     spec = _robot(robot)
     folder = checkpoint_dir(robot)
     if not (folder / "curve.csv").exists() or not (folder / "checkpoint.npz").exists():
