@@ -170,6 +170,15 @@ def test_held_out_protocol_rows_name_their_block_and_fit_and_fits_differ_by_data
         grid.evaluation_plan({"seed": 0, "block": "train"})
 
 
+def test_the_fit_summary_gives_each_scale_its_own_spread():
+    frame = pd.DataFrame({"dataset_id": "d", "algorithm": "rwdtp", "block": "test", "fit": [0, 1, 2],
+                          "score": [10.0, 20.0, 30.0], "score_d4rl": [1.0, 2.0, 6.0], "score_sem": 1.0,
+                          "episodes": 50, "fit_seconds": 3.0})
+    row = experiments.tables.summarize_fits(frame).iloc[0]
+    assert (row["score"], row["score_std_over_fits"], row["fits"]) == (20.0, 10.0, 3)
+    assert row["score_d4rl"] == 3.0 and np.isclose(row["score_d4rl_std_over_fits"], np.std([1, 2, 6], ddof=1), atol=0.01)
+
+
 def test_a_bootstrap_resample_keeps_whole_episodes_and_is_seeded(store):
     data = load_dataset(PENDULUM, progress=False)
     a, b = grid.bootstrap_episodes(data, 1), grid.bootstrap_episodes(data, 1)

@@ -158,8 +158,8 @@ it saw in the data, so for **every** $\hat R$ above the highest threshold on the
 branch: asking for 2× or 5× the best segment gives exactly the same actions, until the target has fallen below
 that threshold.
 
-**Think first:** the best umaze segment spends under a third of its steps at the goal. What will RCDTP do once
-its target is used up?
+**Think first:** even the best umaze segment spends only part of its steps at the goal (the print below gives
+the fraction). What will RCDTP do once its target is used up?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -167,7 +167,9 @@ rcdtp = RCDTP(n_estimators=pick(1000, 50), max_depth=6, max_bin=64, seed=0, verb
 trees = rcdtp.model_.get_booster().trees_to_dataframe()
 rtg_feature = f"f{data.observations.shape[1]}"          # features: x, y, vx, vy, RTG, t
 highest_split = trees.loc[trees["Feature"] == rtg_feature, "Split"].max()
-print(f"RCDTP fitted in {rcdtp.fit_time_:.0f} s; best segment return {returns.max():.0f}; "
+print("RCDTP settings:", rcdtp.get_params())
+print(f"RCDTP fitted in {rcdtp.fit_time_:.0f} s; best segment return {returns.max():.0f} "
+      f"({returns.max() / maze2d.EPISODE_STEPS['umaze']:.0%} of its steps at the goal); "
       f"highest split on the return-to-go {highest_split:.1f}")
 """),
 code(r"""
@@ -182,12 +184,20 @@ targets = pd.DataFrame(rows)
 ax = plots.target_vs_achieved(targets.assign(policy="RCDTP"), title="umaze, validation episodes: asked vs achieved")
 ax.axvline(highest_split, color="tab:red", linestyle=":", label="highest split on the return-to-go")
 ax.legend(fontsize=7)
-targets.groupby("rule", sort=False)[["target", "achieved"]].mean().round(1)
+by_rule = targets.groupby("rule", sort=False)[["target", "achieved"]].mean().round(1)
+by_rule
 """),
-md(r"""
-The achieved return stops following the target once the target passes the highest split: above it, the trees
-cannot tell the targets apart. And no segment in the data stays at the goal (the planner leaves for its next
-random target), so even the best segments' return-to-go says "pass through the goal, then go on".
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+above_split = by_rule[by_rule["target"] > highest_split]
+spread = above_split["achieved"].max() - above_split["achieved"].min() if len(above_split) > 1 else float("nan")
+display(Markdown(
+    f"{len(above_split)} of the {len(by_rule)} targets lie above the highest split ({highest_split:.1f}): asked "
+    f"from {above_split['target'].min():.0f} to {above_split['target'].max():.0f}, they achieved mean returns "
+    f"{spread:.1f} steps apart ({EPISODES} episodes each). Until the countdown brings a target below the split, "
+    "the trees take the same branches for all of them. The best segment "
+    f"spends {returns.max():.0f} of its {maze2d.EPISODE_STEPS['umaze']} steps at the goal, then the planner leaves "
+    "for its next random target: even the best segments' return-to-go says \"pass through the goal, then go on\"."))
 """),
 md(r"""
 ## Section 5 · Settings chosen on validation episodes
@@ -200,7 +210,7 @@ code(r"""
 validation = pd.read_csv(RESULTS / "maze2d_validation.csv")
 validation["candidate"] = [json.loads(k).get("target") or f"γ = {json.loads(k)['gamma']}, p = {json.loads(k)['p']:.0f}"
                            for k in validation["key"]]
-validation["maze"] = validation["dataset_id"].str.split("/").str[1].str.rsplit("-", n=1).str[0]
+validation["maze"] = validation["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
 validation.pivot_table(index=["algorithm", "candidate"], columns="maze", values="score", sort=False).round(1)
 """),
 md(r"""
@@ -217,15 +227,17 @@ test = pd.read_csv(RESULTS / "maze2d_test.csv")
 test["method"] = [f"bc-{round(100 * json.loads(s)['top'])}" if a == "bc" else a
                   for a, s in zip(test["algorithm"], test["settings"])]
 table = summarize_fits(test, by=("dataset_id", "method"))
-table["maze"] = table["dataset_id"].str.split("/").str[1].str.rsplit("-", n=1).str[0]
+table["maze"] = table["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
 table["paper"] = [paper.MAZE2D.get(m, (np.nan,) * 3)[list(maze2d.MAZES).index(z)]
                   for m, z in zip(table["method"], table["maze"])]
-table.pivot_table(index="method", columns="maze", values=["score_d4rl", "score_std_over_fits", "paper"],
-                  sort=False).round(1)
+# mean over fits, sd over fits, mean standard error over a fit's 50 episodes; on our scale and on D4RL's
+table.set_index(["maze", "method"])[["score", "score_std_over_fits", "score_sem", "score_d4rl",
+                                      "score_d4rl_std_over_fits", "paper", "fits"]].round(1)
 """),
 code(r"""
 fig, ax = plt.subplots(figsize=(7, 4))
-budgets = test[test["method"].isin(["bc-10", "bc-100", "dt"]) & test["curve"].notna()]
+budgets = test[test["method"].isin(["bc-10", "bc-100", "dt"]) & (test["fit"] == 0)]
+budgets = budgets[budgets["curve"].notna()] if "curve" in budgets else budgets.iloc[0:0]
 for (method, maze), rows in budgets.groupby(["method", "dataset_id"]):
     curve = pd.DataFrame(json.loads(rows.iloc[0]["curve"]))
     ax.plot(curve["train_seconds"], curve["score"], marker=".", label=f"{method}, {maze.split('/')[1]}")
@@ -264,10 +276,11 @@ md(r"""
 - A sparse reward plus a discount is a direction: the weights $\tilde R^{\,p}$ with $\gamma < 1$ single out the
   steps just before each goal visit, and near the goal their actions average to "stop here".
 - Behaviour cloning, with trees or a network, copies the wandering of a planner with random targets; filtering
-  the best segments helps only where a segment is mostly goal (umaze).
+  the best segments (%BC) keeps the segments that happened to pass the goal, and Section 6 shows how far that
+  gets in each maze.
 - A return-conditioned tree cannot extrapolate in its return-to-go: targets above the highest split all act the
   same, and a target that runs out leaves the goal. RCDTP needs data whose best segments do what you want.
-- Compare at honest budgets: the trees fit in seconds; the plot shows what minutes of neural training bought.
+- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.
 
 ## Exercises
 
@@ -306,12 +319,13 @@ md(r"""
 ### Exercise 2 · Two targets that act the same
 
 Pick two start targets above `highest_split` and check that RCDTP's first action is the same for both, from the
-same start state, while a target well below the best segment's return gives another.
+same start state, while a target of 0 (below every split on the return-to-go) gives another.
 """),
 code(r"""
 def check_same(first, second, low):
     assert first is not None and second is not None and low is not None, "three actions"
     assert np.allclose(first, second), "above the highest split the trees take the same branches"
+    assert not np.allclose(first, low), "a target of 0 lies below every split: other branches, another action"
     print(f"same action for both high targets: {np.round(first, 3)}; for the low target {np.round(low, 3)}")
 """),
 code(r"""
@@ -321,7 +335,7 @@ def first_action(policy, target, observation):
 
 observation, _ = gym.make(maze2d.ENV_IDS["umaze"]).reset(seed=TEST_SEED)
 check_same(first_action(rcdtp, 2 * highest_split, observation), first_action(rcdtp, 5 * highest_split, observation),
-           first_action(rcdtp, 1.0, observation))
+           first_action(rcdtp, 0.0, observation))
 """),
 code(r"""
 # Worked solution
@@ -331,12 +345,12 @@ def first_action(policy, target, observation):
 
 observation, _ = gym.make(maze2d.ENV_IDS["umaze"]).reset(seed=TEST_SEED)
 check_same(first_action(rcdtp, 2 * highest_split, observation), first_action(rcdtp, 5 * highest_split, observation),
-           first_action(rcdtp, 1.0, observation))
+           first_action(rcdtp, 0.0, observation))
 """, hidden=True),
 md(r"""
 ## Questions
 1. Why does plain behaviour cloning wander in a maze whose data were made by a planner that reaches every goal?
-2. Why does filtered BC (top 10 %) do well in umaze but not in the large maze?
+2. How does filtered BC (top 10 %) compare across the three mazes in Section 6's table, and why?
 3. Why can a return-conditioned tree not be asked for more than its data showed? What would a network do there?
 4. How would you change the data so that RCDTP's best segments stay at the goal?
 

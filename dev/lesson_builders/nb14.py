@@ -103,7 +103,7 @@ display(Markdown(
     + f"RCDTP beats it in {int((rcdtp_margin > 0).sum())} of 3; in the large maze it scores "
     f"{maze_table.loc['maze2d large', 'rcdtp']:.1f}, where the paper has {paper.MAZE2D['rcdtp'][2]:.1f}. "
     "Its start target can ask for no more than the best segment of the data earned, and in our data no segment "
-    "stays at the goal (lesson 05, Section 6)."))
+    "stays at the goal (lesson 05, Section 4)."))
 """),
 md(r"""
 ## Section 3 · Where trees fail
@@ -192,7 +192,8 @@ $$\mathrm{se} = \sqrt{\frac{s_\mathrm{RWDTP}^2}{n_\mathrm{RWDTP}} + \frac{s_\mat
 with $s$ the standard deviation over fits and $n$ the number of fits. Return a DataFrame indexed by `dataset_id`
 with the columns `gain` and `se`.
 
-**Think first:** with three fits a cell, how large must a gain be before you would trust it?
+**Think first:** with three fits a cell, how large must a gain be before you would trust it? (With so few fits,
+even two standard errors is an optimistic rule: the standard deviations themselves are rough.)
 """),
 code(r"""
 def check_gain(frame):
@@ -200,6 +201,7 @@ def check_gain(frame):
     cells = course_sets.groupby(["dataset_id", "algorithm"])["score"].agg(["mean", "var", "size"])
     rw, bc = cells.xs("rwdtp", level="algorithm"), cells.xs("dtp-bc", level="algorithm")
     expected = pd.DataFrame({"gain": rw["mean"] - bc["mean"], "se": np.sqrt(rw["var"] / rw["size"] + bc["var"] / bc["size"])})
+    assert expected.notna().all().all(), "every course set needs at least two fits of each policy"
     frame = frame.loc[expected.index]
     assert np.allclose(frame["gain"], expected["gain"]), "gain: RWDTP's mean minus DTP-BC's, per dataset"
     assert np.allclose(frame["se"], expected["se"]), "se: the square root of the two variances of the mean, summed"
@@ -224,12 +226,13 @@ md(r"""
 `results/speed.csv` ([lesson 10](10_speed.ipynb)) holds each method's training seconds and test score on hopper
 expert-v1. Take the rows of its last run (the latest `date` of each algorithm). Return
 `(ratio, gain)` for the best-scoring neural baseline: how many times RWDTP's fitting time it trained, and how
-many points (our scale) it scored above RWDTP.
+many points (our scale) it scored above RWDTP. Then look at `score_sem` (the standard error over the 50 test
+episodes): is the best baseline clearly better than the runner-up?
 """),
 code(r"""
 speed = pd.read_csv(RESULTS / "speed.csv")
 speed = speed[speed["dataset_id"] == "dtp/hopper/expert-v1"].sort_values("date").groupby("algorithm").tail(1)
-speed.set_index("algorithm")[["fit_seconds", "gradient_steps", "score", "score_d4rl"]]
+speed.set_index("algorithm")[["fit_seconds", "gradient_steps", "score", "score_sem", "score_d4rl", "stopped"]]
 """),
 code(r"""
 def check_time(answer):

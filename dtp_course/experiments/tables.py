@@ -46,9 +46,12 @@ def summarize(frame, by=("dataset_id", "algorithm")):
 
 def summarize_fits(frame, by=("dataset_id", "algorithm")):
     """The held-out protocol's summary of test-block rows: per cell, the mean score over its fits, the std over
-    fits (training variance and evaluation noise), the mean standard error over the block's episodes, and counts."""
+    fits (training variance and evaluation noise), the mean standard error over the block's episodes, and counts;
+    with ``score_d4rl`` rows, its mean and std over fits too (the two scales have other references, so each
+    scale's spread is its own)."""
     test = frame[frame["block"] == "test"] if "block" in frame else frame.iloc[0:0]
-    extra = {"score_d4rl": ("score_d4rl", "mean")} if "score_d4rl" in test else {}
+    extra = ({"score_d4rl": ("score_d4rl", "mean"), "score_d4rl_std_over_fits": ("score_d4rl", "std")}
+             if "score_d4rl" in test else {})
     table = test.groupby(list(by)).agg(score=("score", "mean"), score_std_over_fits=("score", "std"), **extra,
                                        score_sem=("score_sem", "mean"), fits=("fit", "nunique"),
                                        episodes=("episodes", "first"), fit_seconds=("fit_seconds", "mean"))
