@@ -72,7 +72,7 @@ for robot in ROBOTS:
     run = json.loads((REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac.json").read_text())
     low, high = paper.D4RL_REFERENCES[robot]
     rows.append({"robot": robot, "expert step": run["expert"]["step"],
-                 "expert return": f"{run['expert']['return_mean']:.0f} ± {run['expert']['return_std']:.0f}",
+                 "expert return": run["expert"]["return_mean"], "expert return sd": run["expert"]["return_std"],
                  "expert, D4RL's scale": 100 * (run["expert"]["return_mean"] - low) / (high - low),
                  "medium step": run["medium"]["step"], "medium return": run["medium"]["return_mean"],
                  "replay steps": run["replay"]["steps"]})
@@ -80,10 +80,13 @@ demonstrators = pd.DataFrame(rows).set_index("robot")
 demonstrators.round(1)
 """),
 code(r"""
+from dtp_course.demonstrators import sac_robots
+
 fig, axes = plt.subplots(1, 3, figsize=(15, 3.2))
 for ax, robot in zip(axes, ROBOTS):
     curve = pd.read_csv(REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac-curve.csv")
-    ax.plot(curve["step"], curve["eval_return_mean"], label="evaluation (5 episodes, no noise)")
+    episodes = sac_robots.ROBOTS[robot].config.eval_episodes
+    ax.plot(curve["step"], curve["eval_return_mean"], label=f"evaluation ({episodes} episodes, no noise)")
     run = json.loads((REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac.json").read_text())
     for kind, colour in (("medium", "tab:orange"), ("expert", "tab:green")):
         ax.axvline(run[kind]["step"], color=colour, linestyle="--", label=f"{kind} checkpoint")
@@ -134,7 +137,8 @@ code(r"""
 settings = {"gamma": 1.0, "p": 4.0, "n_estimators": 100, "max_depth": 11, "max_bin": 64}
 print("settings:", settings)
 weights = rwdtp_weights(data.rewards, data.episode_starts, gamma=settings["gamma"], p=settings["p"])
-plain = xgb.XGBRegressor(n_estimators=100, max_depth=11, max_bin=64, tree_method="hist", random_state=0)
+plain = xgb.XGBRegressor(n_estimators=settings["n_estimators"], max_depth=settings["max_depth"],
+                         max_bin=settings["max_bin"], tree_method="hist", random_state=0)
 start = time.perf_counter()
 plain.fit(data.observations, data.actions, sample_weight=weights)
 print(f"plain XGBoost: {len(data):,} samples in {time.perf_counter() - start:.1f} s")
@@ -144,7 +148,8 @@ n_eff = weights.sum() ** 2 / (weights ** 2).sum()
 print(f"RWDTP acts as the plain fit: {same}; effective sample size {n_eff:,.0f} of {len(data):,}")
 """),
 md(r"""
-**Think first:** the data average a score near 10 on our scale. Can a policy fitted on them do much better?
+**Think first:** the episodes of medium-replay average far below the expert (the next cell prints their mean
+score). Can a policy fitted on them do much better?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -168,6 +173,9 @@ code(r"""
 validation = pd.read_csv(RESULTS / "table1_validation.csv")
 cells = protocol.validation_cells(protocol.locomotion_ids())
 chosen = protocol.choose(validation.to_dict("records"), cells)
+fixed = {a: {k: v for k, v in json.loads(validation.loc[validation["algorithm"] == a, "settings"].iloc[0]).items()
+             if k in ("n_estimators", "max_depth", "max_bin")} for a in ("rwdtp", "rcdtp")}
+print("fixed for every dataset:", fixed)
 choices = pd.DataFrame([{"dataset": d.split("/", 1)[1], "algorithm": a, **o} for (d, a), o in chosen.items()])
 choices.pivot_table(index="dataset", columns="algorithm", values=["gamma", "p", "target"], aggfunc="first",
                     sort=False)
@@ -188,8 +196,8 @@ md(r"""
 `dtp-course reproduce table1-test --seeds 0 1 2` fitted each chosen setting on three data (fit 0: the dataset as
 stored; fits 1 and 2: bootstrap resamples of its episodes) and played each fit on 50 episodes of the **test**
 block. DTP-BC ran beside RWDTP at RWDTP's chosen $\gamma$. `score` and `score_d4rl` are means over the fits;
-`sd` is the standard deviation over the fits (data and evaluation together); `se` is the mean standard error
-over a fit's 50 episodes.
+`sd` is the standard deviation over the fits (data and evaluation together) on our scale, `sd (D4RL)` the same
+on D4RL's; `se` is the mean standard error over a fit's 50 episodes (our scale).
 """),
 code(r"""
 test = pd.read_csv(RESULTS / "table1_test.csv")
@@ -200,9 +208,11 @@ table["paper (D4RL)"] = [paper.TABLE1.get((r, k), (np.nan, np.nan))[0 if a == "r
                          if a in ("rwdtp", "rcdtp") else np.nan
                          for r, k, a in zip(table["robot"], table["kind"], table["algorithm"])]
 table["data (D4RL)"] = [datasets.loc[d, "score_d4rl"] for d in table["dataset_id"]]
-shown = table.rename(columns={"score_std_over_fits": "sd", "score_sem": "se"})
-shown.pivot_table(index=["robot", "kind"], columns="algorithm",
-                  values=["score", "sd", "score_d4rl", "paper (D4RL)"], sort=False).round(1)
+shown = table.rename(columns={"score_std_over_fits": "sd", "score_sem": "se",
+                              "score_d4rl_std_over_fits": "sd (D4RL)"})
+for scale, values in (("our scale", ["score", "sd", "se"]), ("D4RL's scale", ["score_d4rl", "sd (D4RL)", "paper (D4RL)"])):
+    print(f"Table 1 on {scale}:")
+    display(shown.pivot_table(index=["robot", "kind"], columns="algorithm", values=values, sort=False).round(1))
 """),
 code(r"""
 fig, ax = plt.subplots(figsize=(13, 4))
@@ -210,7 +220,7 @@ order = [(r, k) for r in ROBOTS for k in KINDS]
 x = np.arange(len(order))
 for i, algorithm in enumerate(("rwdtp", "rcdtp", "dtp-bc")):
     rows = shown[shown["algorithm"] == algorithm].set_index(["robot", "kind"]).reindex(order)
-    ax.bar(x + (i - 1) * 0.27, rows["score_d4rl"], 0.27, yerr=rows["sd"] * rows["score_d4rl"] / rows["score"],
+    ax.bar(x + (i - 1) * 0.27, rows["score_d4rl"], 0.27, yerr=rows["sd (D4RL)"],
            capsize=2, label=f"{algorithm} (ours, D4RL's scale)")
 paper_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
 ax.scatter(x - 0.27, paper_rows["paper (D4RL)"], marker="D", color="k", zorder=3, label="paper, RWDTP")
@@ -236,8 +246,11 @@ def value(robot, kind, algorithm, column="score_d4rl"):
 
 
 def beats(robot, kind, a, b):
+    # the gap of the two fit means against two standard errors of that difference (sd / sqrt(fits) for each)
     gap = value(robot, kind, a, "score") - value(robot, kind, b, "score")
-    return gap > 2 * np.hypot(value(robot, kind, a, "sd"), value(robot, kind, b, "sd")) / np.sqrt(3)
+    se = np.hypot(value(robot, kind, a, "sd") / np.sqrt(value(robot, kind, a, "fits")),
+                  value(robot, kind, b, "sd") / np.sqrt(value(robot, kind, b, "fits")))
+    return gap > 2 * se
 
 
 lines = []
@@ -246,11 +259,11 @@ for robot in ROBOTS:
     lines.append(f"- **{robot} medium-replay**: data {data_score:.1f}, DTP-BC {value(robot, 'medium-replay', 'dtp-bc'):.1f}, "
                  f"RWDTP {value(robot, 'medium-replay', 'rwdtp'):.1f}, RCDTP {value(robot, 'medium-replay', 'rcdtp'):.1f} "
                  f"(paper {paper.TABLE1[(robot, 'medium-replay')][0]:.1f} / {paper.TABLE1[(robot, 'medium-replay')][1]:.1f}); "
-                 f"RWDTP above DTP-BC by more than two standard errors: {'yes' if beats(robot, 'medium-replay', 'rwdtp', 'dtp-bc') else 'no'}.")
+                 f"RWDTP above DTP-BC by more than two standard errors of the difference: {'yes' if beats(robot, 'medium-replay', 'rwdtp', 'dtp-bc') else 'no'}.")
 wme = ("walker2d", "medium-expert")
 lines.append(f"- **walker2d medium-expert, RCDTP against RWDTP** (the paper: {paper.TABLE1[wme][1]:.1f} against "
              f"{paper.TABLE1[wme][0]:.1f}): ours {value(*wme, 'rcdtp'):.1f} against {value(*wme, 'rwdtp'):.1f}; "
-             f"RWDTP ahead by more than two standard errors: {'yes' if beats(*wme, 'rwdtp', 'rcdtp') else 'no'}.")
+             f"RWDTP ahead by more than two standard errors of the difference: {'yes' if beats(*wme, 'rwdtp', 'rcdtp') else 'no'}.")
 experts = [(r, k) for r in ROBOTS for k in ("expert", "medium-expert")]
 near = [f"{r} {k}" for r, k in experts if value(r, k, "rwdtp", "score") >= 90]
 lines.append(f"- **Expert-level play from expert and medium-expert data** (RWDTP at 90 or more on our scale): "
@@ -262,7 +275,7 @@ md(r"""
 
 | | D4RL `*-v2` | `dtp/<robot>/*-v1` (here) |
 |---|---|---|
-| demonstrator | SAC, trained to D4RL's expert level | SAC, trained here to the returns of Section 1 (weaker on halfcheetah and walker2d) |
+| demonstrator | SAC, trained to D4RL's expert level | SAC, trained here to the returns of Section 1 (its table gives each on D4RL's scale) |
 | medium-replay | the replay buffer up to the medium checkpoint | the same, from our run: its size is where our run reached a third of its expert |
 | sampling | the policy's own Gaussian | the same |
 | references | D4RL's random and expert returns | ours (random policy, noise-free expert) *and* D4RL's, both reported |
@@ -287,7 +300,7 @@ references (`paper.D4RL_REFERENCES["hopper"]` = (random, expert)).
 code(r"""
 def check_d4rl(score):
     assert score is not None, "set your_score first"
-    expected = paper.d4rl_score("dtp/hopper/expert-v1", [float(demonstrators.loc["hopper", "expert return"].split(" ")[0])])[0]
+    expected = paper.d4rl_score("dtp/hopper/expert-v1", [demonstrators.loc["hopper", "expert return"]])[0]
     assert np.isclose(score, expected, atol=0.1), "100 (R - R_random) / (R_expert - R_random), D4RL's references"
     print(f"correct: {score:.1f} on D4RL's scale")
 """),
@@ -299,7 +312,7 @@ check_d4rl(your_score)
 code(r"""
 # Worked solution
 low, high = paper.D4RL_REFERENCES["hopper"]
-check_d4rl(100 * (float(demonstrators.loc["hopper", "expert return"].split(" ")[0]) - low) / (high - low))
+check_d4rl(100 * (demonstrators.loc["hopper", "expert return"] - low) / (high - low))
 """, hidden=True),
 md(r"""
 ### Exercise 2 · How much data do the weights keep?
@@ -334,8 +347,9 @@ hopper medium-replay from `data.episode_returns()`.
 code(r"""
 def check_top10(value):
     assert value is not None, "set your_top10 first"
-    assert np.isclose(value, datasets.loc[data.dataset_id, "return_top10_mean"], atol=0.05) or quick_mode(), \
-        "sort the returns, keep the last len // 10, average them"
+    returns = np.sort(data.episode_returns())
+    assert np.isclose(value, returns[-max(1, len(returns) // 10):].mean()), \
+        "sort the returns, keep the last len // 10 (at least one), average them"
     print(f"correct: the best tenth of the episodes average {value:.1f}, the whole set "
           f"{data.episode_returns().mean():.1f}")
 """),
