@@ -7,7 +7,7 @@ md(r"""
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) and [09 · The return power p](09_return_power_p.ipynb).
 **Run time:** about 5 minutes in full mode on a quiet 2-core CPU with the dataset on disk (one RWDTP fit, a
-two-minute IQL critic and about 30 live episodes; the grid of Section 5 is read from `results/iql_test.csv`);
+two-minute IQL critic and about 30 live episodes; the grid of Section 4 is read from `results/iql_test.csv`);
 quick mode about a minute. The last cell prints this run's. **Next:** [14 · When trees work](14_when_trees_work.ipynb).
 Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
@@ -62,10 +62,11 @@ except DTPError:
     RWDTP_SETTINGS = LOCOMOTION.tree("rwdtp")
     print("RWDTP, the course's default (the validation grid is incomplete):", RWDTP_SETTINGS)
 print("guided sampling (the paper's):", GUIDED)
+print("the grid's critic budget (IQL_TEST_BUDGET):", IQL_TEST_BUDGET)
 replay
 """),
 md(r"""
-## 1 · The two parts: a tree policy and a critic
+## Section 1 · The two parts: a tree policy and a critic
 
 IQL (Kostrikov et al. 2022) learns a critic $Q(s, a)$ from the data alone: an expectile regression of a value
 $V(s)$ on $Q$, and a TD target that only uses actions in the data,
@@ -74,8 +75,8 @@ $$L_V = \mathbb E\bigl[\,|\tau - \mathbb 1(Q(s,a) < V(s))|\,(Q(s,a) - V(s))^2\bi
 L_Q = \mathbb E\bigl[(r + \gamma V(s') - Q(s,a))^2\bigr].$$
 
 We use only its critic, which d3rlpy exposes as `predict_value(observations, actions)`. Here the critic trains
-for **two minutes** (quick mode 30 seconds), enough to show the mechanism. The grid of Section 5 gives each
-critic **20 minutes** (`IQL_TEST_BUDGET`), the budget the course gives every neural baseline.
+for **two minutes** (quick mode 30 seconds), enough to show the mechanism. The grid of Section 4 gives each
+critic the budget the course gives every neural baseline (`IQL_TEST_BUDGET`, printed in the Setup cell).
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -84,7 +85,7 @@ iql = train_baseline("iql", replay, seed=0, progress=False, steps=1_000_000, sec
 print(f"RWDTP fit {rwdtp.fit_time_:.1f} s; IQL {iql.steps_} gradient steps in {iql.fit_time_:.0f} s")
 """),
 md(r"""
-## 2 · One guided step, by hand
+## Section 2 · One guided step, by hand
 
 Sample $N$ actions around the tree's action (Gaussian, std $\sigma$, clipped to the action box), ask the critic for
 each one's value, keep the best:
@@ -98,8 +99,10 @@ code(r"""
 state = replay.observations[123]
 rng = np.random.default_rng(0)
 proposal = rwdtp.act(state)                                             # (3,) the tree's action
-candidates = np.clip(proposal + 0.2 * rng.normal(size=(10, 3)), -1, 1).astype(np.float32)
-values = iql.algo_.predict_value(np.repeat(state[None], 10, axis=0), candidates)
+n, std = GUIDED["n_samples"], GUIDED["std"]
+low, high = replay.action_space.low, replay.action_space.high
+candidates = np.clip(proposal + std * rng.normal(size=(n, proposal.shape[0])), low, high).astype(np.float32)
+values = iql.algo_.predict_value(np.repeat(state[None], n, axis=0), candidates)
 table = pd.DataFrame(candidates, columns=["thigh", "leg", "foot"]).assign(**{"Q(s, a)": values})
 print("tree's action:", proposal.round(3), " critic's pick: row", int(values.argmax()))
 table.round(3)
@@ -119,15 +122,16 @@ live_table = pd.DataFrame({name: {"score": r.mean_score, "± se": r.score_sem, "
                            for name, r in live.items()}).T
 ax = live_table["score"].plot.bar(yerr=live_table["± se"], capsize=3, color="tab:purple", figsize=(6, 3), rot=0)
 ax.set(ylabel="normalized score (ours; bars: ± 1 se)",
-       title=f"hopper medium-replay, live: a two-minute critic, {episodes} test episodes")
+       title=f"hopper medium-replay, live: a {iql.fit_time_:.0f}-second critic, {episodes} test episodes")
 live_table.round(1)
 """),
 md(r"""
-## 3 · How far from the data do the actions move?
+## Section 3 · How far from the data do the actions move?
 
 For states of the dataset, the distance between the policy's action and the action the data took there, for
-RWDTP with and without the critic. The samples spread the actions by $\sigma = 0.2$ per joint; if the critic
-only picked noise, the distances would grow by about that much.
+RWDTP with and without the critic. The samples spread the actions by $\sigma = 0.2$ per joint; noise alone
+moves an action by about $\sigma\sqrt{3} \approx 0.35$ over hopper's three joints (root mean square), so a
+critic that picked at random would add about that much.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -140,7 +144,7 @@ ax = plots.action_distances(distances, title="hopper medium-replay: distance to 
 pd.DataFrame({k: {"median": np.median(v), "90th percentile": np.percentile(v, 90)} for k, v in distances.items()}).round(3)
 """),
 md(r"""
-## 4 · The six non-expert datasets, under the protocol
+## Section 4 · The six non-expert datasets, under the protocol
 
 `dtp-course reproduce iql-test --seeds 0 1 2` runs RWDTP and RCDTP (the settings chosen on validation episodes),
 each alone and guided by an IQL critic, and IQL alone, on the medium and medium-replay sets of all three robots:
@@ -151,36 +155,40 @@ them with our **D4RL-scale** column, and remember the data differ.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 path = REPO_ROOT / "results" / "iql_test.csv"
-grid = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=["key", "score", "score_d4rl", "fit_seconds"])
+columns = ["dataset_id", "algorithm", "fit", "score", "score_d4rl"]
+grid = pd.read_csv(path)[columns] if path.exists() else pd.DataFrame(columns=columns)
 try:
-    expected = pd.DataFrame([{**c, "key": row_key(c)} for c in grids.iql_test_cells((0, 1, 2))])
+    expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
 except DTPError as error:   # the cells follow the validation choice: no choice, no cells yet
-    expected = pd.DataFrame(columns=["key", "dataset_id", "algorithm", "fit"])
+    expected = pd.DataFrame(columns=["dataset_id", "algorithm", "fit"])
     print("not yet:", error)
-done = expected.merge(grid[["key", "score", "score_d4rl", "fit_seconds"]], on="key", how="left")
+done = expected.merge(grid, on=["dataset_id", "algorithm", "fit"], how="left")
+complete = len(expected) > 0 and done["score"].notna().all()
 print(f"{done['score'].notna().sum()} of {len(expected)} cells run")
 summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
-               .agg(score=("score", "mean"), sd_over_fits=("score", "std"), d4rl=("score_d4rl", "mean"),
-                    fits=("fit", "nunique")).round(1).reset_index())
-wide = summary.pivot(index="dataset_id", columns="algorithm", values="d4rl") if len(summary) else pd.DataFrame()
-if len(wide):
-    wide.loc["average (ours, D4RL scale)"] = wide.mean()
-    wide.loc["average (paper, D4RL data)"] = pd.Series(paper.IQL_AVERAGES)
-wide.round(1)
+               .agg(score=("score", "mean"), sd=("score", "std"), score_d4rl=("score_d4rl", "mean"),
+                    sd_d4rl=("score_d4rl", "std"), fits=("fit", "nunique")).round(1))
+summary   # means and sd over fits, on our scale and on D4RL's
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-if len(wide) and wide.drop(index=["average (paper, D4RL data)"]).notna().all().all():
-    ours = wide.loc["average (ours, D4RL scale)"]
+if complete:
+    # the six-set average of each fit, then its mean and sd over the three fits (D4RL's scale)
+    per_fit = done.groupby(["algorithm", "fit"])["score_d4rl"].mean().groupby("algorithm")
+    averages = pd.DataFrame({"ours, mean": per_fit.mean(), "ours, sd over fits": per_fit.std(),
+                             "paper (D4RL data)": pd.Series(paper.IQL_AVERAGES)}).round(1)
+    display(averages)
+    ours = averages["ours, mean"]
     gain = {tree: ours[f"{tree}+iql"] - ours[tree] for tree in ("rwdtp", "rcdtp")}
     display(Markdown(
         f"Averages over the six sets, D4RL scale: RWDTP **{ours['rwdtp']:.1f}** → with the critic "
         f"**{ours['rwdtp+iql']:.1f}** ({gain['rwdtp']:+.1f}); RCDTP **{ours['rcdtp']:.1f}** → "
-        f"**{ours['rcdtp+iql']:.1f}** ({gain['rcdtp']:+.1f}); IQL alone **{ours['iql']:.1f}**. The paper: "
+        f"**{ours['rcdtp+iql']:.1f}** ({gain['rcdtp']:+.1f}); IQL alone **{ours['iql']:.1f}** (the table gives "
+        f"each average's sd over fits). The paper: "
         f"{paper.IQL_AVERAGES['rwdtp']:.1f} → {paper.IQL_AVERAGES['rwdtp+iql']:.1f} and "
         f"{paper.IQL_AVERAGES['rcdtp']:.1f} → {paper.IQL_AVERAGES['rcdtp+iql']:.1f}."))
 else:
-    display(Markdown("The grid is not complete yet; the table lists the cells that have run."))
+    display(Markdown("The grid is not complete yet; the table above lists the cells that have run."))
 """),
 md(r"""
 ## Takeaways
@@ -190,7 +198,7 @@ md(r"""
   updates; the grid of Section 4 gives it the budget of every other baseline and reports the result with the
   paper's beside it.
 - More candidates help only if the critic ranks them right: with a poor critic, more samples make it likelier to
-  find an action it over-values (Exercise 1).
+  find an action it over-values (Exercise 1 lets you look, on a few episodes).
 
 ## Exercises
 
@@ -198,15 +206,16 @@ md(r"""
 
 Write `score_vs_samples(ns)`: for each $N$ in `ns`, the mean score of `CriticGuided(rwdtp, iql, n_samples=N,
 std=0.2, seed=0)` over `pick(3, 1)` test episodes (`seed=TEST_SEED`). Return a DataFrame with columns `n_samples`
-and `score`. What is the guided policy with $N = 1$?
+and `score`. **Think first:** what is the guided policy with $N = 1$?
 """),
 code(r"""
 def check_samples(table):
     assert table is not None, "return the DataFrame"
     assert list(table["n_samples"]) == [1, 10], "one row per N, in order"
-    one = evaluate(CriticGuided(rwdtp, iql, n_samples=1, std=0.2, seed=0), replay, episodes=pick(3, 1),
-                   seed=TEST_SEED, progress=False).mean_score
-    assert np.isclose(table["score"].iloc[0], one), "evaluate(..., episodes=pick(3, 1), seed=TEST_SEED).mean_score"
+    for n, score in zip(table["n_samples"], table["score"]):
+        expected = evaluate(CriticGuided(rwdtp, iql, n_samples=n, std=0.2, seed=0), replay, episodes=pick(3, 1),
+                            seed=TEST_SEED, progress=False).mean_score
+        assert np.isclose(score, expected), f"N = {n}: evaluate(..., episodes=pick(3, 1), seed=TEST_SEED).mean_score"
     print(table.round(1).to_string(index=False))
 """),
 code(r"""
@@ -227,9 +236,9 @@ def score_vs_samples(ns):
     return pd.DataFrame(rows)
 
 check_samples(score_vs_samples([1, 10]))
+# With N = 1 the critic has nothing to choose: the policy is RWDTP plus Gaussian noise of std 0.2.
 """, hidden=True),
 md(r"""
-With $N = 1$ the critic has nothing to choose: the policy is RWDTP plus Gaussian noise of std 0.2.
 
 ### Exercise 2 · `CriticGuided` by hand
 
@@ -259,7 +268,7 @@ check_by_hand(candidates[values.argmax()])
 md(r"""
 ## Questions
 1. Why does sampling actions around the tree's action keep the policy close to the data?
-2. With one sample, what is the critic-guided policy?
+2. Why can a critic trained for two minutes hurt a tree policy that a well-trained critic would help?
 3. What can a critic add that return weighting cannot, and what must be true of the critic for it to help?
 4. Why compare our averages with the paper's on D4RL's scale, and why is that comparison still loose?
 """),
