@@ -32,86 +32,103 @@ from IPython.display import Markdown, display
 
 from dtp_course.config import REPO_ROOT
 from dtp_course.experiments import grids as experiment_grids, paper
+from dtp_course.experiments.tables import summarize_fits
 
 lesson_start = time.perf_counter()
 RESULTS = REPO_ROOT / "results"
 
 
 def grid(name):
-    # one committed grid, with the cell's settings parsed and a short dataset name
+    # one committed grid, with the cell's settings parsed and a short dataset name ("hopper medium")
     frame = pd.read_csv(RESULTS / f"{name}.csv")
     frame["settings"] = frame["settings"].map(json.loads)
     frame["dataset"] = frame["dataset_id"].str.split("/").str[1:].str.join(" ").str.replace(r"-v\d$", "", regex=True)
     return frame
 
 
-def mean_sd(frame, by):
-    return frame.groupby(by, sort=False)["score"].agg(["mean", "std", "size"]).round(1)
+def cells(frame, by=("dataset", "algorithm")):
+    # per cell: mean and sd over its fits on both scales, the episodes' mean standard error, the number of fits
+    return summarize_fits(frame, by=by).set_index(list(by))
 
 
-grids = {name: grid(name) for name in ("table1", "maze2d", "adroit", "kitchen_test", "kitchen_mixed",
-                                       "delayed_rewards", "p_sweep")}
+def beyond_noise(a, b):
+    # True where the mean of cell a exceeds cell b's by more than two standard errors of the difference
+    se = np.hypot(a["score_std_over_fits"] / np.sqrt(a["fits"]), b["score_std_over_fits"] / np.sqrt(b["fits"]))
+    return (a["score"] - b["score"]) > 2 * se
+
+
+names = ("table1_test", "maze2d_test", "adroit_test", "kitchen_test", "kitchen_mixed", "delayed_test",
+         "p_sweep_test", "racecar_test")
+grids = {name: grid(name) for name in names}
 print({name: len(frame) for name, frame in grids.items()}, "rows")
 """),
 md(r"""
+Every grid here is a test-block grid of the held-out protocol: settings chosen on validation episodes, then each
+cell fitted on three data (fit 0 as stored, fits 1-2 bootstrap resamples of the episodes) and played on 50 test
+episodes per fit. "Beyond the noise" below means a difference of two cell means larger than two standard errors
+of that difference ($\mathrm{sd}/\sqrt{\text{fits}}$ for each cell).
+
 ## Section 1 · Where the data already hold the answer
 
 On **expert** data a policy only has to copy. Plain behaviour cloning with trees (DTP-BC, $p = 0$) is then as
-good as return weighting, and both sit near 100 on our scale. The $p$ sweep of
-[lesson 09](09_return_power_p.ipynb) measured it on walker2d:
+good as return weighting. The $p$ sweep of [lesson 09](09_return_power_p.ipynb) measured it on walker2d:
 
 **Think first:** on which of the four walker2d datasets should $p$ matter most?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-sweep = grids["p_sweep"].assign(p=lambda f: f["settings"].map(lambda s: s["p"]))
-by_p = sweep.pivot_table(index="dataset", columns="p", values="score", aggfunc="mean").round(1)
-by_p
+sweep = grids["p_sweep_test"].assign(p=lambda f: f["settings"].map(lambda s: s["p"]))
+by_p = cells(sweep, by=("dataset", "p"))
+by_p["score"].unstack("p").round(1)    # mean over 3 fits, our scale
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-gain = (by_p.max(axis=1) - by_p[0.0]).sort_values()
-display(Markdown(
-    f"Return weighting adds **{gain.iloc[0]:.1f}** points over DTP-BC on *{gain.index[0]}* and "
-    f"**{gain.iloc[-1]:.1f}** on *{gain.index[-1]}* (the best $p$ against $p = 0$, table above). Where the data "
-    "are one behaviour, there is nothing to choose between; where they mix good and bad episodes, choosing is "
-    "the method."))
+lines = []
+for dataset, rows in by_p.groupby(level="dataset"):
+    rows = rows.droplevel("dataset")
+    best = rows["score"].idxmax()
+    clear = bool(beyond_noise(rows.loc[best], rows.loc[0.0])) if best != 0.0 else False
+    lines.append(f"- *{dataset}*: best $p = {best:g}$ at **{rows.loc[best, 'score']:.1f}**, $p = 0$ at "
+                 f"**{rows.loc[0.0, 'score']:.1f}**; beyond the noise: {'yes' if clear else 'no'}")
+display(Markdown("\n".join(lines) + "\n\nWhere the data are one behaviour there is nothing to choose between; "
+                 "where they mix good and bad episodes, choosing is the method."))
 """),
 md(r"""
 ## Section 2 · Where weighting earns its keep: sparse rewards on goal-agnostic data
 
 In the mazes of [lesson 05](05_maze2d.ipynb) the planner wanders between random cells; the reward pays only
 for being at one fixed goal. Cloning copies the wandering. Return weighting keeps the samples that lead to the goal.
+The paper's numbers and ours are both on D4RL's scale (D4RL's maze2d references).
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-maze = grids["maze2d"].copy()
+maze = grids["maze2d_test"].copy()
 maze["method"] = np.where(maze["algorithm"] == "bc",
-                          "bc-" + maze["settings"].map(lambda s: f"{100 * s.get('top', 1.0):.0f}%"), maze["algorithm"])
-maze_table = maze.pivot_table(index="dataset", columns="method", values="score", aggfunc="mean").round(1)
+                          "bc-" + maze["settings"].map(lambda s: f"{100 * s.get('top', 1.0):.0f}"), maze["algorithm"])
+maze_cells = cells(maze, by=("dataset", "method"))
+maze_table = maze_cells["score_d4rl"].unstack("method").round(1)
 paper_maze = pd.DataFrame(paper.MAZE2D, index=["maze2d umaze", "maze2d medium", "maze2d large"]).round(1)
 maze_table.join(paper_maze.add_prefix("paper "))
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-baselines = [c for c in maze_table.columns if c not in ("rwdtp", "rcdtp")]
-margin = (maze_table["rwdtp"] - maze_table[baselines].max(axis=1))
-rcdtp_margin = maze_table["rcdtp"] - maze_table[baselines].max(axis=1)
-display(Markdown(
-    (f"RWDTP beats the best cloning baseline in every maze, by **{margin.min():.1f}** to **{margin.max():.1f}** points. "
-     if margin.min() > 0 else f"RWDTP beats the best cloning baseline in {int((margin > 0).sum())} of 3 mazes. ")
-    + f"RCDTP beats it in {int((rcdtp_margin > 0).sum())} of 3; in the large maze it scores "
-    f"{maze_table.loc['maze2d large', 'rcdtp']:.1f}, where the paper has {paper.MAZE2D['rcdtp'][2]:.1f}. "
-    "Its start target can ask for no more than the best segment of the data earned, and in our data no segment "
-    "stays at the goal (lesson 05, Section 4)."))
+lines = []
+for tree in ("rwdtp", "rcdtp"):
+    for rival in ("dt", "bc-10", "dtp-bc"):
+        wins = [d for d in maze_table.index if (d, tree) in maze_cells.index and (d, rival) in maze_cells.index
+                and beyond_noise(maze_cells.loc[(d, tree)], maze_cells.loc[(d, rival)])]
+        lines.append(f"- {tree.upper()} above {rival} beyond the noise in **{len(wins)} of {len(maze_table)}** mazes")
+display(Markdown("\n".join(lines) + "\n\nRCDTP's start target can ask for no more than the data's best segment "
+                 "earned, and no segment of our planner's stream stays at the goal (lesson 05, Section 4)."))
 """),
 md(r"""
 ## Section 3 · Where trees fail
 
 Three failures recur across the course, each a property of the data:
 
-1. **The data never show the behaviour.** Our Adroit pen demonstrator only holds the pen, so the trees only hold
-   it too ([lesson 03](03_adroit.ipynb)); no weighting can find a skill that is not in the data.
+1. **The data never show the behaviour.** Our scripted Adroit pen demonstrator only holds the pen, so the pen is
+   left out of the Adroit grid ([lesson 03](03_adroit.ipynb)); no weighting can find a skill that is not in
+   the data.
 2. **The state does not say what comes next.** When kitchen *mixed* demonstrations do their subtasks in a random
    order, the same state leads to different parts in the data, and the observation does not tell which one is
    due. Done in a fixed order, the same kind of data chain ([lesson 04](04_franka_kitchen.ipynb), Section 6;
@@ -123,14 +140,14 @@ Three failures recur across the course, each a property of the data:
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 course_sets = grids["kitchen_test"][grids["kitchen_test"]["dataset_id"].isin(experiment_grids.KITCHEN_COURSE_IDS.values())]
-kitchen = mean_sd(course_sets, ["dataset_id", "algorithm"]).reset_index()   # 3 fits x 50 test episodes
-kind = {dataset_id: kind for kind, dataset_id in experiment_grids.KITCHEN_COURSE_IDS.items()}
-kitchen["dataset"] = kitchen.pop("dataset_id").str.split("/").str[1:].str.join(" ")
-kitchen["paper"] = [paper.tree_score(paper.KITCHEN.get(kind["dtp/" + d.replace(" ", "/")]), a)
-                    for d, a in zip(kitchen["dataset"], kitchen["algorithm"])]
-adroit = mean_sd(grids["adroit"], ["dataset", "algorithm"]).reset_index()
+kind = {dataset_id.split("/", 1)[1].replace("/", " ").rsplit("-v", 1)[0]: k
+        for k, dataset_id in experiment_grids.KITCHEN_COURSE_IDS.items()}
+kitchen = cells(course_sets).reset_index()
+kitchen["paper"] = [paper.tree_score(paper.KITCHEN.get(kind.get(d)), a) for d, a in zip(kitchen["dataset"], kitchen["algorithm"])]
+adroit = cells(grids["adroit_test"]).reset_index()
 adroit["paper"] = [paper.tree_score(paper.ADROIT.get(d.split()[0]), a) for d, a in zip(adroit["dataset"], adroit["algorithm"])]
-pd.concat([kitchen, adroit]).rename(columns={"mean": "score", "std": "sd", "size": "rows"})
+columns = ["dataset", "algorithm", "score", "score_std_over_fits", "score_d4rl", "fits", "paper"]
+pd.concat([kitchen, adroit])[columns].round(1)   # paper: D4RL's scale; kitchen's two scales agree (tasks done / 4)
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -152,33 +169,83 @@ display(Markdown(
     "Lesson 04, Section 5, gives the spread over fits."))
 """),
 md(r"""
-## Section 4 · The paper's main table, on our data
+## Section 4 · Zero-shot on unseen tracks
+
+The paper found RCDTP ahead of a Decision Transformer when both, trained on one racecar track, drive tracks they
+never saw ([lesson 06](06_racecar.ipynb)). Ours, on the test block of each track:
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+race = cells(grids["racecar_test"], by=("track", "algorithm"))
+race["score"].unstack("algorithm").round(1)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+tracks = race.index.get_level_values("track").unique()
+ahead = [t for t in tracks if beyond_noise(race.loc[(t, "rcdtp")], race.loc[(t, "dt")])]
+behind = [t for t in tracks if beyond_noise(race.loc[(t, "dt")], race.loc[(t, "rcdtp")])]
+display(Markdown(f"RCDTP ahead of DT beyond the noise on **{len(ahead)}** of {len(tracks)} tracks"
+                 + (f" ({', '.join(ahead)})" if ahead else "") + f", behind on **{len(behind)}**"
+                 + (f" ({', '.join(behind)})" if behind else "") + "."))
+"""),
+md(r"""
+## Section 5 · The paper's main table, on our data
 
 Table 1 of the paper on our locomotion sets ([lesson 02](02_mujoco_locomotion.ipynb)), with the paper's numbers
-on D4RL's data beside them. Ours are on our scale (100 = our demonstrator): compare them with the paper's only
-where our demonstrator is as strong as D4RL's (lesson 02 gives both scales).
+on D4RL's data beside them. Both are on **D4RL's scale** here, so the bars say how strong a policy is in D4RL's
+units. Our demonstrators cap every score fitted on their data:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-table1 = mean_sd(grids["table1"], ["dataset", "algorithm"])["mean"].unstack()
-table1["paper rwdtp"] = [paper.tree_score(paper.TABLE1.get(tuple(d.split())), "rwdtp") for d in table1.index]
-table1["paper rcdtp"] = [paper.tree_score(paper.TABLE1.get(tuple(d.split())), "rcdtp") for d in table1.index]
-ax = table1[["rwdtp", "rcdtp"]].plot.barh(figsize=(7, 6), color=["tab:blue", "tab:orange"])
-ax.scatter(table1["paper rwdtp"], np.arange(len(table1)) - 0.12, marker="D", color="navy", label="paper RWDTP (D4RL data)", zorder=3)
-ax.scatter(table1["paper rcdtp"], np.arange(len(table1)) + 0.12, marker="D", color="darkred", label="paper RCDTP (D4RL data)", zorder=3)
-ax.set(xlabel="normalized score (bars: ours, our scale; diamonds: the paper, D4RL's scale)", ylabel="",
-       title="Table 1: mean over the grid's rows")
-ax.legend(fontsize=8, loc="lower right");
+experts = {}
+for robot in ("halfcheetah", "hopper", "walker2d"):
+    run = json.loads((REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac.json").read_text())
+    experts[robot] = paper.d4rl_score(f"dtp/{robot}/expert-v1", [run["expert"]["return_mean"]])[0]
+display(Markdown("Our expert demonstrators on D4RL's scale (100 = D4RL's expert): "
+                 + ", ".join(f"{robot} **{score:.1f}**" for robot, score in experts.items()) + "."))
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-replay = table1.loc[[i for i in table1.index if i.endswith("medium-replay")]]
+table1 = cells(grids["table1_test"])
+wide = table1["score_d4rl"].unstack("algorithm")
+wide["paper rwdtp"] = [paper.tree_score(paper.TABLE1.get(tuple(d.split())), "rwdtp") for d in wide.index]
+wide["paper rcdtp"] = [paper.tree_score(paper.TABLE1.get(tuple(d.split())), "rcdtp") for d in wide.index]
+sd = table1["score_d4rl_std_over_fits"].unstack("algorithm")
+y = np.arange(len(wide))
+fig, ax = plt.subplots(figsize=(7, 6))
+ax.barh(y - 0.2, wide["rwdtp"], 0.4, xerr=sd["rwdtp"], capsize=2, color="tab:blue", label="RWDTP (ours)")
+ax.barh(y + 0.2, wide["rcdtp"], 0.4, xerr=sd["rcdtp"], capsize=2, color="tab:orange", label="RCDTP (ours)")
+ax.scatter(wide["paper rwdtp"], y - 0.2, marker="D", color="navy", label="paper RWDTP (D4RL data)", zorder=3)
+ax.scatter(wide["paper rcdtp"], y + 0.2, marker="D", color="darkred", label="paper RCDTP (D4RL data)", zorder=3)
+ax.set_yticks(y, wide.index)
+ax.set(xlabel="normalized score, D4RL's scale (bars: mean of 3 fits; error bars: sd over fits)",
+       title="Table 1: ours on our data, the paper's on D4RL's")
+ax.legend(fontsize=8, loc="lower right")
+wide.round(1)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+replay = [d for d in wide.index if d.endswith("medium-replay")]
+stitched = [d for d in replay if beyond_noise(table1.loc[(d, "rwdtp")], table1.loc[(d, "dtp-bc")])]
 display(Markdown(
-    "On **medium-replay**, the data a replay buffer holds, the paper reports its strongest gains over the data "
+    "On **medium-replay**, a real replay buffer, the paper reports its strongest gains over the data "
     f"(hopper {paper.tree_score(paper.TABLE1.get(('hopper', 'medium-replay')), 'rwdtp'):.1f}); ours read "
-    + ", ".join(f"{i.split()[0]} {row.rwdtp:.1f}" for i, row in replay.iterrows())
-    + " for RWDTP. Whether trees can *stitch* good pieces of bad episodes is the question lesson 02 tests on "
-    "data from a real replay buffer."))
+    + ", ".join(f"{d.split()[0]} {wide.loc[d, 'rwdtp']:.1f}" for d in replay)
+    + f" for RWDTP on D4RL's scale. RWDTP is above DTP-BC beyond the noise on {len(stitched)} of {len(replay)}"
+    + (f" ({', '.join(stitched)})" if stitched else "") + "."))
+"""),
+md(r"""
+## Section 6 · When the reward comes only at the end
+
+[Lesson 08](08_delayed_rewards.ipynb) moved all of an episode's reward to its last step. With $\gamma = 1$ every
+step's return-to-go becomes its episode's whole return: RWDTP then weighs each step by its episode's return, and
+RCDTP is conditioned on a number that stays constant until the last step. DTP-BC ignores rewards, so its two
+columns agree exactly: it is the control.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+delayed = cells(grids["delayed_test"], by=("dataset", "algorithm", "rewards"))
+delayed["score"].unstack(["algorithm", "rewards"]).round(1)   # mean over 3 fits, our scale
 """),
 md(r"""
 ## Exercises
