@@ -163,6 +163,8 @@ def test_the_pen_trains_through_the_cli_and_export_refuses_it(tmp_path, monkeypa
     assert (status["env_id"], status["step"]) == (PEN_ENV_ID, 450)
     actor = load_actor(sorted((sac_robots.checkpoint_dir("pen") / "actors").glob("*.npz"))[-1])
     assert numpy_actor_action(actor, np.zeros(45)).shape == (24,)
+    played = sac_robots.pen_success(sorted((sac_robots.checkpoint_dir("pen") / "actors").glob("*.npz"))[-1], episodes=2)
+    assert played["episodes"] == 2 and played["success_rate"] in (0.0, 0.5, 1.0) and np.isfinite(played["return_mean"])
     with pytest.raises(DTPError, match="locomotion"):
         sac_robots.export("pen")
     capsys.readouterr()

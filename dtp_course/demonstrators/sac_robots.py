@@ -34,7 +34,7 @@ from ..errors import CorruptFileError, DTPError, InvalidInputError
 from ..envs.adroit import PEN_ENV_ID
 from .sac import CHECKPOINT_VERSION, SACConfig
 
-__all__ = ["ROBOTS", "HAND_ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
+__all__ = ["ROBOTS", "HAND_ROBOTS", "SACRobot", "pen_success", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
            "compact_replay", "replay_episodes"]
 
 MAX_SEED = 2 ** 31 - 1  # JAX's PRNGKey takes a 32-bit seed
@@ -269,6 +269,39 @@ def _evaluate(spec, actor, episodes):
         return evaluate_actor(env, actor, episodes, seed=CARD_SEED)
     finally:
         env.close()
+
+
+def pen_success(actor_file, episodes=CARD_EPISODES, seed=CARD_SEED):
+    """How often a saved pen actor turns the pen to the goal: DAPG/D4RL's success, noise-free play.
+
+    Parameters
+    ----------
+    actor_file : path of an ``actors/step_*.npz`` of the pen's run
+    episodes : int, env seeds ``seed + i``
+
+    Returns
+    -------
+    dict: ``success_rate`` (fraction of episodes with ``info["success"]`` held for 20 steps), ``return_mean``,
+    ``episodes``.
+    """
+    import gymnasium as gym
+    import numpy as np
+
+    from ..envs.adroit import episode_success
+    from ..rollout import run_episode
+    from .sac import load_actor, numpy_actor_action
+
+    spec = HAND_ROBOTS["pen"]
+    actor = load_actor(actor_file)
+    env = gym.make(spec.env_id, max_episode_steps=spec.config.episode_steps)
+    try:
+        runs = [run_episode(lambda obs: numpy_actor_action(actor, obs), env, seed + i, keep_infos=True)
+                for i in range(episodes)]
+    finally:
+        env.close()
+    successes = [episode_success([info.get("success", False) for info in run.infos[1:]], "pen") for run in runs]
+    return {"success_rate": float(np.mean(successes)), "return_mean": float(np.mean([r.total_reward for r in runs])),
+            "episodes": episodes}
 
 
 def compact_replay(buffer):
