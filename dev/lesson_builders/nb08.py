@@ -166,8 +166,9 @@ wide = summary.pivot_table(index=["kind", "algorithm"], columns="rewards",
                            values=["score", "score_d4rl", "score_std_over_fits"])
 table = pd.DataFrame({
     "original": wide[("score", "original")], "delayed": wide[("score", "delayed")],
+    "sd over fits (original)": wide[("score_std_over_fits", "original")],
     "sd over fits (delayed)": wide[("score_std_over_fits", "delayed")],
-    "delayed, D4RL scale": wide[("score_d4rl", "delayed")]})
+    "original, D4RL scale": wide[("score_d4rl", "original")], "delayed, D4RL scale": wide[("score_d4rl", "delayed")]})
 table["change %"] = 100 * (table["delayed"] - table["original"]) / table["original"].abs()
 table["paper, delayed (D4RL scale)"] = [paper.tree_score(paper.DELAYED.get(kind), algorithm)
                                         for kind, algorithm in table.index]
@@ -181,11 +182,12 @@ kinds = [k for k in grids.KINDS if k in table.index.get_level_values(0)]
 for i, algorithm in enumerate(("dtp-bc", "rwdtp", "rcdtp")):
     part = table.xs(algorithm, level="algorithm").reindex(kinds)
     ax.bar(np.arange(len(kinds)) + 0.27 * (i - 1), part["delayed"] - part["original"], width=0.27,
-           yerr=part["sd over fits (delayed)"], capsize=3, label=algorithm.upper())
+           yerr=np.hypot(part["sd over fits (original)"], part["sd over fits (delayed)"]), capsize=3,
+           label=algorithm.upper())
 ax.axhline(0, color="black", lw=0.8)
 ax.set(xticks=range(len(kinds)), xticklabels=kinds, xlabel="hopper dataset",
        ylabel="delayed - original (score points)",
-       title="Score change when all reward arrives at the episode's end (3 fits; bars: sd over fits, delayed)")
+       title="Score change when all reward arrives at the episode's end\n(3 fits each; error bars: the two sds over fits, combined)")
 ax.legend()
 fig.tight_layout()
 """),
