@@ -34,8 +34,8 @@ from ..errors import CorruptFileError, DTPError, InvalidInputError
 from ..envs.adroit import PEN_ENV_ID
 from .sac import CHECKPOINT_VERSION, SACConfig
 
-__all__ = ["ROBOTS", "HAND_ROBOTS", "SACRobot", "pen_success", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
-           "compact_replay", "replay_episodes"]
+__all__ = ["ROBOTS", "HAND_ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
+           "pen_success", "compact_replay", "replay_episodes"]
 
 MAX_SEED = 2 ** 31 - 1  # JAX's PRNGKey takes a 32-bit seed
 
