@@ -165,6 +165,11 @@ def test_the_pen_trains_through_the_cli_and_export_refuses_it(tmp_path, monkeypa
     assert numpy_actor_action(actor, np.zeros(45)).shape == (24,)
     played = sac_robots.pen_success(sorted((sac_robots.checkpoint_dir("pen") / "actors").glob("*.npz"))[-1], episodes=2)
     assert played["episodes"] == 2 and played["success_rate"] in (0.0, 0.5, 1.0) and np.isfinite(played["return_mean"])
+    summary = sac_robots.export_pen(candidates=1, episodes=2, destination=tmp_path / "out")
+    assert summary["expert"]["step"] == 400 and summary["bar_met"] == (summary["expert"]["success_rate"] >= 0.5)
+    exported = load_actor(tmp_path / "out" / "pen-sac.npz", prefix="expert/")
+    np.testing.assert_array_equal(numpy_actor_action(exported, np.zeros(45)), numpy_actor_action(
+        load_actor(sac_robots.checkpoint_dir("pen") / "actors" / "step_0000400.npz"), np.zeros(45)))
     with pytest.raises(DTPError, match="locomotion"):
         sac_robots.export("pen")
     capsys.readouterr()

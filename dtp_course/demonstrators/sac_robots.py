@@ -18,7 +18,8 @@ A refused call leaves every file as it was. The committed ARS runs
 
 The pen (:data:`HAND_ROBOTS`) trains the same way (``dtp-course demonstrators train pen``), on D4RL's
 100-step pen episodes: the scripted pen controller of :mod:`.adroit` only holds the pen, and a learned
-policy is the attempt at one that turns it to the goal. :func:`export` is for the locomotion robots only.
+policy is the attempt at one that turns it to the goal. :func:`export` is for the locomotion robots only;
+:func:`export_pen` chooses the pen's actor by its success rate.
 """
 
 import contextlib
@@ -35,7 +36,7 @@ from ..envs.adroit import PEN_ENV_ID
 from .sac import CHECKPOINT_VERSION, SACConfig
 
 __all__ = ["ROBOTS", "HAND_ROBOTS", "SACRobot", "train", "checkpoint_dir", "checkpoint_meta", "status", "export",
-           "pen_success", "compact_replay", "replay_episodes"]
+           "pen_success", "export_pen", "compact_replay", "replay_episodes"]
 
 MAX_SEED = 2 ** 31 - 1  # JAX's PRNGKey takes a 32-bit seed
 
@@ -436,6 +437,56 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
                "replay": {"steps": medium_step, "episodes": len(replay["final_observations"]),
                           "bytes": replay_path.stat().st_size},
                "target_return": spec.target, "target_met": bool(expert_return >= spec.target)}
+    with atomic_target(prefix.with_suffix(".json")) as tmp:
+        tmp.write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+PEN_SUCCESS_BAR = 0.5   # the pen demonstrator must turn the pen to the goal in at least half of the episodes
+
+
+def export_pen(candidates=5, episodes=50, destination=None):
+    """Choose the pen run's expert actor by its success rate and write it beside the locomotion demonstrators.
+
+    Of the ``candidates`` saved actors with the best training-time evaluations, the one that turns the pen to the
+    goal most often over ``episodes`` noise-free episodes (:func:`pen_success`, env seeds ``CARD_SEED + i``; ties
+    go to the higher return). Writes, each atomically, ``pen-sac.npz`` (the actor, under ``expert/``) and
+    ``pen-sac.json`` (its step, success rate and return, every candidate's, and whether it reaches
+    :data:`PEN_SUCCESS_BAR`) into ``destination`` (default ``data/demonstrators/``). Returns the summary.
+    """
+    import numpy as np
+
+    from .sac import _atomic_savez, load_actor
+
+    spec = HAND_ROBOTS["pen"]
+    folder = checkpoint_dir("pen")
+    if not (folder / "curve.csv").exists():
+        raise DTPError(f"{folder} holds no pen run to export: run `dtp-course demonstrators train pen` first")
+    with open(folder / "curve.csv", newline="") as handle:
+        rows = [{"step": int(r["step"]), "eval": float(r["eval_return_mean"])} for r in csv.DictReader(handle)]
+    if not rows:
+        raise DTPError(f"{folder} has no evaluations yet: train longer before exporting")
+    scored = {row["step"]: pen_success(folder / "actors" / f"step_{row['step']:07d}.npz", episodes=episodes)
+              for row in sorted(rows, key=lambda r: -r["eval"])[:candidates]}
+    step = max(scored, key=lambda s: (scored[s]["success_rate"], scored[s]["return_mean"]))
+    actor = load_actor(folder / "actors" / f"step_{step:07d}.npz")
+    destination = Path(destination) if destination is not None else DEMONSTRATORS
+    prefix = destination / "pen-sac"
+    _atomic_savez(prefix.with_suffix(".npz"), **{f"expert/{i}/{key}": layer[key] for i, layer in enumerate(actor)
+                                                 for key in ("w", "b")})
+    best = scored[step]
+    summary = {"robot": "pen", "env_id": spec.env_id, "method": "SAC", "seed": spec.seed,
+               "config": asdict(spec.config),
+               "evaluation": {"episodes": episodes, "first_env_seed": CARD_SEED,
+                              "noise": "none (tanh of the mean action)",
+                              "success": "info['success'] held for 20 steps (D4RL's pen rule)"},
+               "expert": {"step": step, "success_rate": best["success_rate"],
+                          "return_mean": round(best["return_mean"], 1),
+                          "candidates": {str(s): {"success_rate": v["success_rate"],
+                                                  "return_mean": round(v["return_mean"], 1)}
+                                         for s, v in scored.items()}},
+               "success_bar": PEN_SUCCESS_BAR, "bar_met": bool(best["success_rate"] >= PEN_SUCCESS_BAR),
+               "trained_steps": int(np.max([r["step"] for r in rows]))}
     with atomic_target(prefix.with_suffix(".json")) as tmp:
         tmp.write_text(json.dumps(summary, indent=2) + "\n")
     return summary
