@@ -5,7 +5,7 @@ cells = [
 md(r"""
 # 08 · Delayed rewards: what happens when the reward only arrives at the end?
 
-**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 4 minutes in full mode on
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 2 minutes in full mode on
 a 2-core CPU with the dataset on disk (six fits on hopper's medium-replay set and 10 live test episodes
 each; the grid of Section 3 is read from `results/delayed_test.csv`); quick mode about a minute. The last
 cell prints this run's. **Next:** [09 · The return power p](09_return_power_p.ipynb). Terms:
