@@ -272,6 +272,12 @@ def _evaluate(spec, actor, episodes):
         env.close()
 
 
+def _evaluations(folder):
+    """The run's training-time evaluations (``curve.csv``): a list of ``{"step": int, "eval": mean return}``."""
+    with open(folder / "curve.csv", newline="") as handle:
+        return [{"step": int(r["step"]), "eval": float(r["eval_return_mean"])} for r in csv.DictReader(handle)]
+
+
 def pen_success(actor_file, episodes=CARD_EPISODES, seed=CARD_SEED):
     """How often a saved pen actor turns the pen to the goal: DAPG/D4RL's success, noise-free play.
 
@@ -401,8 +407,7 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
     if not (folder / "curve.csv").exists() or not (folder / "checkpoint.npz").exists():
         raise DTPError(f"{folder} holds no SAC run to export (it needs curve.csv and checkpoint.npz): "
                        f"run `dtp-course demonstrators train {robot}` first")
-    with open(folder / "curve.csv", newline="") as handle:
-        rows = [{"step": int(r["step"]), "eval": float(r["eval_return_mean"])} for r in csv.DictReader(handle)]
+    rows = _evaluations(folder)
     if len(rows) < 2:
         raise DTPError(f"{folder} has {len(rows)} evaluations: train longer before exporting")
     actors = {row["step"]: load_actor(folder / "actors" / f"step_{row['step']:07d}.npz") for row in rows}
@@ -454,16 +459,13 @@ def export_pen(candidates=5, episodes=50, destination=None):
     ``pen-sac.json`` (its step, success rate and return, every candidate's, and whether it reaches
     :data:`PEN_SUCCESS_BAR`) into ``destination`` (default ``data/demonstrators/``). Returns the summary.
     """
-    import numpy as np
-
     from .sac import _atomic_savez, load_actor
 
     spec = HAND_ROBOTS["pen"]
     folder = checkpoint_dir("pen")
     if not (folder / "curve.csv").exists():
         raise DTPError(f"{folder} holds no pen run to export: run `dtp-course demonstrators train pen` first")
-    with open(folder / "curve.csv", newline="") as handle:
-        rows = [{"step": int(r["step"]), "eval": float(r["eval_return_mean"])} for r in csv.DictReader(handle)]
+    rows = _evaluations(folder)
     if not rows:
         raise DTPError(f"{folder} has no evaluations yet: train longer before exporting")
     scored = {row["step"]: pen_success(folder / "actors" / f"step_{row['step']:07d}.npz", episodes=episodes)
@@ -486,7 +488,7 @@ def export_pen(candidates=5, episodes=50, destination=None):
                                                   "return_mean": round(v["return_mean"], 1)}
                                          for s, v in scored.items()}},
                "success_bar": PEN_SUCCESS_BAR, "bar_met": bool(best["success_rate"] >= PEN_SUCCESS_BAR),
-               "trained_steps": int(np.max([r["step"] for r in rows]))}
+               "trained_steps": max(r["step"] for r in rows)}
     with atomic_target(prefix.with_suffix(".json")) as tmp:
         tmp.write_text(json.dumps(summary, indent=2) + "\n")
     return summary
