@@ -179,6 +179,19 @@ def test_the_fit_summary_gives_each_scale_its_own_spread():
     assert row["score_d4rl"] == 3.0 and np.isclose(row["score_d4rl_std_over_fits"], np.std([1, 2, 6], ddof=1), atol=0.01)
 
 
+def _cell(score, sd, fits=3):
+    return pd.Series({"score": score, "score_std_over_fits": sd, "fits": fits})
+
+
+def test_a_difference_counts_only_beyond_two_standard_errors():
+    cell = _cell
+    se = np.hypot(3 / np.sqrt(3), 4 / np.sqrt(3))                     # 2.89: two of them are 5.77
+    assert experiments.tables.beyond_noise(cell(15.8, 3), cell(10.0, 4))
+    assert not experiments.tables.beyond_noise(cell(15.7, 3), cell(10.0, 4)) and 2 * se > 5.7
+    assert not experiments.tables.beyond_noise(cell(10.0, 4), cell(15.8, 3))      # one-sided
+    assert experiments.tables.beyond_noise(cell(15.0, 3, fits=12), cell(10.0, 4, fits=12))
+
+
 def test_a_bootstrap_resample_keeps_whole_episodes_and_is_seeded(store):
     data = load_dataset(PENDULUM, progress=False)
     a, b = grid.bootstrap_episodes(data, 1), grid.bootstrap_episodes(data, 1)

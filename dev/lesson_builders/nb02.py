@@ -44,7 +44,7 @@ from dtp_course import RWDTP, evaluate, load_dataset, plots
 from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import paper, protocol
 from dtp_course.experiments.grid import BLOCKS
-from dtp_course.experiments.tables import summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.policies import rwdtp_weights
 
 ROBOTS, KINDS = protocol.ROBOTS, protocol.KINDS
@@ -247,10 +247,8 @@ def value(robot, kind, algorithm, column="score_d4rl"):
 
 def beats(robot, kind, a, b):
     # the gap of the two fit means against two standard errors of that difference (sd / sqrt(fits) for each)
-    gap = value(robot, kind, a, "score") - value(robot, kind, b, "score")
-    se = np.hypot(value(robot, kind, a, "sd") / np.sqrt(value(robot, kind, a, "fits")),
-                  value(robot, kind, b, "sd") / np.sqrt(value(robot, kind, b, "fits")))
-    return gap > 2 * se
+    cells = table.set_index(["robot", "kind", "algorithm"])
+    return beyond_noise(cells.loc[(robot, kind, a)], cells.loc[(robot, kind, b)])
 
 
 lines = []

@@ -47,7 +47,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import maze2d
 from dtp_course.experiments import paper
 from dtp_course.experiments.grid import BLOCKS, start_target
-from dtp_course.experiments.tables import summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.returns import discounted_returns, return_weights, returns_to_go
 
 RESULTS = REPO_ROOT / "results"
@@ -253,13 +253,12 @@ ax.legend(fontsize=6, ncol=2);
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 scores = table.pivot_table(index="maze", columns="method", values="score", sort=False)
-sd = table.pivot_table(index="maze", columns="method", values="score_std_over_fits", sort=False)
-fits = table.pivot_table(index="maze", columns="method", values="fits", sort=False)
+cells = table.set_index(["maze", "method"])
 
 
 def above(a, b, maze):
-    noise = 2 * np.hypot(sd.loc[maze, a], sd.loc[maze, b]) / np.sqrt(min(fits.loc[maze, a], fits.loc[maze, b]))
-    return scores.loc[maze, a] - scores.loc[maze, b] > noise
+    # the gap of the two fit means against two standard errors of that difference (sd / sqrt(fits) for each)
+    return beyond_noise(cells.loc[(maze, a)], cells.loc[(maze, b)])
 
 
 lines = []

@@ -32,7 +32,7 @@ from IPython.display import Markdown, display
 
 from dtp_course.config import REPO_ROOT
 from dtp_course.experiments import grids as experiment_grids, paper
-from dtp_course.experiments.tables import summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 
 lesson_start = time.perf_counter()
 RESULTS = REPO_ROOT / "results"
@@ -49,12 +49,6 @@ def grid(name):
 def cells(frame, by=("dataset", "algorithm")):
     # per cell: mean and sd over its fits on both scales, the episodes' mean standard error, the number of fits
     return summarize_fits(frame, by=by).set_index(list(by))
-
-
-def beyond_noise(a, b):
-    # True where the mean of cell a exceeds cell b's by more than two standard errors of the difference
-    se = np.hypot(a["score_std_over_fits"] / np.sqrt(a["fits"]), b["score_std_over_fits"] / np.sqrt(b["fits"]))
-    return (a["score"] - b["score"]) > 2 * se
 
 
 names = ("table1_test", "maze2d_test", "adroit_test", "kitchen_test", "kitchen_mixed", "delayed_test",
@@ -87,7 +81,7 @@ lines = []
 for dataset, rows in by_p.groupby(level="dataset"):
     rows = rows.droplevel("dataset")
     best = rows["score"].idxmax()
-    clear = bool(beyond_noise(rows.loc[best], rows.loc[0.0])) if best != 0.0 else False
+    clear = beyond_noise(rows.loc[best], rows.loc[0.0]) if best != 0.0 else False
     lines.append(f"- *{dataset}*: best $p = {best:g}$ at **{rows.loc[best, 'score']:.1f}**, $p = 0$ at "
                  f"**{rows.loc[0.0, 'score']:.1f}**; beyond the noise: {'yes' if clear else 'no'}")
 display(Markdown("\n".join(lines) + "\n\nWhere the data are one behaviour there is nothing to choose between; "

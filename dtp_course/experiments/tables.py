@@ -58,6 +58,18 @@ def summarize_fits(frame, by=("dataset_id", "algorithm")):
     return table.round(2).reset_index()
 
 
+def beyond_noise(a, b):
+    """True where cell ``a``'s mean score exceeds cell ``b``'s by more than two standard errors of the difference.
+
+    ``a`` and ``b`` are rows of :func:`summarize_fits` (``score``, ``score_std_over_fits``, ``fits``); each cell's
+    standard error is its sd over fits divided by the square root of its number of fits.
+    """
+    import numpy as np
+
+    se = np.hypot(a["score_std_over_fits"] / np.sqrt(a["fits"]), b["score_std_over_fits"] / np.sqrt(b["fits"]))
+    return bool(a["score"] - b["score"] > 2 * se)
+
+
 def with_paper(table, paper_score, order):
     """A :func:`summarize` table with a ``paper`` column, sorted.
 
