@@ -184,12 +184,11 @@ def _cell(score, sd, fits=3):
 
 
 def test_a_difference_counts_only_beyond_two_standard_errors():
-    cell = _cell
     se = np.hypot(3 / np.sqrt(3), 4 / np.sqrt(3))                     # 2.89: two of them are 5.77
-    assert experiments.tables.beyond_noise(cell(15.8, 3), cell(10.0, 4))
-    assert not experiments.tables.beyond_noise(cell(15.7, 3), cell(10.0, 4)) and 2 * se > 5.7
-    assert not experiments.tables.beyond_noise(cell(10.0, 4), cell(15.8, 3))      # one-sided
-    assert experiments.tables.beyond_noise(cell(15.0, 3, fits=12), cell(10.0, 4, fits=12))
+    assert experiments.tables.beyond_noise(_cell(15.8, 3), _cell(10.0, 4))
+    assert not experiments.tables.beyond_noise(_cell(15.7, 3), _cell(10.0, 4)) and 2 * se > 5.7
+    assert not experiments.tables.beyond_noise(_cell(10.0, 4), _cell(15.8, 3))      # one-sided
+    assert experiments.tables.beyond_noise(_cell(15.0, 3, fits=12), _cell(10.0, 4, fits=12))
 
 
 def test_a_bootstrap_resample_keeps_whole_episodes_and_is_seeded(store):
