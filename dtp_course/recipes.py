@@ -277,6 +277,29 @@ def recipes():
                             f"demonstrations, no DAPG policy; see data/cards/adroit.md for its success rate.",
                 reference_episodes=(50, 4),
             )
+        yield _pen_sac_recipe()
+
+    def _pen_sac_recipe():
+        """dtp/pen/expert-v1: the pen's SAC actor (the scripted pen controller only holds the pen)."""
+        from .demonstrators import sac_datasets
+        from .envs.adroit import PEN_ENV_ID
+
+        return DatasetRecipe(
+            dataset_id="dtp/pen/expert-v1",
+            env_id=PEN_ENV_ID,
+            make_expert=partial(sac_datasets.SACActor, "pen", "expert", sample=False),
+            make_behaviour=lambda space: sac_datasets.SACActor("pen", "expert"),
+            n_episodes=2000,        # 200k steps, as the other Adroit sets (D4RL: 5000 episodes)
+            quick_episodes=4,
+            seed=140_000,
+            description=f"{PEN_ENV_ID}, expert: 100-step episodes of a SAC actor trained here "
+                        "(data/demonstrators/pen-sac.json: chosen by its success rate, which the card gives), "
+                        "actions sampled from its Gaussian as SAC acts. Expert reference: the same actor without "
+                        "sampling noise. Not D4RL's data: no human demonstrations, no DAPG policy; see "
+                        "data/cards/adroit.md.",
+            reference_episodes=(50, 4),
+            requires=sac_datasets.required_files("pen"),
+        )
 
 
     _KITCHEN_KINDS = {

@@ -121,9 +121,9 @@ def test_demonstrator_is_reproducible(task, demonstrator_actions):
     assert runs[0].shape == (30, gym.make(env_id).action_space.shape[0]) and np.abs(runs[0]).max() <= 1
 
 
-@pytest.mark.parametrize("task", ["door", "pen"])
-def test_quick_dataset_has_d4rl_episode_lengths_and_is_deterministic(store, tmp_path, monkeypatch, task):
-    dataset = load_dataset(f"dtp/{task}/expert-v0", progress=False)
+@pytest.mark.parametrize("task, version", [("door", 0), ("pen", 0), ("pen", 1)])
+def test_quick_dataset_has_d4rl_episode_lengths_and_is_deterministic(store, tmp_path, monkeypatch, task, version):
+    dataset = load_dataset(f"dtp/{task}/expert-v{version}", progress=False)
     env_id, steps, _ = adroit.TASKS[task]
     assert dataset.env_id == env_id
     assert np.all(np.diff(np.flatnonzero(np.r_[dataset.episode_starts, True])) == steps)
@@ -131,6 +131,23 @@ def test_quick_dataset_has_d4rl_episode_lengths_and_is_deterministic(store, tmp_
     assert np.isfinite([dataset.ref_min_score, dataset.ref_max_score]).all()
 
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "again"))
-    again = load_dataset(f"dtp/{task}/expert-v0", progress=False)
+    again = load_dataset(f"dtp/{task}/expert-v{version}", progress=False)
     np.testing.assert_array_equal(dataset.actions, again.actions)
     np.testing.assert_array_equal(dataset.observations, again.observations)
+
+
+def test_pen_v1_is_the_sac_actors_own_samples(store):
+    """dtp/pen/expert-v1: actions drawn from the exported actor's Gaussian, the reference its noise-free mean."""
+    from dtp_course.demonstrators.sac import load_actor, numpy_actor_action
+    from dtp_course.demonstrators.sac_datasets import SACActor, required_files
+    from dtp_course.errors import DTPError
+
+    dataset = load_dataset("dtp/pen/expert-v1", progress=False)
+    actor = load_actor(required_files("pen")[0], prefix="expert/")
+    means = np.array([numpy_actor_action(actor, o) for o in dataset.observations[:50]])
+    gaps = np.abs(dataset.actions[:50] - means)
+    assert np.abs(dataset.actions).max() <= 1 and gaps.max() > 1e-3       # sampled, not the mean
+    assert np.median(gaps) < 0.5                                            # but around it
+    assert [path.name for path in required_files("pen")] == ["pen-sac.npz", "pen-sac.json"]   # no replay prefix
+    with pytest.raises(DTPError, match="expert actor only"):
+        SACActor("pen", "medium")

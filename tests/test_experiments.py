@@ -315,7 +315,9 @@ def test_domain_protocol_grids_choose_on_validation_then_test_three_fits(name, t
     with pytest.raises(DTPError, match=f"{name}-validation"):
         test([0, 1, 2])
     cells = validation()
-    assert {c["block"] for c in cells} == {"validation"} and not any("pen" in c["dataset_id"] for c in cells)
+    assert {c["block"] for c in cells} == {"validation"} and "dtp/pen/expert-v0" not in {c["dataset_id"] for c in cells}
+    if name == "adroit":   # the pen's set that means something: its SAC actor's (pen-v0's controller only holds it)
+        assert "dtp/pen/expert-v1" in {c["dataset_id"] for c in cells}
     rwdtp = [c for c in cells if c["algorithm"] == "rwdtp"]
     assert all(cell_settings(c)["gamma"] == 1.0 for c in rwdtp) or name == "maze2d"
     if name == "adroit":

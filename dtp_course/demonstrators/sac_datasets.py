@@ -15,6 +15,9 @@ without noise (``tanh(mean)``). The files, written by :func:`.sac_robots.export`
 * ``data/demonstrators/<robot>-sac.npz``: the expert and medium actors (a few hundred kB);
 * ``data/demonstrators/<robot>-sac.json``: their steps and returns;
 * ``data/demonstrators/<robot>-sac-replay.npz``: the replay prefix (compressed; its size is in the JSON file).
+
+The Adroit pen (:data:`HANDS`) has an expert actor only (:func:`.sac_robots.export_pen`, chosen by its success
+rate): ``dtp/pen/expert-v1`` is its own Gaussian samples, made by the store like the other Adroit sets.
 """
 
 import json
@@ -24,24 +27,25 @@ import numpy as np
 from ..config import REPO_ROOT, pick
 from ..errors import DTPError
 
-__all__ = ["SACActor", "make_episodes", "summary", "required_files", "DATA_STEPS", "QUICK_DATA_STEPS"]
+__all__ = ["SACActor", "make_episodes", "summary", "required_files", "DATA_STEPS", "QUICK_DATA_STEPS", "HANDS"]
 
 DEMONSTRATORS = REPO_ROOT / "data" / "demonstrators"
 DATA_STEPS = 1_000_000        # medium and expert, as D4RL
 QUICK_DATA_STEPS = 20_000     # each of medium, expert and medium-replay in quick mode (replay: its first steps)
 ROBOTS = ("hopper", "halfcheetah", "walker2d")
+HANDS = ("pen",)              # an expert actor only: no medium actor, no replay prefix
 
 
 def _paths(robot):
-    if robot not in ROBOTS:
-        raise DTPError(f"no SAC run for {robot!r}: use one of {', '.join(ROBOTS)}")
+    if robot not in ROBOTS + HANDS:
+        raise DTPError(f"no SAC run for {robot!r}: use one of {', '.join(ROBOTS + HANDS)}")
     prefix = DEMONSTRATORS / f"{robot}-sac"
     return prefix.with_suffix(".npz"), prefix.with_suffix(".json"), DEMONSTRATORS / f"{robot}-sac-replay.npz"
 
 
 def required_files(robot):
-    """The committed files ``dtp/<robot>/*-v1`` are made from: actors, summary, replay prefix."""
-    return _paths(robot)
+    """The committed files ``dtp/<robot>/*-v1`` are made from: actors, summary, replay prefix (the pen: no replay)."""
+    return _paths(robot) if robot in ROBOTS else _paths(robot)[:2]
 
 
 def summary(robot):
@@ -58,8 +62,8 @@ class SACActor:
 
     Parameters
     ----------
-    robot : str
-    level : "expert" or "medium"
+    robot : one of ``ROBOTS`` or ``HANDS``
+    level : "expert" or "medium" (the pen: "expert" only)
     sample : bool
         True: SAC's own sampled actions, the noise from the generator ``start_episode`` hands it (the data);
         False: the deterministic ``tanh(mean)`` (the reference score).
@@ -68,6 +72,8 @@ class SACActor:
     def __init__(self, robot, level, sample=True):
         if level not in ("expert", "medium"):
             raise DTPError(f"level must be 'expert' or 'medium' (got {level!r})")
+        if robot in HANDS and level != "expert":
+            raise DTPError(f"the {robot} run exports an expert actor only (got level {level!r})")
         self.robot, self.level, self.sample = robot, level, sample
         self._actor, self._rng = None, None
         self.__name__ = f"SAC {level} ({robot}){'' if sample else ', noise-free'}"

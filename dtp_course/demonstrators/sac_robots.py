@@ -448,16 +448,25 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
 
 
 PEN_SUCCESS_BAR = 0.5   # the pen demonstrator must turn the pen to the goal in at least half of the episodes
+PEN_TEST_SEED = 9_000_000   # env seeds of the pen's reported success, disjoint from CARD_SEED's choosing block
+# (6M-8M: blocks looked at while the export rule was being set, data/cards/adroit.md)
+PEN_TEST_EPISODES = 200
 
 
-def export_pen(candidates=5, episodes=50, destination=None):
+def export_pen(candidates=8, episodes=200, test_episodes=PEN_TEST_EPISODES, destination=None):
     """Choose the pen run's expert actor by its success rate and write it beside the locomotion demonstrators.
 
-    Of the ``candidates`` saved actors with the best training-time evaluations, the one that turns the pen to the
-    goal most often over ``episodes`` noise-free episodes (:func:`pen_success`, env seeds ``CARD_SEED + i``; ties
-    go to the higher return). Writes, each atomically, ``pen-sac.npz`` (the actor, under ``expert/``) and
-    ``pen-sac.json`` (its step, success rate and return, every candidate's, and whether it reaches
-    :data:`PEN_SUCCESS_BAR`) into ``destination`` (default ``data/demonstrators/``). Returns the summary.
+    Chosen and reported on two disjoint blocks of env seeds, as the grids are: of the ``candidates`` saved actors
+    with the best training-time evaluations, the one that turns the pen to the goal most often over ``episodes``
+    noise-free episodes of the choosing block (:func:`pen_success`, env seeds ``CARD_SEED + i``; ties go to the
+    higher return) is exported, and its success is then measured on ``test_episodes`` episodes of the test block
+    (env seeds ``PEN_TEST_SEED + i``), which nothing chose on. The best of several candidates on one block
+    overstates that block's rate: the reported rate and ``bar_met`` (against :data:`PEN_SUCCESS_BAR`) are the test
+    block's.
+
+    Writes, each atomically, ``pen-sac.npz`` (the actor, under ``expert/``) and ``pen-sac.json`` (its step, both
+    blocks' success rates and returns, every candidate's choosing-block numbers) into ``destination`` (default
+    ``data/demonstrators/``). Returns the summary.
     """
     from .sac import _atomic_savez, load_actor
 
@@ -471,23 +480,28 @@ def export_pen(candidates=5, episodes=50, destination=None):
     scored = {row["step"]: pen_success(folder / "actors" / f"step_{row['step']:07d}.npz", episodes=episodes)
               for row in sorted(rows, key=lambda r: -r["eval"])[:candidates]}
     step = max(scored, key=lambda s: (scored[s]["success_rate"], scored[s]["return_mean"]))
-    actor = load_actor(folder / "actors" / f"step_{step:07d}.npz")
+    actor_file = folder / "actors" / f"step_{step:07d}.npz"
+    tested = pen_success(actor_file, episodes=test_episodes, seed=PEN_TEST_SEED)
+    actor = load_actor(actor_file)
     destination = Path(destination) if destination is not None else DEMONSTRATORS
     prefix = destination / "pen-sac"
     _atomic_savez(prefix.with_suffix(".npz"), **{f"expert/{i}/{key}": layer[key] for i, layer in enumerate(actor)
                                                  for key in ("w", "b")})
-    best = scored[step]
+    chosen = scored[step]
     summary = {"robot": "pen", "env_id": spec.env_id, "method": "SAC", "seed": spec.seed,
                "config": asdict(spec.config),
-               "evaluation": {"episodes": episodes, "first_env_seed": CARD_SEED,
-                              "noise": "none (tanh of the mean action)",
-                              "success": "info['success'] held for 20 steps (D4RL's pen rule)"},
-               "expert": {"step": step, "success_rate": best["success_rate"],
-                          "return_mean": round(best["return_mean"], 1),
+               "evaluation": {"noise": "none (tanh of the mean action)",
+                              "success": "info['success'] held for 20 steps (D4RL's pen rule)",
+                              "choosing_block": {"episodes": episodes, "first_env_seed": CARD_SEED},
+                              "test_block": {"episodes": test_episodes, "first_env_seed": PEN_TEST_SEED}},
+               "expert": {"step": step, "success_rate": tested["success_rate"],
+                          "return_mean": round(tested["return_mean"], 1),
+                          "choosing_block": {"success_rate": chosen["success_rate"],
+                                             "return_mean": round(chosen["return_mean"], 1)},
                           "candidates": {str(s): {"success_rate": v["success_rate"],
                                                   "return_mean": round(v["return_mean"], 1)}
                                          for s, v in scored.items()}},
-               "success_bar": PEN_SUCCESS_BAR, "bar_met": bool(best["success_rate"] >= PEN_SUCCESS_BAR),
+               "success_bar": PEN_SUCCESS_BAR, "bar_met": bool(tested["success_rate"] >= PEN_SUCCESS_BAR),
                "trained_steps": max(r["step"] for r in rows)}
     with atomic_target(prefix.with_suffix(".json")) as tmp:
         tmp.write_text(json.dumps(summary, indent=2) + "\n")

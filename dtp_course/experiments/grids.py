@@ -325,14 +325,17 @@ def return_conditioning_cells(seeds=(0, 1, 2)):
     return cells
 
 
-# Adroit: RWDTP's K = 50 and p in {0, 1, 4}; RCDTP's K = 300 (S.ADROIT). Pen is left out: our pen demonstrator
-# does not solve the task (data/cards/adroit.md).
+# Adroit: RWDTP's K = 50 and p in {0, 1, 4}; RCDTP's K = 300 (S.ADROIT). The pen's set is v1, from its SAC actor
+# (pen-v0's scripted controller only holds the pen; data/cards/adroit.md).
+ADROIT_PROTOCOL_IDS = ("dtp/door/expert-v0", "dtp/hammer/expert-v0", "dtp/relocate/expert-v0", "dtp/pen/expert-v1")
+
+
 def _adroit_base(dataset_id, algorithm):
     return dict(S.ADROIT.rcdtp) if algorithm == "rcdtp" else {"gamma": 1.0, "n_estimators": S.ADROIT.rwdtp["n_estimators"]}
 
 
 adroit_validation_cells, adroit_test_cells = _protocol_grids(
-    "adroit", lambda: [f"dtp/{task}/expert-v0" for task in ADROIT_TASKS if task != "pen"], _adroit_base,
+    "adroit", lambda: list(ADROIT_PROTOCOL_IDS), _adroit_base,
     ({"p": 0.0}, {"p": 1.0}, {"p": 4.0}))
 
 

@@ -143,7 +143,7 @@ def kitchen_with_paper(frame):
 def adroit_with_paper(frame):
     """:func:`summarize` of an Adroit CSV with the paper's score (D4RL data) beside ours."""
     table = summarize(frame)
-    table["task"] = table["dataset_id"].str.extract(r"dtp/([a-z]+)/expert-v0", expand=False)
+    table["task"] = table["dataset_id"].str.extract(r"dtp/([a-z]+)/expert-v\d+", expand=False)
     table = with_paper(table, lambda row: paper.tree_score(paper.ADROIT.get(row["task"]), row["algorithm"]),
                        order=lambda row: (_index(ADROIT_TASKS, row["task"]), row["algorithm"] != "rwdtp"))
     return table[["task", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
