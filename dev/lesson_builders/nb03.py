@@ -8,8 +8,8 @@ md(r"""
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb) ([02](02_mujoco_locomotion.ipynb) helps).
 **Run time:** about 4 minutes in full mode on a 2-core CPU with the datasets on disk (one RWDTP fit on the door
 data, 10 live test episodes and a few rendered frames; the tables of Section 4 are read from
-`results/adroit_validation.csv` and `results/adroit_test.csv`); making the three datasets on first use adds
-about 8 minutes; quick mode about a minute. The last cell prints this run's. **Next:**
+`results/adroit_validation.csv` and `results/adroit_test.csv`); making the four datasets on first use adds
+about 10 minutes; quick mode about a minute. The last cell prints this run's. **Next:**
 [04 · Franka Kitchen](04_franka_kitchen.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
 
@@ -20,7 +20,7 @@ about 8 minutes; quick mode about a minute. The last cell prints this run's. **N
   grasp phases;
 - how RWDTP and RCDTP are chosen on validation episodes and reported on a test block, with three fits per cell,
   on D4RL-style *expert* data made by those controllers;
-- why the paper's fourth task, the pen, is not in our table.
+- why the pen, the paper's fourth task, needs a *learned* demonstrator, and what trees make of its data.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -51,7 +51,11 @@ from dtp_course.experiments import paper
 from dtp_course.experiments.grid import BLOCKS
 from dtp_course.experiments.tables import summarize_fits
 
-TASKS = ("door", "hammer", "relocate")       # the pen: Section 5
+TASKS = ("door", "hammer", "relocate", "pen")
+# door, hammer and relocate: scripted demonstrators (Section 1); the pen: a SAC actor trained here (Section 5)
+DATASET_IDS = {"door": "dtp/door/expert-v0", "hammer": "dtp/hammer/expert-v0",
+               "relocate": "dtp/relocate/expert-v0", "pen": "dtp/pen/expert-v1"}
+PEN = json.loads((REPO_ROOT / "data" / "demonstrators" / "pen-sac.json").read_text())
 RESULTS = REPO_ROOT / "results"
 TEST_SEED = BLOCKS["test"][0]                 # first env seed of the test block
 LIVE_EPISODES = pick(10, 2)
@@ -117,7 +121,8 @@ Each task's demonstrator is a small state machine over these two tools:
 
 The table is the committed measurement, 50 seeded episodes per task without action noise; success is the env's
 `info["success"]` held for 25 steps (pen 20), as in DAPG/D4RL. `python -m dtp_course.demonstrators.adroit`
-rewrites it.
+rewrites it. The pen's scripted controller only holds the pen still (its row): turning a pen in the fingers is
+not a phase machine one writes down, so the pen's data come from a learned policy (Section 5).
 """),
 code(r"""
 demonstrators = pd.read_csv(RESULTS / "adroit_demonstrators.csv")
@@ -154,14 +159,15 @@ md(r"""
 
 D4RL's Adroit *expert* sets are rollouts of DAPG policies (RL fine-tuned from 25 human demonstrations), 5000
 episodes each. Ours are rollouts of the scripted controllers above with Gaussian action noise (std 0.02),
-200-step episodes, 1000 per task in full mode (200k steps; 4 in quick mode). The reference scores are measured as
-D4RL's were: a uniformly random policy (0) and the demonstrator without noise (100). On our scale 100 means "as
-good as our demonstrator"; D4RL's scale (100 = DAPG's expert) is the paper's.
+200-step episodes, 1000 per task in full mode (200k steps; 4 in quick mode). The pen's, `dtp/pen/expert-v1`, are
+2000 episodes of 100 steps of the SAC actor of Section 5, each action a sample of its own Gaussian, as SAC acts.
+The reference scores are measured as D4RL's were: a uniformly random policy (0) and the demonstrator without noise
+(100). On our scale 100 means "as good as our demonstrator"; D4RL's scale (100 = DAPG's expert) is the paper's.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 start = time.perf_counter()
-datasets = {task: load_dataset(f"dtp/{task}/expert-v0", progress=False) for task in TASKS}
+datasets = {task: load_dataset(DATASET_IDS[task], progress=False) for task in TASKS}
 print(f"loaded (made if missing) in {time.perf_counter() - start:.0f} s")
 pd.DataFrame([{"dataset": d.dataset_id, "episodes": d.n_episodes, "steps": len(d),
                "obs dim": d.observations.shape[1], "act dim": d.actions.shape[1],
@@ -262,7 +268,7 @@ for i, algorithm in enumerate(algorithms):
            capsize=3, label=algorithm.upper())
 ax.axhline(100, color="grey", lw=0.8, ls="--")
 ax.set(xticks=range(len(TASKS)), xticklabels=TASKS, ylabel="normalized score (our scale)",
-       title="Test block, 3 fits per bar; error bars: std over fits; dashed: our demonstrator")
+       title="Test block, 3 fits per bar; error bars: std over fits; dashed: our demonstrator (pen: SAC actor)")
 ax.legend()
 fig.tight_layout()
 """),
@@ -281,12 +287,13 @@ md(r"""
 **Reading the table.** Our 100 is our scripted demonstrator; D4RL's 100 is DAPG's expert, and the paper's
 numbers are on that scale. `score_d4rl` puts our policies on it with D4RL's published references. Where our
 demonstrator is slower than DAPG's (it opens the door late, after pressing the latch and going round the door),
-it is worth less than 100 there. Our demonstrators on D4RL's scale, from their mean returns in Section 1:
+it is worth less than 100 there. Our demonstrators on D4RL's scale, from their mean returns in Section 1 (the
+pen: the SAC actor's, Section 5):
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-demo = demonstrators.set_index("task").loc[list(TASKS)]
-display(Markdown(", ".join(f"{task} **{paper.d4rl_score(f'dtp/{task}/expert-v0', [demo.loc[task, 'mean_return']])[0]:.1f}**"
+demo_return = {**demonstrators.set_index("task")["mean_return"], "pen": PEN["expert"]["return_mean"]}
+display(Markdown(", ".join(f"{task} **{paper.d4rl_score(DATASET_IDS[task], [demo_return[task]])[0]:.1f}**"
                            for task in TASKS) + " (D4RL scale; 100 = DAPG's expert)."))
 """),
 md(r"""
@@ -295,24 +302,57 @@ controller". Two of the paper's claims can be checked on our data: do the trees 
 expert data (how close is `score` to 100 on each task?), and does weighting by return ($p > 0$) help on data
 that are nearly all good (compare RWDTP with DTP-BC, and Section 3's choice)?
 
-## 5 · Why there is no pen row
+## 5 · The pen: a learned demonstrator
 
-The paper's fourth Adroit task turns a pen in the hand to a random goal orientation. Our scripted pen controller
-only holds the pen still: it never turns it to the goal (the pen row of the demonstrator table in Section 1 gives
-its success rate). Data
-from a demonstrator that does not do the task cannot test whether trees can learn it, so the pen is left out of
-the protocol grids rather than reported as a score that means "holds as still as the demonstrator". A learned pen
-demonstrator (for example SAC on `AdroitHandPen-v1`, as the course's locomotion data use) is an open exercise.
+The paper's fourth Adroit task turns a pen in the hand to a random goal orientation. Our scripted controller only
+holds the pen (Section 1's table: no success), and data from a demonstrator that does not do the task cannot test
+whether trees can learn it. So the pen's demonstrator is learned: soft actor-critic (SAC, the algorithm behind
+D4RL's locomotion data, `dtp-course demonstrators train pen`) on the 100-step pen episodes and their dense reward,
+one gradient step per env step. Its learning curve (mean return of 10 noise-free episodes every 10k steps):
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+curve = pd.read_csv(REPO_ROOT / "data" / "demonstrators" / "pen-sac-curve.csv")
+fig, ax = plt.subplots(figsize=(7, 3))
+ax.plot(curve["step"] / 1e3, curve["eval_return_mean"], lw=1)
+ax.axvline(PEN["expert"]["step"] / 1e3, color="C1", ls="--", lw=1, label="exported actor")
+ax.axhline(paper.D4RL_REFERENCES["pen"][1], color="grey", ls=":", lw=1, label="D4RL's expert reference return")
+ax.set(xlabel="env steps (thousands)", ylabel="return, 10 episodes", title="SAC on the pen (seed 0)")
+ax.legend(fontsize=8)
+fig.tight_layout()
+"""),
+md(r"""
+The return is noisy from one evaluation to the next, and a return is not a success: the task counts an episode
+as solved when the pen stays at the goal orientation for 20 steps. So the actor was chosen as the grids choose
+settings: of the 8 saved actors with the best training evaluations, the one with the highest success rate over
+200 episodes of one block of env seeds, reported on 200 episodes of another block that nothing chose on (the best
+of 8 on one block flatters that block):
+"""),
+code(r"""
+candidates = pd.DataFrame(PEN["expert"]["candidates"]).T.rename_axis("env steps")
+print(candidates.sort_index())
+expert = PEN["expert"]
+display(Markdown(
+    f"Chosen: the actor at **{expert['step'] // 1000}k** steps, success **{expert['choosing_block']['success_rate']:.0%}** on "
+    f"the choosing block and **{expert['success_rate']:.0%}** of the {PEN['evaluation']['test_block']['episodes']} "
+    f"test-block episodes (return {expert['return_mean']:.0f}; D4RL's expert reference is "
+    f"{paper.D4RL_REFERENCES['pen'][1]:.0f})."))
+"""),
+md(r"""
+An expert that turns the pen about half the time: weaker than DAPG's, but doing the task. Its data are what the
+pen row of Section 4 is fitted on. On expert data the trees can only imitate; what the pen row asks is whether
+trees imitate a dexterous, learned policy (24 actions, a pen that slips out of reach of the data's states) as
+well as they imitate the scripted arm-and-grasp controllers.
 
 ## How our demonstrations differ from D4RL's
 
 | | D4RL `*-expert-v1` | `dtp/*/expert-v0` (here) |
 |---|---|---|
 | demonstrator | DAPG policy: RL fine-tuned from 25 human teleoperated demonstrations | scripted: palm IK + grasp phases, in `dtp_course/demonstrators/adroit.py`; nothing human, nothing trained |
-| solves the task | yes (reference 100 = that expert) | door, hammer and relocate yes (table in Section 1); pen no |
-| action noise | the policy's own Gaussian | Gaussian, std 0.02 |
-| episodes | 5000 | 1000 in full mode, 4 in quick mode |
-| lengths | 200 (pen 100) | 200 |
+| solves the task | yes (reference 100 = that expert) | door, hammer and relocate yes (table in Section 1); pen: a SAC actor trained here, about half the episodes (Section 5) |
+| action noise | the policy's own Gaussian | Gaussian, std 0.02 (pen: the SAC actor's own Gaussian) |
+| episodes | 5000 | 1000 in full mode (pen 2000), 4 in quick mode |
+| lengths | 200 (pen 100) | 200 (pen 100) |
 | env | mujoco-py Adroit v0 | gymnasium-robotics `AdroitHand*-v1`, MuJoCo 3 |
 
 A scripted demonstrator is far more regular than DAPG's: the same phases in the same order every episode, so its
@@ -412,7 +452,8 @@ not narrow the uncertainty, more (or other) data would.
    scripted controller?
 2. Why can a tree policy fitted to a demonstrator's data not be expected to beat it, and when could it?
 3. Why is a score of 100 on our scale not comparable with the paper's 100?
-4. What would a pen demonstrator need to do for a pen row to mean something?
+4. The pen's expert succeeds in about half of its episodes. Could a tree policy fitted to its data succeed more
+   often? What in RWDTP's weights could make that possible, and what in expert data makes it hard?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
