@@ -120,9 +120,10 @@ md(r"""
 
 Three failures recur across the course, each a property of the data:
 
-1. **The data never show the behaviour.** Our scripted Adroit pen demonstrator only holds the pen, so the pen is
-   left out of the Adroit grid ([lesson 03](03_adroit.ipynb)); no weighting can find a skill that is not in
-   the data.
+1. **The data never show the behaviour.** Our scripted Adroit pen demonstrator only holds the pen; trees on its
+   data could only hold it too, because no weighting can find a skill that is not in the data. The pen row
+   below is therefore fitted on the data of a SAC actor that turns the pen in about half of its episodes
+   ([lesson 03](03_adroit.ipynb), Section 5).
 2. **The state does not say what comes next.** When kitchen *mixed* demonstrations do their subtasks in a random
    order, the same state leads to different parts in the data, and the observation does not tell which one is
    due. Done in a fixed order, the same kind of data chain ([lesson 04](04_franka_kitchen.ipynb), Section 6;
