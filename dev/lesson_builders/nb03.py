@@ -49,7 +49,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import adroit
 from dtp_course.experiments import paper
 from dtp_course.experiments.grid import BLOCKS
-from dtp_course.experiments.tables import summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 
 TASKS = ("door", "hammer", "relocate", "pen")
 # door, hammer and relocate: scripted demonstrators (Section 1); the pen: a SAC actor trained here (Section 5)
@@ -69,7 +69,8 @@ the force
 
 $$F = g\,u + b\,q .$$
 
-The hand's servos have $g = 1,\ b = -1$: they come to rest at $q = u$. The arm's have $g = 500,\ b = -200$, so
+The hand's servos have $-g/b = 1$ (fingers $g = 1,\ b = -1$; the wrist's ten times stiffer): they come to rest
+at $q = u$. The arm's have $g = 500,\ b = -200$, so
 **the arm rests at $q = 2.5\,u$**, and only without load: gravity pulls on the arm's vertical slide, and its
 servo (stiffness $-b$ = 200 N/m) sags under it (the cell prints by how much). `HandKinematics.to_action` inverts
 the servo law and adds the gravity forces (`mujoco.mj_rne` at zero velocity) as feed-forward:
@@ -119,7 +120,7 @@ Each task's demonstrator is a small state machine over these two tools:
 - **hammer**: grasp the handle near the head, lift, then steer the head's flat face (computed from the observed
   hammer pose) to just in front of the nail on its axis, then through it.
 
-The table is the committed measurement, 50 seeded episodes per task without action noise; success is the env's
+The table is the measured one, 50 seeded episodes per task without action noise; success is the env's
 `info["success"]` held for 25 steps (pen 20), as in DAPG/D4RL. `python -m dtp_course.demonstrators.adroit`
 rewrites it. The pen's scripted controller only holds the pen still (its row): turning a pen in the fingers is
 not a phase machine one writes down, so the pen's data come from a learned policy (Section 5).
@@ -142,16 +143,17 @@ def demonstrator_frames(task, seed=3, n_frames=5):
             frames.append((t, env.render()))
         observation, reward, terminated, truncated, info = env.step(demonstrator(observation))
         successes += info["success"]
+    steps = env.spec.max_episode_steps
     env.close()
-    return frames, successes
+    return frames, successes, steps
 
-frames, successes = demonstrator_frames("relocate")
+frames, successes, steps = demonstrator_frames("relocate")
 fig, axes = plt.subplots(1, len(frames), figsize=(2 * len(frames), 2.3))
 for ax, (t, frame) in zip(axes, frames):
     ax.imshow(frame)
     ax.set_xticks([]), ax.set_yticks([])
     ax.set_title(f"step {t}", fontsize=9)
-fig.suptitle(f"Scripted relocate demonstrator (env seed 3): ball within 10 cm of the target on {successes} of 200 steps")
+fig.suptitle(f"Scripted relocate demonstrator (env seed 3): ball within 10 cm of the target on {successes} of {steps} steps")
 fig.tight_layout()
 """),
 md(r"""
@@ -181,9 +183,11 @@ RWDTP weights each sample by its scaled return to the power $p$, $w_n = \tilde R
 sample the same (DTP-BC, behaviour cloning with trees). `dtp-course reproduce adroit-validation` tried
 $p \in \{0, 1, 4\}$ for RWDTP (the paper's K = 50 trees of depth 11, $\gamma = 1$) and four start-target rules
 for RCDTP (K = 300, depth 6), each read from the data's episode returns alone, on 20 validation episodes per
-cell. The highest validation score chose:
+cell.
 
 **Think first:** expert data hold few bad episodes to down-weight. Which $p$ do you expect to win?
+
+The validation scores, and what the highest of them chose:
 """),
 code(r"""
 validation = pd.read_csv(RESULTS / "adroit_validation.csv")
@@ -191,7 +195,8 @@ validation["task"] = validation["dataset_id"].str.split("/").str[1]
 validation["candidate"] = np.where(validation["algorithm"] == "rwdtp",
                                    "p = " + validation["settings"].map(lambda s: str(json.loads(s).get("p"))),
                                    "target " + validation["target"].astype(str))
-print(validation.pivot_table(index=["algorithm", "candidate"], columns="task", values="score").round(1))
+assert set(validation["task"]) == set(TASKS), "run `dtp-course reproduce adroit-validation` to the end first"
+display(validation.pivot_table(index=["algorithm", "candidate"], columns="task", values="score").round(1))
 best = validation.loc[validation.groupby(["dataset_id", "algorithm"])["score"].idxmax()]
 chosen = {(row.task, row.algorithm): row.candidate for row in best.itertuples()}
 chosen
@@ -254,6 +259,8 @@ code(r"""
 test = pd.read_csv(RESULTS / "adroit_test.csv")
 table = summarize_fits(test)
 table["task"] = table["dataset_id"].str.split("/").str[1]
+assert len(table) == 3 * len(TASKS) and (table["fits"] == 3).all(), "run `dtp-course reproduce adroit-test` to the end first"
+table["setting"] = [chosen.get((t, a), "p = 0.0") for t, a in zip(table["task"], table["algorithm"])]
 table["paper (D4RL scale)"] = [paper.tree_score(paper.ADROIT.get(t), a) for t, a in zip(table["task"], table["algorithm"])]
 table = table.drop(columns="dataset_id").set_index(["task", "algorithm"])
 table
@@ -300,7 +307,22 @@ md(r"""
 So compare the paper's numbers with `score_d4rl`, and read `score` as "how well the trees imitate our
 controller". Two of the paper's claims can be checked on our data: do the trees match their demonstrator on
 expert data (how close is `score` to 100 on each task?), and does weighting by return ($p > 0$) help on data
-that are nearly all good (compare RWDTP with DTP-BC, and Section 3's choice)?
+that are nearly all good? Where validation chose $p = 0$, RWDTP *is* DTP-BC (the same fits, the same rows), so
+only the tasks where it chose $p > 0$ can answer the second:
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+weighted = [task for task in TASKS if chosen[(task, "rwdtp")] != "p = 0.0"]
+lines = [f"- **{task}** ({chosen[(task, 'rwdtp')]}): RWDTP {table.loc[(task, 'rwdtp'), 'score']:.1f} against DTP-BC "
+         f"{table.loc[(task, 'dtp-bc'), 'score']:.1f}, "
+         + ("above it beyond the noise" if beyond_noise(table.loc[(task, "rwdtp")], table.loc[(task, "dtp-bc")])
+            else "below it beyond the noise" if beyond_noise(table.loc[(task, "dtp-bc")], table.loc[(task, "rwdtp")])
+            else "within the noise (two standard errors of the difference)")
+         for task in weighted]
+display(Markdown("\n".join(lines) if lines else "Validation chose $p = 0$ on every task: on these data, weighting "
+                 "by return did not beat plain behaviour cloning on the validation block."))
+"""),
+md(r"""
 
 ## 5 · The pen: a learned demonstrator
 
@@ -324,22 +346,25 @@ fig.tight_layout()
 md(r"""
 The return is noisy from one evaluation to the next, and a return is not a success: the task counts an episode
 as solved when the pen stays at the goal orientation for 20 steps. So the actor was chosen as the grids choose
-settings: of the 8 saved actors with the best training evaluations, the one with the highest success rate over
-200 episodes of one block of env seeds, reported on 200 episodes of another block that nothing chose on (the best
-of 8 on one block flatters that block):
+settings: of the saved actors with the best training evaluations, the one with the highest success rate over
+one block of env seeds, reported on another block that nothing chose on (the best of several on one block
+flatters that block):
 """),
 code(r"""
-candidates = pd.DataFrame(PEN["expert"]["candidates"]).T.rename_axis("env steps")
-print(candidates.sort_index())
+candidates = (pd.DataFrame(PEN["expert"]["candidates"]).T.rename_axis("env steps")
+              .rename(columns={"success_rate": "success (choosing block)", "return_mean": "return (choosing block)"}))
+display(candidates.sort_index())
 expert = PEN["expert"]
 display(Markdown(
-    f"Chosen: the actor at **{expert['step'] // 1000}k** steps, success **{expert['choosing_block']['success_rate']:.0%}** on "
+    f"{len(candidates)} candidates, {PEN['evaluation']['choosing_block']['episodes']} episodes each on the choosing "
+    f"block. Chosen: the actor at **{expert['step'] // 1000}k** steps, success **{expert['choosing_block']['success_rate']:.0%}** on "
     f"the choosing block and **{expert['success_rate']:.0%}** of the {PEN['evaluation']['test_block']['episodes']} "
     f"test-block episodes (return {expert['return_mean']:.0f}; D4RL's expert reference is "
     f"{paper.D4RL_REFERENCES['pen'][1]:.0f})."))
 """),
 md(r"""
-An expert that turns the pen about half the time: weaker than DAPG's, but doing the task. Its data are what the
+An expert that turns the pen in a fraction of its episodes (the rate above): weaker than DAPG's, but doing the
+task. Its data are what the
 pen row of Section 4 is fitted on. On expert data the trees can only imitate; what the pen row asks is whether
 trees imitate a dexterous, learned policy (24 actions, a pen that slips out of reach of the data's states) as
 well as they imitate the scripted arm-and-grasp controllers.
@@ -349,7 +374,7 @@ well as they imitate the scripted arm-and-grasp controllers.
 | | D4RL `*-expert-v1` | `dtp/*/expert-v0` (here) |
 |---|---|---|
 | demonstrator | DAPG policy: RL fine-tuned from 25 human teleoperated demonstrations | scripted: palm IK + grasp phases, in `dtp_course/demonstrators/adroit.py`; nothing human, nothing trained |
-| solves the task | yes (reference 100 = that expert) | door, hammer and relocate yes (table in Section 1); pen: a SAC actor trained here, about half the episodes (Section 5) |
+| solves the task | yes (reference 100 = that expert) | door, hammer and relocate yes (table in Section 1); pen: a SAC actor trained here, part of the episodes (Section 5) |
 | action noise | the policy's own Gaussian | Gaussian, std 0.02 (pen: the SAC actor's own Gaussian) |
 | episodes | 5000 | 1000 in full mode (pen 2000), 4 in quick mode |
 | lengths | 200 (pen 100) | 200 (pen 100) |
@@ -374,7 +399,7 @@ where it does not. The card `data/cards/adroit.md` records how the controllers a
 ### Exercise 1 · Where does the arm rest?
 
 A servo with force $F = g\,u + b\,q$ comes to rest (no load) where $F = 0$. Write `rest_position(g, b, u)` and
-check it on the arm's servo ($g = 500$, $b = -200$) and the hand's ($g = 1$, $b = -1$).
+check it on the arm's servo ($g = 500$, $b = -200$) and a finger's ($g = 1$, $b = -1$).
 """),
 code(r"""
 def check_rest(function):
@@ -407,7 +432,7 @@ code(r"""
 def check_lstsq(step):
     assert step is not None, "set your_step first"
     expected = np.linalg.pinv(J) @ error
-    assert np.allclose(step, expected, atol=1e-6), "np.linalg.lstsq(J, error, rcond=None)[0]"
+    assert np.allclose(step, expected, atol=1e-6), "solve J dq = error in the least-squares sense (numpy.linalg)"
     print(f"correct: |plain| = {np.linalg.norm(step):.4f}, |damped| = {np.linalg.norm(dq):.4f} rad")
 """),
 code(r"""
@@ -452,8 +477,8 @@ not narrow the uncertainty, more (or other) data would.
    scripted controller?
 2. Why can a tree policy fitted to a demonstrator's data not be expected to beat it, and when could it?
 3. Why is a score of 100 on our scale not comparable with the paper's 100?
-4. The pen's expert succeeds in about half of its episodes. Could a tree policy fitted to its data succeed more
-   often? What in RWDTP's weights could make that possible, and what in expert data makes it hard?
+4. The pen's expert fails in many of its episodes (Section 5). Could a tree policy fitted to its data succeed
+   more often? What in RWDTP's weights could make that possible, and what in expert data makes it hard?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
