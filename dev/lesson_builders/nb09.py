@@ -42,7 +42,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import grids
 from dtp_course.experiments.grid import BLOCKS
 from dtp_course.experiments.settings import LOCOMOTION
-from dtp_course.experiments.tables import summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.returns import discounted_returns, return_weights
 
 SETTINGS = {**LOCOMOTION.tree("rwdtp"), "gamma": 1.0}       # p varies below
@@ -74,8 +74,16 @@ counts them: $n$ when all weights are equal, 1 when one sample carries all the w
 **Think first:** at $p = 4$, what fraction of walker2d medium-replay's samples do you expect to really count?
 """),
 code(r"""
-# NBVAL_IGNORE_OUTPUT
+# The key step in plain numpy: the return still ahead of every sample, scaled to [0, 1], to the power p
 R = discounted_returns(replay.rewards, replay.episode_starts, gamma=SETTINGS["gamma"])
+R_tilde = (R - R.min()) / (R.max() - R.min())
+w_plain = R_tilde ** 4.0
+assert np.allclose(w_plain, return_weights(R, 4.0)), "the library's weights are exactly these"
+print(f"{len(R):,} samples; weights at p = 4 from {w_plain.min():.3g} to {w_plain.max():.3g}, "
+      f"mean {w_plain.mean():.3f}")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
 powers = [0, 0.5, 1, 2, 3, 4, 5, 8]
 ess = [(w.sum() ** 2 / (w ** 2).sum()) / len(w) for w in (return_weights(R, p) for p in powers)]
 fig, ax = plt.subplots(figsize=(5, 3))
@@ -102,6 +110,7 @@ for p in (0.0, 1.0, 4.0):
     result = evaluate(policy, replay, episodes=LIVE_EPISODES, seed=TEST_SEED, progress=False)
     live.append({"p": p, "score": result.mean_score, "score_sem": result.score_sem, "fit seconds": policy.fit_time_})
 live = pd.DataFrame(live)
+print(f"one fit per p; score_sem: standard error over the {LIVE_EPISODES} test episodes (not over fits)")
 live.round(2)
 """),
 md(r"""
@@ -116,7 +125,10 @@ code(r"""
 sweep = pd.read_csv(REPO_ROOT / "results" / "p_sweep_test.csv")
 sweep["p"] = sweep["settings"].map(lambda s: json.loads(s)["p"])
 sweep["dataset"] = sweep["dataset_id"].str.extract(r"walker2d/([a-z-]+)-v1")[0]
+fixed = {k: v for k, v in json.loads(sweep["settings"].iloc[0]).items() if k not in ("p", "seed")}
+print("fixed settings of every point:", fixed)
 points = summarize_fits(sweep, by=("dataset", "p"))
+assert len(points) == 4 * 5 and (points["fits"] == 3).all(), "run `dtp-course reproduce p-sweep-test` to the end first"
 pivot = points.pivot(index="p", columns="dataset", values="score")[[k for k in grids.KINDS if k in set(points["dataset"])]]
 pivot.round(1)
 """),
@@ -135,11 +147,20 @@ fig.tight_layout()
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
+cell = points.set_index(["dataset", "p"])
+
 def gain(dataset):
     column = pivot[dataset]
-    return f"{dataset} {column.loc[0.0]:.1f} at p = 0 → {column.max():.1f} at p = {column.idxmax():g}"
+    best = column.idxmax()
+    if best == 0.0:
+        return f"- **{dataset}**: $p = 0$ scores highest ({column.loc[0.0]:.1f}); no $p > 0$ beats behaviour cloning"
+    verdict = ("beyond the noise" if beyond_noise(cell.loc[(dataset, best)], cell.loc[(dataset, 0.0)])
+               else "within the noise: two standard errors of the difference cover it")
+    return (f"- **{dataset}**: {column.loc[0.0]:.1f} at $p = 0$, {column.max():.1f} at the best $p = {best:g}$, "
+            f"{verdict}")
 
-display(Markdown("From behaviour cloning to the best $p$: " + "; ".join(gain(d) for d in pivot.columns) + "."))
+display(Markdown("From behaviour cloning to the best $p$ (the best of five means, so read it as an upper "
+                 "estimate):\n" + "\n".join(gain(d) for d in pivot.columns)))
 """),
 md(r"""
 ## 4 · Trees: how many, how deep?
@@ -153,7 +174,10 @@ code(r"""
 trees = pd.read_csv(REPO_ROOT / "results" / "trees_test.csv")
 settings = trees["settings"].map(json.loads)
 trees["K"], trees["D"] = settings.map(lambda s: s["n_estimators"]), settings.map(lambda s: s["max_depth"])
+print("fixed settings of every cell:", {k: v for k, v in settings.iloc[0].items()
+                                        if k not in ("n_estimators", "max_depth", "seed")})
 cells = summarize_fits(trees, by=("K", "D"))
+assert len(cells) == 16 and (cells["fits"] == 3).all(), "run `dtp-course reproduce trees-test` to the end first"
 fig, axes = plt.subplots(1, 2, figsize=(12, 3.5))
 for ax, value, label in ((axes[0], "score", "test score, mean of 3 fits"), (axes[1], "fit_seconds", "fit time (s)")):
     grid = cells.pivot(index="D", columns="K", values=value)
@@ -166,18 +190,23 @@ for ax, value, label in ((axes[0], "score", "test score, mean of 3 fits"), (axes
     fig.colorbar(im, ax=ax)
 fig.tight_layout()
 best = cells.loc[cells["score"].idxmax()]
+default = cells.set_index(["K", "D"]).loc[(SETTINGS["n_estimators"], SETTINGS["max_depth"])]
 display(Markdown(f"Best cell: K = {best['K']:.0f}, D = {best['D']:.0f}, **{best['score']:.1f}** ± "
                  f"{best['score_std_over_fits']:.1f} (sd over fits), fitted in {best['fit_seconds']:.0f} s; "
                  f"the course's default K = {SETTINGS['n_estimators']}, D = {SETTINGS['max_depth']} scores "
-                 f"{cells.set_index(['K', 'D']).loc[(SETTINGS['n_estimators'], SETTINGS['max_depth']), 'score']:.1f}."))
+                 f"{default['score']:.1f} ± {default['score_std_over_fits']:.1f} in {default['fit_seconds']:.0f} s: "
+                 + ("the same cell." if (best["K"], best["D"]) == (SETTINGS["n_estimators"], SETTINGS["max_depth"])
+                    else "the best is ahead beyond the noise." if beyond_noise(best, default)
+                    else "the difference is within the noise (two standard errors of it), and the best of 16 "
+                         "noisy means flatters itself.")))
 """),
 md(r"""
 ## Takeaways
 - $p = 0$ is behaviour cloning with trees; $p > 0$ moves the fit towards the best returns at the cost of
   effective sample size (Section 1).
-- Where the data mix qualities (medium-replay, medium-expert), that trade can pay; on data from one policy there
-  is little to choose between samples and $p$ should matter less. Section 3 shows which holds on each set, with the
-  spread over fits beside each mean.
+- One might expect that trade to pay where the data mix qualities (medium-replay, medium-expert) and to matter
+  less on data from one policy, where there is little to choose between samples. Section 3 says, set by set,
+  whether the best $p$ beats behaviour cloning beyond the noise; compare that with what you expected.
 - More and deeper trees are not free: Section 4 shows what they cost in fit time and whether they bought any
   score on this set; on a small effective sample a big ensemble can fit noise. Choose $K$, $D$ and $p$ on
   validation episodes, not on the test block; these sweeps show the landscape, they do not choose.
