@@ -200,6 +200,54 @@ display(Markdown(
     "for its next random target: even the best segments' return-to-go says \"pass through the goal, then go on\"."))
 """),
 md(r"""
+### Three more suspects, measured
+
+If the target is not the whole story, what else separates RCDTP from RWDTP on this maze? Three variants, each
+fitted once on the full umaze data and played on the validation episodes (the script
+`dev/experiments/maze2d_rcdtp_variants.py` wrote the table; it takes about 10 minutes, so it is read here):
+
+- **no clock**: the timestep feature held at 0 in the fit and in play. A segment is a fixed-length cut of one
+  stream, so its clock says nothing about where the ball is;
+- **RWDTP's trees**: 100 trees of depth 11 instead of 1000 of depth 6;
+- **discounted**: conditioned on the discounted return ahead (RWDTP's $\gamma$), the target updated as
+  $G \leftarrow (G - r)/\gamma$, because RWDTP's weights discount and RCDTP's return-to-go does not.
+
+**Think first:** which of the three do you expect to close the gap to RWDTP?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+variants = pd.read_csv(RESULTS / "maze2d_rcdtp_variants.csv")
+display(variants[["variant", "target", "score", "score_sem", "fit_seconds"]])
+first = variants.groupby("variant", sort=False).first()     # each variant at its first start target
+base = first.loc["rcdtp"]
+rwdtp_row = first[first.index.str.startswith("rwdtp")].iloc[0]
+
+
+def versus(row):
+    # one fit each: the gap against two standard errors (over episodes) of the difference
+    gap, se = row["score"] - base["score"], np.hypot(row["score_sem"], base["score_sem"])
+    return ("within the noise" if abs(gap) <= 2 * se else
+            "above it beyond the noise" if gap > 0 else "below it beyond the noise")
+
+
+lines = [f"- **{name}** ({row['target']}): {row['score']:.1f} ± {row['score_sem']:.1f} against RCDTP's "
+         f"{base['score']:.1f} ± {base['score_sem']:.1f}, {versus(row)}"
+         for name, row in first.iterrows() if name.startswith("rcdtp,")]
+display(Markdown("\n".join(lines) + f"\n\nRWDTP on the same episodes: **{rwdtp_row['score']:.1f}** ± "
+                 f"{rwdtp_row['score_sem']:.1f}. Score ± standard error over the validation episodes of one fit."))
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+closes = [name for name, row in first.iterrows() if name.startswith("rcdtp,")
+          and row["score"] >= rwdtp_row["score"] - 2 * np.hypot(row["score_sem"], rwdtp_row["score_sem"])]
+display(Markdown(
+    (f"Variants within two standard errors of RWDTP: {', '.join(closes)}." if closes else
+     "None of the three comes within two standard errors of RWDTP.")
+    + " What is left is what conditioning on a return can ask of these data: no segment of a planner with random "
+      "targets *stays* at the goal, and RCDTP can only ask for behaviour some segment showed, while RWDTP's "
+      "weights pool the last steps before every goal visit, from all segments."))
+"""),
+md(r"""
 ## Section 5 · Settings chosen on validation episodes
 
 `dtp-course reproduce maze2d-validation` tried RWDTP with $\gamma \in \{0.99, 0.9975\}$ and $p \in \{4, 8\}$, and
