@@ -274,6 +274,9 @@ def _reproduce(args):
     _check_writable_file(out, "--out")
     done = {row.get("key") for row in experiments.grid.read_rows(out)}
     todo = sum(row_key(cell) not in done for cell in cells)
+    if args.status:
+        _print_status(cells, done, out)
+        return
     on_stale = "recompute" if args.recompute_stale else "refuse"
     if todo and (args.workers or args.scheduler):
         frame = _reproduce_on_cluster(args, cells, out, on_stale)
@@ -285,6 +288,24 @@ def _reproduce(args):
         by = ("dataset_id", "algorithm") + tuple(k for k in ("track", "target", "episode_steps") if k in frame)
         print(experiments.summarize(frame, by=by).to_string(index=False))
     print(f"rows in {out}")
+
+
+def _print_status(cells, done, out):
+    """Cells done and left per (dataset, algorithm) of one grid, and the median fit seconds of its rows so far."""
+    import pandas as pd
+
+    from .experiments.grid import row_key
+
+    table = pd.DataFrame({"dataset_id": [c["dataset_id"] for c in cells], "algorithm": [c["algorithm"] for c in cells],
+                          "done": [row_key(c) in done for c in cells]})
+    counts = table.groupby(["dataset_id", "algorithm"], sort=False)["done"].agg(done="sum", cells="size")
+    counts["left"] = counts["cells"] - counts["done"]
+    print(counts.reset_index().to_string(index=False))
+    rows = [r for r in pd.read_csv(out).to_dict("records") if r["key"] in {row_key(c) for c in cells}] \
+        if out.exists() else []
+    seconds = pd.Series([r.get("fit_seconds") for r in rows], dtype=float).median() if rows else float("nan")
+    print(f"{int(counts['done'].sum())} of {len(cells)} cells done, {int(counts['left'].sum())} left, in {out}"
+          + (f"; median fit {seconds:.0f} s per row so far" if rows else ""))
 
 
 def _reproduce_on_cluster(args, cells, out, on_stale):
@@ -384,6 +405,8 @@ def build_parser():
     reproduce.add_argument("--recompute-stale", action="store_true",
                            help="recompute rows made on other data than the datasets now give (old rows move to "
                                 "<name>_stale.csv) instead of refusing")
+    reproduce.add_argument("--status", action="store_true",
+                           help="print the cells done and left per dataset and algorithm, and run nothing")
     reproduce.set_defaults(run=_reproduce)
     return parser
 

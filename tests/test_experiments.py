@@ -502,3 +502,21 @@ def _winners(validation):
         groups.setdefault((c["dataset_id"], c["algorithm"]), []).append(c)
     datasets = sorted({d for d, _ in groups})
     return {(d, a): group[datasets.index(d) % len(group)] for (d, a), group in groups.items()}
+
+
+def test_reproduce_status_counts_cells_and_runs_nothing(tmp_path, monkeypatch, capsys):
+    from dtp_course.experiments.grid import row_key, write_rows
+
+    cells = [{"dataset_id": PENDULUM, "algorithm": algorithm, "seed": seed}
+             for algorithm in ("rwdtp", "rcdtp") for seed in (0, 1)]
+    monkeypatch.setitem(experiments.GRIDS, "table1", (lambda seeds: [c for c in cells if c["seed"] in seeds], "t.csv"))
+    monkeypatch.setattr(grid, "run_cell", lambda *a, **k: pytest.fail("--status must not run a cell"))
+    out = tmp_path / "grid.csv"
+    write_rows(out, [{"key": row_key(cells[0]), **cells[0], "fit_seconds": 12.0, "score": 1.0}])
+    before = out.read_bytes()
+    assert main(["reproduce", "table1", "--seeds", "0", "1", "--out", str(out), "--status"]) == 0
+    printed = capsys.readouterr().out
+    assert "1 of 4 cells done, 3 left" in printed and "median fit 12 s" in printed
+    lines = {tuple(line.split()[1:]) for line in printed.splitlines()[1:3]}
+    assert lines == {("rwdtp", "1", "2", "1"), ("rcdtp", "0", "2", "2")}          # done, cells, left
+    assert out.read_bytes() == before
