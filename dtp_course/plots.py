@@ -189,7 +189,7 @@ def target_vs_achieved(table, ax=None, title=None, hue="policy"):
     high = max(table["target"].max(), table["achieved"].max())
     ax.plot([low, high], [low, high], color="gray", linestyle="--", linewidth=1, label="achieved = target")
     ax.set_xlabel("target return given at reset")
-    ax.set_ylabel("achieved episode return")
+    ax.set_ylabel("achieved episode return\n(line: mean; band: sd over episodes)")
     ax.set_title(title or "Does the policy return what it is asked for?")
     ax.legend(fontsize=8)
     return ax

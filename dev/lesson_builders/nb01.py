@@ -5,7 +5,7 @@ cells = [
 md(r"""
 # 01 · CartPole and Pendulum: decision tree policies from medium data
 
-**You need:** [00 · Start here](00_start_here.ipynb). **Run time:** about 1 minute (full and quick mode) on a
+**You need:** [00 · Start here](00_start_here.ipynb). **Run time:** under a minute (full and quick mode) on a
 2-core CPU; the last cell prints this run's. **Next:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb).
 Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
@@ -245,8 +245,8 @@ print(pendulum, f"\nmean return {pendulum_returns.mean():.0f} (random {pendulum.
 plots.episode_returns(pendulum);
 """),
 md(r"""
-A Pendulum episode's return depends on where it starts: upright is worth almost 0, hanging costs about −250 even
-for the expert. A discount $\gamma = 0.99$ makes $R_t$ about the next ~100 steps rather than the whole episode, and
+A Pendulum episode's return depends on where it starts: an upright start costs almost nothing, a hanging one
+costs even the expert a long swing-up. A discount $\gamma = 0.99$ makes $R_t$ about the next ~100 steps rather than the whole episode, and
 $p = 4$ leans on the calmest demonstrations.
 """),
 code(r"""
@@ -304,7 +304,7 @@ ax.errorbar(candidates, [a.mean_return for a in achieved], yerr=[a.return_sem fo
 ax.plot(candidates, candidates, "--", color="gray", label="achieved = target")
 ax.axhline(pendulum.ref_max_score, color="tab:green", linestyle=":", label="expert")
 ax.set(xlabel="start target $g_0$ (a quantile of the data's returns)", ylabel="achieved return",
-       title="RCDTP follows its target, then fails\nbeyond the data's best returns")
+       title="RCDTP follows its target, then falls short\nat the top of the data's returns")
 ax.legend(fontsize=8);
 """),
 code(r"""
@@ -333,9 +333,10 @@ display(Markdown(
     + (": a setting picked as the best of five on a few episodes looks better there than it is. "
        if rcdtp_pendulum.mean_return < achieved[best].mean_return
        - 2 * np.hypot(rcdtp_pendulum.return_sem, achieved[best].return_sem) else ". ")
-    + "One start target also serves every episode, though the expert's own "
-    "return ranges from about 0 (upright start) to −250 (hanging start): a target right for one start asks the "
-    "wrong thing of another. RWDTP has no such knob to get wrong."))
+    + "One start target also serves every episode, though what an episode can earn depends on its start (a hanging "
+    f"start needs a swing-up; the data's episode returns range from {pendulum_returns.min():.0f} to "
+    f"{pendulum_returns.max():.0f}): a target right for one start asks the wrong thing of another. RWDTP has no such "
+    "knob to get wrong."))
 """),
 md(r"""
 ## Section 6 · What do the trees look at?
@@ -388,7 +389,7 @@ display(Markdown(
     f"{rwdtp_cartpole.mean_return:.0f} and {rcdtp_cartpole.mean_return:.0f} steps on the test block: the random "
     "pushes average out, and the trees keep the controller.\n"
     "- RCDTP turns *how well should I play?* into an input: the achieved return follows the target until the data "
-    "run out, and beyond the data's best returns it fails. Its start target is a setting like any other: choose "
+    "run out, and at the top of the data's returns it falls short. Its start target is a setting like any other: choose "
     "it on validation episodes, from the data alone.\n"
     "- Report on episodes you did not look at while choosing."))
 """),

@@ -166,10 +166,10 @@ demonstration in it does all four. Ours follow the same definitions with the scr
 perturbation, and the data store the demonstrator's *clean* action for the state actually reached, so the data
 show how to get back to the path.
 
-- *complete* (`complete-v1`): rollouts that finished all four targets, each going on for a few steps after the
-  fourth (Section 3 says why that matters);
-- *partial* (`partial-v0`): half four-target rollouts, half three targets plus one of the bottom burner, top
-  burner and hinge cabinet;
+- *complete* (`complete-v1`): rollouts that finished all four targets, each going on after the fourth until
+  its controller has finished (Section 3 counts those steps and says why they matter);
+- *partial* (`partial-v0`): half the rollouts attempt the four targets (the table below gives the share that
+  finish all four), half do three targets plus one of the bottom burner, top burner and hinge cabinet;
 - *mixed* (`mixed-400-v1`, env `dtp/FrankaKitchenMixed-v0`): three of the mixed targets and one of the top
   burner, slide cabinet and hinge cabinet, done in the kitchen's fixed order (microwave, kettle, bottom burner,
   top burner, light switch, slide cabinet, hinge cabinet); any rollout that finished all four targets is dropped.
@@ -199,8 +199,8 @@ With $\gamma = 1$ the return of a step is the number of target tasks still to be
 *complete* the microwave's steps have $R = 4$ and the slide cabinet's $R = 1$. RWDTP scales the returns between
 the smallest and the largest in the data, $\tilde R = (R - R_\min) / (R_\max - R_\min)$, before $w = \tilde R^{\,p}$.
 
-Our first *complete* set, `complete-v0`, was recorded in the evaluation env, which stops an episode on the step
-that completes its fourth target; `complete-v1` was recorded with that stop switched off, so each demonstration
+Two versions of *complete* differ in one thing: `complete-v0` is recorded in the evaluation env, which stops an
+episode on the step that completes its fourth target; `complete-v1` is recorded with that stop switched off, so each demonstration
 goes on until its controller has finished (steps with nothing left to do; the cell counts them). **Think first:** in
 `complete-v0`, what is $R_\min$, and what weight do the slide cabinet's steps get?
 """),
@@ -264,8 +264,8 @@ md(r"""
 RCDTP (K = 1000, D = 6) started at four targets from the data's episode returns, on 20 validation episodes.
 `dtp-course reproduce kitchen-test --seeds 0 1 2` fitted the chosen settings and DTP-BC on three data (fit 0 as
 stored, fits 1-2 bootstrap resamples of the episodes), 50 test episodes each. Beside the course's three sets the
-grid ran the two earlier ones, `complete-v0` (no tail) and `mixed-v1` (100 demonstrations), to test what each
-change did. The paper's numbers are on D4RL's human data (quoted, not re-run).
+grid runs two variants, `complete-v0` (no tail) and `mixed-v1` (100 demonstrations), to measure what the tail
+and the larger set do. The paper's numbers are on D4RL's human data (quoted, not re-run).
 """),
 code(r"""
 test = pd.read_csv(RESULTS / "kitchen_test.csv")
@@ -307,15 +307,15 @@ Three properties of the data decide these scores; the card `data/cards/kitchen.m
 
 1. **Recoveries in the data (DART).** Fitted on clean demonstrations only, the trees end beside the microwave
    handle: the data never show a way back.
-2. **No velocities in the observation.** With velocities observed, the trees pulled the door at a third of the
-   demonstrator's speed: small velocities go with slow phases in the data, so a slow arm stays slow (the
+2. **No velocities in the observation.** With velocities observed, the trees pulled the door far slower than the
+   demonstrator (the card's measurement): small velocities go with slow phases in the data, so a slow arm stays slow (the
    "copycat" problem). D4RL's kitchen observation has no velocities either.
 3. **The order of subtasks** (next section).
 
 ## Section 6 · Why *mixed* failed: the order of the subtasks
 
-A first version of our *mixed* data (`mixed-v0`) scored far below the paper. It differed from D4RL's in two ways:
-it was scored on the *complete* target set, and each demonstration did its four subtasks in a **random order**.
+A variant of our *mixed* data, `mixed-v0`, differs from D4RL's in two ways: it is scored on the *complete*
+target set, and each demonstration does its four subtasks in a **random order**.
 `dtp-course reproduce kitchen-mixed` separates the two on the validation block (20 episodes; nothing here looks
 at the test block), with RWDTP ($\gamma = 1$, $p = 1$) and RCDTP (start target: the data's best return):
 
@@ -364,9 +364,9 @@ which is closer to a fixed order than to a random one. That part is a hypothesis
 |---|---|---|
 | demonstrator | humans teleoperating in VR (Relay Policy Learning) | scripted: DLS IK, gravity feed-forward, phase machines |
 | variety | many people, many ways, natural recoveries | the same phases every time; DART perturbations with the clean action recorded |
-| size | 4k / 137k / 137k steps | about 30k / 33k / 136k steps (100 / 100 / 400 episodes) |
+| size | 4k / 137k / 137k steps | 100 / 100 / 400 episodes (their steps: the table of Section 2) |
 | *mixed* | human orders, targets microwave, kettle, bottom burner, light switch | the same targets; the kitchen's fixed order |
-| episode length | 280 steps | 400 (our chain needs about 270-300 for the four targets) |
+| episode length | 280 steps | 400 (the steps our chain needs: `mean_steps` in the controllers' table of Section 1) |
 | observation | 30 joint positions + a constant 30-dim goal | the same 30 joint positions |
 
 ## Takeaways
@@ -412,7 +412,7 @@ check_needed(needed)
 md(r"""
 ### Exercise 2 · The weight of the last subtask, with a tail
 
-`complete-v1`'s episodes go on for a few steps after their last task, so the data hold $R = 0$ and
+`complete-v1`'s episodes go on after their last task (Section 3 counts the steps), so the data hold $R = 0$ and
 $\tilde R = R / 4$. For $p = 2$, what is the weight of a step with one task left, relative to a step with four
 left? Compute it from `rtg` (complete-v1's returns-to-go; do not type the number).
 """),

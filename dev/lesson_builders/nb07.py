@@ -102,8 +102,7 @@ md(r"""
 ## Section 2 · The goal-conditioned observation
 
 `dtp/HoverGoal-v0` is the same drone whose observation holds $z^\ast - z$ in place of $z$ (entry 2); the reward
-uses the same target. At the start ($z \approx 0.11$ m) the entry reads 0.89 for a 1 m target and 0.49 for a
-0.6 m target: the target is now *in the observation*, so changing it needs no retraining.
+uses the same target. At the start the entry reads $z^\ast - z$ for each target (the cell below prints it): the target is now *in the observation*, so changing it needs no retraining.
 """),
 code(r"""
 for z_target in (1.0, 0.6):
@@ -227,10 +226,10 @@ md(r"""
 ## Takeaways
 - HoverAviary is small enough to rebuild: one rigid body, four forces per physics step, the Crazyflie's constants.
 - Putting the goal into the observation ($z^\ast - z$) is all it takes to fly new targets: the trees learned
-  "how to act at this distance from the target", which holds at every height away from the ground.
+  "how to act at this distance from the target"; the table above shows how well that carries to each height.
 - The reward is flat near the target, so returns of good and mediocre flights differ by a few percent; only a
-  strong power $p$ separates them at all, and the gain over behaviour cloning is modest (table above).
-- Quick mode's 30 flights of data are too few for good hovering: expect errors of 10-20 cm there.
+  strong power $p$ separates them at all; the table above compares RWDTP with behaviour cloning at each height.
+- Quick mode's 30 flights of data are too few for good hovering: expect larger errors there.
 
 ## Exercises
 

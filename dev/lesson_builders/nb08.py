@@ -223,8 +223,7 @@ md(r"""
   weights all 1 and the same seeds give the same trees, so its two columns must be equal, a check on the
   pipeline.
 - RWDTP with $\gamma = 1$ gives every step its episode's weight after delaying; it loses the ranking of steps
-  within an episode (by reward still ahead). Where the data mix qualities, that can matter; where whole good
-  episodes are what the weights must find, it should matter less.
+  within an episode (by reward still ahead). Section 3 shows on which sets that costs most.
 - RCDTP's return-to-go becomes an episode label, and at run time it counts down by rewards it was never trained
   to count down by. Section 3 shows, with three fits per cell, how much that costs on each set.
 

@@ -6,7 +6,7 @@ md(r"""
 # 10 · Speed: fitting and acting, trees against neural offline RL
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) (the hopper data and the two policies).
-**Run time:** about 3 minutes in full mode on a 2-core CPU (two fits on hopper's medium-replay set, three small
+**Run time:** about 1.5 minutes in full mode on a 2-core CPU (two fits on hopper's medium-replay set, three small
 ones in Exercise 3, and timing loops; the table of Section 4 is read from `results/speed.csv`); quick mode about
 a minute. The
 last cell prints this run's. **Next:** [11 · Explainability](11_explainability.ipynb). Terms:
@@ -209,7 +209,7 @@ def times(a, b):
 
 
 display(Markdown(
-    f"In this run RWDTP fitted in **{trees.loc['rwdtp', 'fit_seconds']:.0f} s** and RCDTP in "
+    f"In the benchmark run (`results/speed.csv`) RWDTP fitted in **{trees.loc['rwdtp', 'fit_seconds']:.0f} s** and RCDTP in "
     f"**{trees.loc['rcdtp', 'fit_seconds']:.0f} s**; the networks trained for "
     f"{networks['fit_seconds'].min():.0f}-{networks['fit_seconds'].max():.0f} s. Per action RWDTP took "
     f"**{trees.loc['rwdtp', 'act_us']:.0f} us** and RCDTP **{trees.loc['rcdtp', 'act_us']:.0f} us**: RWDTP "

@@ -7,7 +7,7 @@ md(r"""
 
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb) and the locomotion data of
 [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 4 minutes in full mode on a quiet 2-core
-CPU with the datasets on disk (seven fits on 1M-step sets; the last cell prints this run's); quick mode about a
+CPU with the datasets on disk (five fits on 1M-step sets; the last cell prints this run's); quick mode about a
 minute. **Next:** [12 · Return conditioning](12_return_conditioning.ipynb). Terms: [glossary](glossary.md).
 Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
@@ -161,8 +161,7 @@ and medium data and RCDTP on expert data; RCDTP also sees the return-to-go and t
 
 $$a = \pi_{\text{RC}}(s_t, \hat R_t, t), \qquad \hat R_t = \sum_{t' \ge t} r_{t'} .$$
 
-Rank 1 is the feature with the largest gain share. The RCDTP fit ($K = 1000$ trees) is the longest cell of this
-lesson.
+Rank 1 is the feature with the largest gain share.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT

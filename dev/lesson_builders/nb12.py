@@ -163,8 +163,7 @@ episodes) and drove each fit for 50 test episodes at each of the six targets, on
 fits; the table gives their mean). On hopper it also
 trained d3rlpy's Decision Transformer on the same three data, with the course's baseline budget: trained until its
 score on the validation block stopped improving, or 20 minutes, whichever came first; it was then asked for four
-of the targets. The table gives the mean over fits, the spread over fits (sd) and the standard error over the
-150 episodes.
+of the targets. The table gives the mean over fits and the spread over fits (sd).
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT

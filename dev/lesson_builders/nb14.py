@@ -64,8 +64,8 @@ of that difference ($\mathrm{sd}/\sqrt{\text{fits}}$ for each cell).
 
 ## Section 1 · Where the data already hold the answer
 
-On **expert** data a policy only has to copy. Plain behaviour cloning with trees (DTP-BC, $p = 0$) is then as
-good as return weighting. The $p$ sweep of [lesson 09](09_return_power_p.ipynb) measured it on walker2d:
+On **expert** data a policy only has to copy. Plain behaviour cloning with trees (DTP-BC, $p = 0$) then gets
+most of the way; how close it comes to return weighting is measured, not assumed. The $p$ sweep of [lesson 09](09_return_power_p.ipynb) measured it on walker2d:
 
 **Think first:** on which of the four walker2d datasets should $p$ matter most?
 """),
@@ -128,8 +128,8 @@ Three failures recur across the course, each a property of the data:
    order, the same state leads to different parts in the data, and the observation does not tell which one is
    due. Done in a fixed order, the same kind of data chain ([lesson 04](04_franka_kitchen.ipynb), Section 6;
    the sentence under the table below).
-3. **Asking for more than the data delivered.** RCDTP follows its target until the target leaves what the
-   data did, then fails ([lesson 01](01_cartpole_pendulum.ipynb) on Pendulum,
+3. **Asking for more than the data delivered.** RCDTP follows its target over the data's returns and falls short
+   near the top of them; asking for more than the best gains little ([lesson 01](01_cartpole_pendulum.ipynb) on Pendulum,
    [lesson 12](12_return_conditioning.ipynb) on locomotion).
 """),
 code(r"""
@@ -321,10 +321,12 @@ check_time((best["fit_seconds"] / table.loc["rwdtp", "fit_seconds"], best["score
 """, hidden=True),
 md(r"""
 ## Takeaways
-- Trees copy well: where the data hold one good behaviour, DTP-BC is as good as anything (Section 1).
+- Trees copy well: where the data hold one good behaviour, DTP-BC gets most of the way (Section 1 measures how
+  far).
 - Return weighting is a *choice* among the data's actions: it helps exactly when the data mix good and bad
   behaviour, most of all with a sparse reward on goal-agnostic data (Section 2).
-- Conditioning is only as good as the targets the data can back; ask for more and it fails (Section 3).
+- Conditioning is only as good as the targets the data can back; asking for more than the data's best gains
+  little (Section 3).
 - No setting of the trees makes up for a skill or a signal the data lack (Section 3).
 
 ## Questions
