@@ -272,10 +272,11 @@ def _reproduce(args):
         raise DTPError("no cells left after --algorithm/--dataset: check the spelling")
     out.parent.mkdir(parents=True, exist_ok=True)
     _check_writable_file(out, "--out")
-    done = {row.get("key") for row in experiments.grid.read_rows(out)}
+    rows = experiments.grid.read_rows(out)
+    done = {row.get("key") for row in rows}
     todo = sum(row_key(cell) not in done for cell in cells)
     if args.status:
-        _print_status(cells, done, out)
+        _print_status(cells, rows, out)
         return
     on_stale = "recompute" if args.recompute_stale else "refuse"
     if todo and (args.workers or args.scheduler):
@@ -290,22 +291,24 @@ def _reproduce(args):
     print(f"rows in {out}")
 
 
-def _print_status(cells, done, out):
-    """Cells done and left per (dataset, algorithm) of one grid, and the median fit seconds of its rows so far."""
+def _print_status(cells, rows, out):
+    """Cells done and left per (dataset, algorithm) of one grid (``rows``: the CSV's), and the median fit seconds
+    of the grid's rows so far."""
     import pandas as pd
 
     from .experiments.grid import row_key
 
+    keys = [row_key(cell) for cell in cells]
+    mine = [row for row in rows if row.get("key") in set(keys)]
+    done = {row["key"] for row in mine}
     table = pd.DataFrame({"dataset_id": [c["dataset_id"] for c in cells], "algorithm": [c["algorithm"] for c in cells],
-                          "done": [row_key(c) in done for c in cells]})
+                          "done": [key in done for key in keys]})
     counts = table.groupby(["dataset_id", "algorithm"], sort=False)["done"].agg(done="sum", cells="size")
     counts["left"] = counts["cells"] - counts["done"]
     print(counts.reset_index().to_string(index=False))
-    rows = [r for r in pd.read_csv(out).to_dict("records") if r["key"] in {row_key(c) for c in cells}] \
-        if out.exists() else []
-    seconds = pd.Series([r.get("fit_seconds") for r in rows], dtype=float).median() if rows else float("nan")
+    seconds = pd.to_numeric(pd.Series([row.get("fit_seconds") for row in mine]), errors="coerce").median()
     print(f"{int(counts['done'].sum())} of {len(cells)} cells done, {int(counts['left'].sum())} left, in {out}"
-          + (f"; median fit {seconds:.0f} s per row so far" if rows else ""))
+          + (f"; median fit {seconds:.0f} s per row so far" if mine else ""))
 
 
 def _reproduce_on_cluster(args, cells, out, on_stale):
