@@ -5,7 +5,7 @@ cells = [
 md(r"""
 # 09 · The return power $p$: from behaviour cloning to return-weighted trees
 
-**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 3 minutes in full mode on
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 2 minutes in full mode on
 a 2-core CPU with the dataset on disk (three RWDTP fits on walker2d's medium-replay set with 10 live test episodes
 each, and three more in Exercise 3; the sweeps of Sections 3 and 4 are read from `results/p_sweep_test.csv` and `results/trees_test.csv`);
 quick mode about a minute. The last cell prints this run's. **Next:** [10 · Speed](10_speed.ipynb). Terms:
@@ -150,7 +150,7 @@ code(r"""
 cell = points.set_index(["dataset", "p"])
 
 def gain(dataset):
-    column = pivot[dataset]
+    column = pivot[dataset].round(1)          # the numbers of the printed table
     best = column.idxmax()
     if best == 0.0:
         return f"- **{dataset}**: $p = 0$ scores highest ({column.loc[0.0]:.1f}); no $p > 0$ beats behaviour cloning"
