@@ -6,8 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 nn=${1:?usage: dev/store_lesson.sh NN}
+python "dev/lesson_builders/nb${nn}.py"       # writes notebooks/NN_*.ipynb (a new lesson's too)
 notebook=$(ls notebooks/${nn}_*.ipynb)
-python "dev/lesson_builders/nb${nn}.py"
 (cd notebooks && PYTHONPATH="$PWD/.." MUJOCO_GL=egl jupyter nbconvert --to notebook --execute --inplace \
     --ExecutePreprocessor.timeout=3600 "$(basename "$notebook")")
 python benchmarks/notebook_times.py

@@ -270,14 +270,14 @@ def _reproduce(args):
              and (not args.dataset or any(part in cell["dataset_id"] for part in args.dataset))]
     if not cells:
         raise DTPError("no cells left after --algorithm/--dataset: check the spelling")
+    if args.status:                      # reads only: no folder made, nothing written
+        _print_status(cells, experiments.grid.read_rows(out), out)
+        return
     out.parent.mkdir(parents=True, exist_ok=True)
     _check_writable_file(out, "--out")
     rows = experiments.grid.read_rows(out)
     done = {row.get("key") for row in rows}
     todo = sum(row_key(cell) not in done for cell in cells)
-    if args.status:
-        _print_status(cells, rows, out)
-        return
     on_stale = "recompute" if args.recompute_stale else "refuse"
     if todo and (args.workers or args.scheduler):
         frame = _reproduce_on_cluster(args, cells, out, on_stale)
@@ -308,7 +308,7 @@ def _print_status(cells, rows, out):
     print(counts.reset_index().to_string(index=False))
     seconds = pd.to_numeric(pd.Series([row.get("fit_seconds") for row in mine]), errors="coerce").median()
     print(f"{int(counts['done'].sum())} of {len(cells)} cells done, {int(counts['left'].sum())} left, in {out}"
-          + (f"; median fit {seconds:.0f} s per row so far" if mine else ""))
+          + (f"; median fit {seconds:.0f} s per row so far" if pd.notna(seconds) else ""))
 
 
 def _reproduce_on_cluster(args, cells, out, on_stale):
@@ -409,7 +409,9 @@ def build_parser():
                            help="recompute rows made on other data than the datasets now give (old rows move to "
                                 "<name>_stale.csv) instead of refusing")
     reproduce.add_argument("--status", action="store_true",
-                           help="print the cells done and left per dataset and algorithm, and run nothing")
+                           help="print the cells done and left per dataset and algorithm, and run nothing (a row "
+                                "made on other data than the datasets now give counts as done here; a run refuses "
+                                "it, see --recompute-stale)")
     reproduce.set_defaults(run=_reproduce)
     return parser
 

@@ -520,3 +520,11 @@ def test_reproduce_status_counts_cells_and_runs_nothing(tmp_path, monkeypatch, c
     lines = {tuple(line.split()[1:]) for line in printed.splitlines()[1:3]}
     assert lines == {("rwdtp", "1", "2", "1"), ("rcdtp", "0", "2", "2")}          # done, cells, left
     assert out.read_bytes() == before
+    bare = tmp_path / "bare.csv"                                     # rows without a fit_seconds column
+    write_rows(bare, [{"key": row_key(cells[0]), **cells[0], "score": 1.0}])
+    assert main(["reproduce", "table1", "--seeds", "0", "--out", str(bare), "--status"]) == 0
+    printed = capsys.readouterr().out
+    assert "1 of 2 cells done, 1 left" in printed and "median" not in printed and "nan" not in printed
+    ro = tmp_path / "nothing-here" / "grid.csv"                      # --status makes no folder, writes nothing
+    assert main(["reproduce", "table1", "--seeds", "0", "--out", str(ro), "--status"]) == 0
+    assert not ro.parent.exists()

@@ -167,10 +167,24 @@ def test_the_pen_trains_through_the_cli_and_export_refuses_it(tmp_path, monkeypa
     assert played["episodes"] == 2 and played["success_rate"] in (0.0, 0.5, 1.0) and np.isfinite(played["return_mean"])
     summary = sac_robots.export_pen(candidates=1, episodes=2, test_episodes=3, destination=tmp_path / "out")
     assert summary["expert"]["step"] == 400 and summary["bar_met"] == (summary["expert"]["success_rate"] >= 0.5)
-    # reported on the test block (3 episodes from PEN_TEST_SEED), not on the 2 episodes it was chosen on
     assert summary["evaluation"]["test_block"] == {"episodes": 3, "first_env_seed": sac_robots.PEN_TEST_SEED}
-    assert summary["expert"]["success_rate"] in (0.0, 1 / 3, 2 / 3, 1.0)
-    assert sac_robots.PEN_TEST_SEED >= sac_robots.CARD_SEED + 2
+    # chosen on one block, reported on the other: a measurement that tells the blocks apart
+    calls = []
+
+    def fake_success(actor_file, episodes=20, seed=sac_robots.CARD_SEED):
+        calls.append((episodes, seed))
+        return {"success_rate": 0.25 if seed == sac_robots.PEN_TEST_SEED else 0.75, "return_mean": 1.0,
+                "episodes": episodes}
+
+    monkeypatch.setattr(sac_robots, "pen_success", fake_success)
+    summary = sac_robots.export_pen(candidates=1, episodes=2, test_episodes=3, destination=tmp_path / "out2")
+    assert summary["expert"]["success_rate"] == 0.25 and summary["expert"]["choosing_block"]["success_rate"] == 0.75
+    assert calls == [(2, sac_robots.CARD_SEED), (3, sac_robots.PEN_TEST_SEED)] and summary["bar_met"] is False
+    assert sac_robots.PEN_TEST_SEED >= sac_robots.CARD_SEED + 200        # the default choosing block stays clear
+    with pytest.raises(DTPError, match="test block"):
+        sac_robots.export_pen(episodes=sac_robots.PEN_TEST_SEED, destination=tmp_path / "out3")
+    with pytest.raises(DTPError, match=">= 1"):
+        sac_robots.export_pen(test_episodes=0, destination=tmp_path / "out3")
     exported = load_actor(tmp_path / "out" / "pen-sac.npz", prefix="expert/")
     np.testing.assert_array_equal(numpy_actor_action(exported, np.zeros(45)), numpy_actor_action(
         load_actor(sac_robots.checkpoint_dir("pen") / "actors" / "step_0000400.npz"), np.zeros(45)))

@@ -20,12 +20,14 @@ Each variant is fitted once on the data as stored and played on the validation b
 ``python dev/experiments/maze2d_rcdtp_variants.py umaze "rcdtp, discounted"`` runs only the variants named.
 
 Prints one row per (variant, target): validation score (our scale) ± standard error over the episodes, and the
-fit seconds, and writes them to ``results/maze2d_rcdtp_variants.csv`` (with every variant run) for lesson 05. A dev experiment (a measurement for the card and lesson 05), not a grid: nothing here chooses a
+fit seconds, and writes them (when every variant ran) to ``results/maze2d_rcdtp_variants.csv`` for umaze, the
+lesson 05 table (``_medium`` / ``_large`` for the other mazes). The RWDTP row prints its settings. The raised
+targets differ in kind: ``q100+200`` is the best segment's return plus twice the returns' range, the discounted
+variant's is twice its best discounted return. A dev experiment (a measurement for the card and lesson 05), not a grid: nothing here chooses a
 setting of the test grids.
 """
 
 import dataclasses
-import json
 import sys
 import time
 
@@ -34,7 +36,8 @@ import pandas as pd
 
 from dtp_course import RCDTP, RWDTP, evaluate, load_dataset
 from dtp_course.config import REPO_ROOT
-from dtp_course.experiments.grid import BLOCKS, start_target
+from dtp_course.experiments import grids
+from dtp_course.experiments.grid import BLOCKS, cell_settings, start_target
 from dtp_course.policies import rcdtp_features
 from dtp_course.returns import discounted_returns
 
@@ -54,8 +57,8 @@ class RCDTPNoClock(RCDTP):
 class RCDTPDiscounted(RCDTP):
     """RCDTP on the discounted return ahead (``horizon_gamma``; XGBoost's own ``gamma`` is another thing)."""
 
-    def __init__(self, *, horizon_gamma=0.99, **kwargs):
-        super().__init__(**kwargs)
+    def __init__(self, *, horizon_gamma=0.99, n_estimators=1000, max_depth=6, seed=0, verbose=True, **xgb_params):
+        super().__init__(n_estimators=n_estimators, max_depth=max_depth, seed=seed, verbose=verbose, **xgb_params)
         self.horizon_gamma = horizon_gamma
 
     def fit(self, dataset):
@@ -75,9 +78,9 @@ class RCDTPDiscounted(RCDTP):
 def main(maze="umaze", *names):
     dataset = load_dataset(f"dtp/maze2d/{maze}-v1", progress=False)
     seed, (episodes, _) = BLOCKS["validation"][0], BLOCKS["validation"][1]
-    chosen = pd.read_csv(REPO_ROOT / "results" / "maze2d_validation.csv")
-    rw = chosen[(chosen["dataset_id"] == dataset.dataset_id) & (chosen["algorithm"] == "rwdtp")]
-    rw_settings = {k: v for k, v in json.loads(rw.loc[rw["score"].idxmax(), "settings"]).items()
+    chosen = grids._chosen_on_validation("maze2d", grids.maze2d_validation_cells())   # the protocol's choice
+    rw_cell = {"dataset_id": dataset.dataset_id, "algorithm": "rwdtp", **chosen[(dataset.dataset_id, "rwdtp")]}
+    rw_settings = {k: v for k, v in sorted(cell_settings(rw_cell).items())
                    if k in ("gamma", "p", "n_estimators", "max_depth", "max_bin")}
     variants = {
         "rcdtp": lambda: RCDTP(n_estimators=1000, max_depth=6, max_bin=64, verbose=False),
@@ -85,7 +88,7 @@ def main(maze="umaze", *names):
         "rcdtp, RWDTP's trees": lambda: RCDTP(n_estimators=100, max_depth=11, max_bin=64, verbose=False),
         "rcdtp, discounted": lambda: RCDTPDiscounted(horizon_gamma=rw_settings["gamma"], n_estimators=1000,
                                                      max_depth=6, max_bin=64, verbose=False),
-        f"rwdtp {rw_settings}": lambda: RWDTP(**rw_settings, verbose=False),
+        "rwdtp": lambda: RWDTP(**rw_settings, verbose=False),
     }
     rows = []
     for name, make in variants.items():
@@ -102,7 +105,7 @@ def main(maze="umaze", *names):
             rules = {"": None}
         for rule, target in rules.items():
             result = evaluate(policy, dataset, episodes=episodes, seed=seed, target_return=target, progress=False)
-            rows.append({"variant": name, "target": rule, "score": round(result.mean_score, 1),
+            rows.append({"variant": name if name != "rwdtp" else f"rwdtp {rw_settings}", "target": rule, "score": round(result.mean_score, 1),
                          "score_sem": round(result.score_sem, 1), "fit_seconds": round(seconds, 1)})
             print(rows[-1], flush=True)
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, episodes=episodes, first_env_seed=seed,

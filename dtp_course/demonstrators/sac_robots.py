@@ -470,6 +470,12 @@ def export_pen(candidates=8, episodes=200, test_episodes=PEN_TEST_EPISODES, dest
     """
     from .sac import _atomic_savez, load_actor
 
+    if min(candidates, episodes, test_episodes) < 1:
+        raise DTPError(f"candidates, episodes and test_episodes must be >= 1 (got {candidates}, {episodes}, "
+                       f"{test_episodes})")
+    if CARD_SEED + episodes > PEN_TEST_SEED:
+        raise DTPError(f"{episodes} choosing episodes from env seed {CARD_SEED:,} would reach the test block "
+                       f"({PEN_TEST_SEED:,}): choose on fewer")
     spec = HAND_ROBOTS["pen"]
     folder = checkpoint_dir("pen")
     if not (folder / "curve.csv").exists():

@@ -25,7 +25,8 @@ and on the racecar (trained on one track, tested on all four):
                         50 test episodes on every track
 
 and the same pair on maze2d at D4RL's sizes (maze2d-validation, maze2d-test, with %BC and DT), on the kitchen
-(kitchen-validation, kitchen-test) and on Adroit door, hammer and relocate (adroit-validation, adroit-test).
+(kitchen-validation, kitchen-test) and on Adroit door, hammer, relocate and pen (v1, from its SAC actor)
+(adroit-validation, adroit-test).
 Two more grids choose nothing:
 
     return-conditioning  RCDTP and DT asked for a sweep of start targets on the v1 medium-replay sets
