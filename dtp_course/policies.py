@@ -66,9 +66,11 @@ def rcdtp_features(observations, returns_to_go, timesteps):
 
     Returns
     -------
-    ndarray of float32, shape (n, obs_dim + 2)
+    ndarray of float32, shape (n, obs_dim + 2); a return-to-go beyond float32's range becomes inf (RCDTP.fit
+    refuses it with a clear error, so the cast does not warn)
     """
-    return np.column_stack([observations, returns_to_go, timesteps]).astype(np.float32)
+    with np.errstate(over="ignore"):
+        return np.column_stack([observations, returns_to_go, timesteps]).astype(np.float32)
 
 
 # ----------------------------------------------------------------------------- the policies
