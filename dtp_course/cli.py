@@ -299,7 +299,8 @@ def _print_status(cells, rows, out):
     from .experiments.grid import row_key
 
     keys = [row_key(cell) for cell in cells]
-    mine = [row for row in rows if row.get("key") in set(keys)]
+    wanted = set(keys)
+    mine = [row for row in rows if row.get("key") in wanted]
     done = {row["key"] for row in mine}
     table = pd.DataFrame({"dataset_id": [c["dataset_id"] for c in cells], "algorithm": [c["algorithm"] for c in cells],
                           "done": [key in done for key in keys]})
