@@ -272,6 +272,11 @@ def _evaluate(spec, actor, episodes):
         env.close()
 
 
+def _actor_file(folder, step):
+    """The actor the run saved at env step ``step``."""
+    return folder / "actors" / f"step_{step:07d}.npz"
+
+
 def _evaluations(folder):
     """The run's training-time evaluations (``curve.csv``): a list of ``{"step": int, "eval": mean return}``."""
     with open(folder / "curve.csv", newline="") as handle:
@@ -397,7 +402,7 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
     """
     import numpy as np
 
-    from .sac import _atomic_savez, load_actor
+    from .sac import _actor_arrays, _atomic_savez, load_actor
 
     if robot in HAND_ROBOTS:
         raise InvalidInputError(f"export makes the locomotion datasets' demonstrators; {robot!r} is not one "
@@ -410,7 +415,7 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
     rows = _evaluations(folder)
     if len(rows) < 2:
         raise DTPError(f"{folder} has {len(rows)} evaluations: train longer before exporting")
-    actors = {row["step"]: load_actor(folder / "actors" / f"step_{row['step']:07d}.npz") for row in rows}
+    actors = {row["step"]: load_actor(_actor_file(folder, row["step"])) for row in rows}
     scored = {}
     for row in sorted(rows, key=lambda r: -r["eval"])[:candidates]:
         scored[row["step"]] = _evaluate(spec, actors[row["step"]], episodes)
@@ -422,7 +427,7 @@ def export(robot, candidates=5, episodes=CARD_EPISODES, destination=None):
     destination = Path(destination) if destination is not None else DEMONSTRATORS
     prefix = destination / f"{robot}-sac"
     arrays = {f"{level}/{key}": value for level, step in (("expert", expert_step), ("medium", medium_step))
-              for i, layer in enumerate(actors[step]) for key, value in ((f"{i}/w", layer["w"]), (f"{i}/b", layer["b"]))}
+              for key, value in _actor_arrays(actors[step]).items()}
     _atomic_savez(prefix.with_suffix(".npz"), **arrays)
     with np.load(folder / "checkpoint.npz") as checkpoint:
         buffer = {name: checkpoint[f"buffer/{name}"][:medium_step]
@@ -468,7 +473,7 @@ def export_pen(candidates=8, episodes=200, test_episodes=PEN_TEST_EPISODES, dest
     blocks' success rates and returns, every candidate's choosing-block numbers) into ``destination`` (default
     ``data/demonstrators/``). Returns the summary.
     """
-    from .sac import _atomic_savez, load_actor
+    from .sac import _actor_arrays, _atomic_savez, load_actor
 
     if min(candidates, episodes, test_episodes) < 1:
         raise DTPError(f"candidates, episodes and test_episodes must be >= 1 (got {candidates}, {episodes}, "
@@ -483,16 +488,15 @@ def export_pen(candidates=8, episodes=200, test_episodes=PEN_TEST_EPISODES, dest
     rows = _evaluations(folder)
     if not rows:
         raise DTPError(f"{folder} has no evaluations yet: train longer before exporting")
-    scored = {row["step"]: pen_success(folder / "actors" / f"step_{row['step']:07d}.npz", episodes=episodes)
+    scored = {row["step"]: pen_success(_actor_file(folder, row["step"]), episodes=episodes)
               for row in sorted(rows, key=lambda r: -r["eval"])[:candidates]}
     step = max(scored, key=lambda s: (scored[s]["success_rate"], scored[s]["return_mean"]))
-    actor_file = folder / "actors" / f"step_{step:07d}.npz"
+    actor_file = _actor_file(folder, step)
     tested = pen_success(actor_file, episodes=test_episodes, seed=PEN_TEST_SEED)
     actor = load_actor(actor_file)
     destination = Path(destination) if destination is not None else DEMONSTRATORS
     prefix = destination / "pen-sac"
-    _atomic_savez(prefix.with_suffix(".npz"), **{f"expert/{i}/{key}": layer[key] for i, layer in enumerate(actor)
-                                                 for key in ("w", "b")})
+    _atomic_savez(prefix.with_suffix(".npz"), **{f"expert/{key}": value for key, value in _actor_arrays(actor).items()})
     chosen = scored[step]
     summary = {"robot": "pen", "env_id": spec.env_id, "method": "SAC", "seed": spec.seed,
                "config": asdict(spec.config),
