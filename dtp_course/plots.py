@@ -26,7 +26,8 @@ def episode_returns(dataset, ax=None, title=None):
     for value, label, colour in ((dataset.ref_min_score, "random", "tab:red"),
                                  (dataset.ref_max_score, "expert", "tab:green")):
         if value is not None:
-            ax.axvline(value, color=colour, linestyle="--", label=f"{label} ({value:.0f})")
+            shown = f"{value:,.0f}" if abs(value) >= 100 else f"{value:.3g}"   # laps: 1.15, not 1
+            ax.axvline(value, color=colour, linestyle="--", label=f"{label} ({shown})")
     ax.set_xlabel("episode return")
     ax.set_ylabel("episodes")
     ax.set_title(title or f"{dataset.dataset_id}: returns of the demonstrations")

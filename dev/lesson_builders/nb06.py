@@ -5,9 +5,9 @@ cells = [
 md(r"""
 # 06 · A pybullet racecar: one training track, zero-shot on three others
 
-**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about 3 minutes in full mode
-on a 2-core CPU with its dataset on disk, and about 3 more to make the dataset on first use (quick mode under a
-minute); the last cell prints this run's.
+**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about 2½ minutes in full mode
+on a 2-core CPU with its dataset on disk, and about a minute more to make the dataset on first use (quick mode
+under a minute); the last cell prints this run's.
 **Next:** [07 · Drone](07_drone.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
 
@@ -34,7 +34,7 @@ print("mode:", "quick (DTP_QUICK=1: 10 episodes of data, 50 trees, 1-2 episodes 
 md(r"""
 ## Setup
 The environment, the tracks and the demonstrator come from `dtp_course`; so do the two tree policies and the
-evaluation. The Decision Transformer (d3rlpy) appears only through the committed grid in Section 7.
+evaluation. The Decision Transformer (d3rlpy) appears only through the stored grid `results/racecar_test.csv` in Section 7.
 """),
 code(r"""
 import json
@@ -217,11 +217,12 @@ md(r"""
 
 `gym.make(RACECAR_ID, track=name)` keeps the environment and swaps the track, so `evaluate` runs the same
 policies on each. None of them has seen any track but the kidney. Beside RCDTP (at the chosen target) we run
-**DTP-BC**, the same trees without any return (RWDTP with $p = 0$: every sample weighs the same), and the
+**DTP-BC** (RWDTP with $p = 0$: every sample weighs the same, on RWDTP's trees, printed below), and the
 noise-free demonstrator. This live run uses a small test block; Section 7 reads the full one.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
+print("DTP-BC settings:", rwdtp_settings | {"p": 0.0})
 dtp_bc = RWDTP(**(rwdtp_settings | {"p": 0.0}), seed=0, verbose=False).fit(data)
 live = []
 for name in TRACK_NAMES:
@@ -257,7 +258,6 @@ grid = pd.read_csv(REPO_ROOT / "results" / "racecar_test.csv")
 chosen = {algorithm: rows.loc[rows["score"].idxmax()] for algorithm, rows in validation_grid.groupby("algorithm")}
 print("chosen on validation: RWDTP p =", json.loads(chosen["rwdtp"]["settings"])["p"],
       "| RCDTP start target", json.loads(chosen["rcdtp"]["key"])["target"])
-per_fit = grid.groupby(["track", "algorithm", "fit"], sort=False)["return_mean"].first().reset_index()
 summary = grid.groupby(["track", "algorithm"], sort=False).agg(
     laps=("return_mean", "mean"), sd_over_fits=("return_mean", "std"), fits=("fit", "nunique"),
     episodes_per_fit=("episodes", "first"), crash_rate=("early_end_rate", "mean"), score=("score", "mean"))
@@ -322,22 +322,25 @@ if "dt" in laps and not laps["dt"].isna().any():
     display(Markdown(
         f"**RCDTP against the Decision Transformer, zero-shot.** Over {fits['rcdtp']} fits of RCDTP and "
         f"{fits['dt']} of DT, RCDTP drives "
-        + ", ".join(f"{laps.loc[t, 'rcdtp']:.2f} ± {se.loc[t, 'rcdtp']:.2f} laps on the {t} (DT "
-                    f"{laps.loc[t, 'dt']:.2f} ± {se.loc[t, 'dt']:.2f}: RCDTP {verdicts[t]})" for t in unseen)
-        + f". 'Ahead' or 'behind' means by more than two standard errors. The DT trained for "
+        + ", ".join(f"{laps.loc[t, 'rcdtp']:.3f} ± {se.loc[t, 'rcdtp']:.3f} laps on the {t} (DT "
+                    f"{laps.loc[t, 'dt']:.3f} ± {se.loc[t, 'dt']:.3f}: RCDTP {verdicts[t]})" for t in unseen)
+        + f". 'Ahead' or 'behind' means by more than two standard errors of the difference (over "
+        f"{min(fits.values())} fits: a rough guide). The DT trained for "
         f"{dt_rows['gradient_steps'].mean():,.0f} gradient steps in {dt_rows['fit_seconds'].mean():,.0f} s on average "
         f"(stopped by: {', '.join(sorted(set(dt_rows['stopped'])))}); RCDTP's fits took "
         f"{grid[grid.algorithm == 'rcdtp']['fit_seconds'].mean():.0f} s. The paper found RCDTP ahead of DT on "
         f"unseen racecar_gym tracks."))
 else:
-    display(Markdown("The committed grid has no complete Decision Transformer rows yet: run "
+    display(Markdown("The stored grid has no complete Decision Transformer rows yet: run "
                      "`dtp-course reproduce racecar-test --seeds 0 1 2` to finish it."))
 """),
 md(r"""
 ## Section 8 · Where the car goes
 
 One RCDTP episode per track (the first test seed), its path drawn over the walls (colour: time). A crash shows as
-a path that stops at a wall.
+a path that ends at a wall. A car can also stop short of a wall and stand there until the 25 s run out (the title
+then says "stopped": it moved less than 10 cm in its last 5 s); the crash rate, which counts episodes shorter than
+500 steps, does not count those.
 """),
 code(r"""
 fig, axes = plt.subplots(1, 4, figsize=(16, 4))
@@ -349,23 +352,44 @@ for ax, name in zip(axes, TRACK_NAMES):
     for wall in (track.left_wall, track.right_wall):
         ax.fill(*wall.T, fill=False, color="k", linewidth=1)
     x, y = drive["poses"][:, 0], drive["poses"][:, 1]
-    points = ax.scatter(x, y, c=np.arange(len(x)) / 20, s=2, cmap="viridis")
-    ax.set(title=f"{name}: {drive['rewards'].sum():.2f} laps" + (" (crash)" if drive["terminated"] else ""),
+    points = ax.scatter(x, y, c=np.arange(len(x)) / 20, s=2, cmap="viridis", vmin=0, vmax=25)   # 20 steps per s
+    stopped = not drive["terminated"] and np.hypot(x[-1] - x[-100], y[-1] - y[-100]) < 0.1  # < 10 cm in the last 5 s
+    ax.set(title=f"{name}: {drive['rewards'].sum():.2f} laps"
+           + (" (crash)" if drive["terminated"] else " (stopped)" if stopped else ""),
            xlabel="x (m)", ylabel="y (m)", aspect="equal")
 fig.colorbar(points, ax=axes, label="time (s)")
 fig.suptitle("RCDTP's path on each track (trained on the kidney only)");
 """),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+if "dt" in laps and not laps["dt"].isna().any():
+    leader = laps.idxmax(axis=1)                       # per track: the policy with the most laps
+    dt_first = [t for t in TRACK_NAMES if leader[t] == "dt"]
+    speed_up = dt_rows["fit_seconds"].mean() / grid[grid.algorithm == "rcdtp"]["fit_seconds"].mean()
+    if len(dt_first) == len(TRACK_NAMES):
+        race = ("Here the Decision Transformer drove more laps than every tree policy on every track, the unseen "
+                "ones included (Section 7): unlike the paper, where RCDTP led on unseen tracks")
+    elif dt_first:
+        race = (f"The Decision Transformer drove the most laps on {', '.join(dt_first)}, a tree policy on the "
+                f"other tracks (Section 7)")
+    else:
+        race = "A tree policy drove the most laps on every track (Section 7), as the paper found on unseen tracks"
+    race += f". The DT trained about {speed_up:.0f} times longer than an RCDTP fit took."
+else:
+    race = "The Decision Transformer's comparison waits for the full grid (Section 7)."
+display(Markdown("\n".join([
+    "## Takeaways",
+    "- A racing environment needs little: a centreline, one wall mesh, a batch of rays and an arc-length "
+    "projection.",
+    "- The observation is *egocentric* (distances the lidar sees, the car's own speed), so what the trees learned "
+    "on the kidney (\"steer away from the nearer wall, towards the open gap\") still applies on shapes they never "
+    "saw. Sharp corners the kidney does not have are where transfer costs the most (the L-shape's row in Section 7).",
+    "- The start target is a setting like any other: choose it on validation episodes from the data's returns.",
+    f"- {race}",
+    "- Compare learners at the budgets they need: Section 7's plot shows what each second of training bought, and "
+    "three fits per policy show how much of a difference is the data rather than the method."])))
+"""),
 md(r"""
-## Takeaways
-- A racing environment needs little: a centreline, one wall mesh, a batch of rays and an arc-length projection.
-- The observation is *egocentric* (distances the lidar sees, the car's own speed), so what the trees learned on
-  the kidney ("steer away from the nearer wall, towards the open gap") still applies on shapes they never saw.
-  Sharp corners the kidney does not have are where transfer costs the most (the L-shape's row in Section 7).
-- The start target is a setting like any other: choose it on validation episodes from the data's returns.
-- Compare learners at the budgets they need: the trees fit in seconds, the Decision Transformer trained for
-  minutes (Section 7's plot shows what each second bought), and three fits per policy show how much of a
-  difference is the data rather than the method.
-
 ## Exercises
 
 ### Exercise 1 · A start target from the data
@@ -392,19 +416,19 @@ md(r"""
 ### Exercise 2 · The crash rate from episode lengths
 
 `evaluate` returns each episode's length. An episode shorter than 500 steps ended in a wall. Write
-`crash_rate(result)` and apply it to DTP-BC on the L-shape (the live test block).
+`crash_rate(result)` and apply it to RCDTP on the L-shape (the live test block, at the chosen start target).
 """),
 code(r"""
 def check_crash_rate(crash_rate):
-    lshape = evaluate(dtp_bc, partial(gym.make, RACECAR_ID, track="lshape"), episodes=TEST_EPISODES, seed=TEST_SEED,
-                      progress=False)
+    lshape = evaluate(rcdtp, partial(gym.make, RACECAR_ID, track="lshape"), episodes=TEST_EPISODES, seed=TEST_SEED,
+                      target_return=start_target(data, chosen_rule), progress=False)
     value = crash_rate(lshape)
     assert value is not None, "return a fraction"
-    assert np.isclose(value, live_table.loc[("lshape", "DTP-BC"), "crash_rate"]), \
+    assert np.isclose(value, live_table.loc[("lshape", "RCDTP"), "crash_rate"]), \
         "the fraction of episodes with length < 500"
     from types import SimpleNamespace
     assert np.isclose(crash_rate(SimpleNamespace(lengths=np.array([500, 120, 500, 499]))), 0.5), "check: 2 of 4 crash"
-    print(f"correct: DTP-BC crashes in {value:.0%} of the L-shape's live test episodes")
+    print(f"correct: RCDTP crashes in {value:.0%} of the L-shape's live test episodes")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
@@ -423,14 +447,19 @@ check_crash_rate(crash_rate)
 md(r"""
 ### Exercise 3 · Does weighting by return transfer too?
 
-Fit RWDTP with the settings chosen in the committed validation grid and drive it on the wavy circle (the live
+Fit RWDTP with the settings chosen in the stored validation grid (`results/racecar_validation.csv`) and drive it on the wavy circle (the live
 test block). Return its mean laps. **Think first:** RWDTP and RCDTP use the same lidar features; which one would
 you expect to lose more off the training track, and why?
 """),
 code(r"""
 def check_rwdtp_laps(laps):
     assert laps is not None, "return the mean laps"
-    assert 0.0 <= laps <= 1.5, "laps in 25 s lie between 0 and about 1.3"
+    p = json.loads(chosen["rwdtp"]["settings"])["p"]
+    reference = evaluate(RWDTP(**(rwdtp_settings | {"p": p}), seed=0, verbose=False).fit(data),
+                         partial(gym.make, RACECAR_ID, track="wavy"), episodes=TEST_EPISODES, seed=TEST_SEED,
+                         progress=False).mean_return
+    assert np.isclose(laps, reference, atol=0.02), \
+        f"RWDTP (seed 0) with the chosen p = {p}, on the wavy circle, the live test block: mean laps"
     print(f"RWDTP drove {laps:.2f} laps on the wavy circle; RCDTP and DTP-BC drove "
           f"{live_table.loc[('wavy', 'RCDTP'), 'laps']:.2f} and {live_table.loc[('wavy', 'DTP-BC'), 'laps']:.2f}")
 """),

@@ -43,7 +43,9 @@ from dtp_course.envs.drone import CONTROL_HZ, HOVER_RPM, KF, MASS
 from dtp_course.envs.rollouts import record_episode
 from dtp_course.policies import rwdtp_weights
 
-TEST_SEED, TEST_FLIGHTS = 30_000_000, pick(50, 2)   # test block: env seeds TEST_SEED, TEST_SEED + 1, ...
+from dtp_course.experiments.grid import BLOCKS
+
+TEST_SEED, TEST_FLIGHTS = BLOCKS["test"][0], pick(50, 2)   # the test block: env seeds TEST_SEED, TEST_SEED + 1, ...
 """),
 md(r"""
 ## Section 1 · The hover environment
@@ -102,7 +104,9 @@ md(r"""
 ## Section 2 · The goal-conditioned observation
 
 `dtp/HoverGoal-v0` is the same drone whose observation holds $z^\ast - z$ in place of $z$ (entry 2); the reward
-uses the same target. At the start the entry reads $z^\ast - z$ for each target (the cell below prints it): the target is now *in the observation*, so changing it needs no retraining.
+uses the same target. Reset from the same seed at two targets, the drone starts at the same height and entry 2
+differs by exactly the change of target (printed below): the target is now *in the observation*, so changing it
+needs no retraining.
 """),
 code(r"""
 for z_target in (1.0, 0.6):
@@ -140,10 +144,12 @@ ax.legend();
 md(r"""
 ## Section 4 · RWDTP: return weights and one fit
 
-Each sample gets the weight $w_n = \tilde R_n^{\,p}$, the min-max scaled discounted return from that step on.
-With a flat reward the returns are close together, so we use a strong power, $p = 4$, to let the better flights
-count for more. The effective sample size $n_\text{eff} = (\sum w)^2 / \sum w^2$ shows how much of the data
-that leaves. DTP-BC ($p = 0$) is the baseline.
+Each sample gets the weight $w_n = \tilde R_n^{\,p}$, the min-max scaled discounted return from that step on
+($\gamma = 0.99$), with $p = 4$ as for locomotion. The effective sample size
+$n_\text{eff} = (\sum w)^2 / \sum w^2$ shows how much of the data that leaves. DTP-BC ($p = 0$) is the baseline.
+
+**Think first:** a flight lasts 240 steps and $\gamma = 0.99$ looks about 100 steps ahead. Which differ more: the
+returns of two flights at the same moment, or the returns of one flight early and late?
 """),
 code(r"""
 settings = dict(gamma=0.99, n_estimators=100, max_depth=8, seed=0)
@@ -152,6 +158,25 @@ for p in (0.0, 4.0):
     weights = rwdtp_weights(data.rewards, data.episode_starts, gamma=settings["gamma"], p=p)
     n_eff = weights.sum() ** 2 / (weights ** 2).sum()
     print(f"p = {p:.0f}: weights median {np.median(weights):.3f}, effective sample size {n_eff:,.0f} of {len(weights):,}")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+weights = rwdtp_weights(data.rewards, data.episode_starts, gamma=settings["gamma"], p=4.0)
+second = data.timesteps // CONTROL_HZ                      # the second of the flight each step falls in
+by_step = pd.Series(weights).groupby(data.timesteps).transform("mean").to_numpy()
+explained = 1 - np.var(weights - by_step) / np.var(weights)  # share of the weights' variance the time explains
+last_share = weights[second == second.max()].sum() / weights.sum()
+
+fig, ax = plt.subplots(figsize=(6, 3))
+pd.Series(weights).groupby(second).mean().plot.bar(ax=ax, color="tab:blue")
+ax.set(xlabel="second of the flight", ylabel="mean weight (p = 4)", title="RWDTP weights by time in the flight")
+plt.show()
+display(Markdown(
+    f"The step's time in the flight explains **{explained:.0%}** of the variance of the $p = 4$ weights, and the "
+    f"last second of the flights holds {last_share:.1%} of the total weight. With a discounted return and flights "
+    f"cut at 8 s, the return ahead falls with the time left far more than it differs between flights: here $p = 4$ "
+    f"mostly down-weights the late, hovering part of every flight, and tilts only a little towards the better "
+    f"flights."))
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -214,22 +239,32 @@ def cell(z_target, policy):
 
 better = [z for z in targets if errors.loc[(z, "RWDTP (p = 4)"), "mean"] + 2 * errors.loc[(z, "RWDTP (p = 4)"), "se"]
           < errors.loc[(z, "DTP-BC (p = 0)"), "mean"] - 2 * errors.loc[(z, "DTP-BC (p = 0)"), "se"]]
+worse = [z for z in targets if errors.loc[(z, "RWDTP (p = 4)"), "mean"] - 2 * errors.loc[(z, "RWDTP (p = 4)"), "se"]
+         > errors.loc[(z, "DTP-BC (p = 0)"), "mean"] + 2 * errors.loc[(z, "DTP-BC (p = 0)"), "se"]]
+rw_errors = {z: errors.loc[(z, "RWDTP (p = 4)"), "mean"] for z in targets}
+worst = max(rw_errors, key=rw_errors.get)
+worst_ratio = rw_errors[worst] / rw_errors[1.0]
 display(Markdown(
     f"Over {TEST_FLIGHTS} test flights per target, RWDTP ends {cell(1.0, 'RWDTP (p = 4)')} from the 1.0 m target "
     f"it was trained at, and {cell(0.8, 'RWDTP (p = 4)')} and {cell(0.6, 'RWDTP (p = 4)')} from the new 0.8 m and "
     f"0.6 m targets, without retraining. DTP-BC misses by {cell(1.0, 'DTP-BC (p = 0)')}, "
-    f"{cell(0.8, 'DTP-BC (p = 0)')} and {cell(0.6, 'DTP-BC (p = 0)')}. Return weighting is clearly better "
-    f"(by more than two standard errors each) at {len(better)} of the 3 targets"
-    + (f" ({', '.join(f'{z} m' for z in better)})." if better else ".")))
+    f"{cell(0.8, 'DTP-BC (p = 0)')} and {cell(0.6, 'DTP-BC (p = 0)')}. RWDTP's hardest target is "
+    f"**{worst} m** ({cell(worst, 'RWDTP (p = 4)')}, {worst_ratio:.1f} times its error at the trained 1.0 m). "
+    f"This RWDTP fit beats this DTP-BC fit by more than two flight standard errors at {len(better)} of the 3 "
+    f"targets" + (f" ({', '.join(f'{z} m' for z in better)})" if better else "")
+    + (f", and trails it at {', '.join(f'{z} m' for z in worse)}" if worse else "")
+    + ". One fit each: the spread between fits is not in the ±."))
 """),
 md(r"""
 ## Takeaways
 - HoverAviary is small enough to rebuild: one rigid body, four forces per physics step, the Crazyflie's constants.
-- Putting the goal into the observation ($z^\ast - z$) is all it takes to fly new targets: the trees learned
-  "how to act at this distance from the target"; the table above shows how well that carries to each height.
-- The reward is flat near the target, so returns of good and mediocre flights differ by a few percent; only a
-  strong power $p$ separates them at all; the table above compares RWDTP with behaviour cloning at each height.
-- Quick mode's 30 flights of data are too few for good hovering: expect larger errors there.
+- Putting the goal into the observation ($z^\ast - z$) lets one fit fly new targets: the trees learned "how to
+  act at this distance from the target". It carries over imperfectly: the table above gives the error at each
+  height, the sentence below it the hardest one.
+- The reward is flat near the target, and a discounted return ahead falls with the time left in a flight far more
+  than it differs between flights (Section 4): return weights here mostly say *when*, a little *how well*.
+- Quick mode flies on 30 flights of data and 2 test flights per target: its numbers check that the code runs;
+  read the full-mode ones.
 
 ## Exercises
 
@@ -268,7 +303,8 @@ def check_absolute(final_height):
     assert final_height is not None, "return the final height"
     assert 0.0 < final_height < 2.0, "a height in metres"
     # it never saw 0.6 m: the absolute-height policy flies to where its data hovered
-    assert abs(final_height - 0.6) > 0.15, "an absolute-height policy cannot know about the new target"
+    assert abs(final_height - 1.0) < 0.15, "an absolute-height policy cannot know about the new target: where " \
+                                           "did its data hover?"
     print(f"correct: asked for 0.6 m it hovers at {final_height:.2f} m, near the 1 m of its data")
 """),
 code(r"""

@@ -36,6 +36,8 @@ not D4RL's, so the importances below describe *our* hopper and walker2d. The set
 locomotion defaults, printed here.
 """),
 code(r"""
+import json
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -44,6 +46,7 @@ from IPython.display import Markdown, display
 
 from dtp_course import RCDTP, RWDTP, evaluate, load_dataset, plots
 from dtp_course.config import pick
+from dtp_course.demonstrators.classic_control import CARTPOLE_GAINS
 from dtp_course.experiments.settings import LOCOMOTION
 
 
@@ -63,7 +66,7 @@ md(r"""
 ## 1 · One tree of the CartPole ensemble
 
 A policy of $K$ trees is hard to read as a whole, but each tree is small. To make the picture readable we fit
-RWDTP on CartPole with trees of depth **3** instead of 11: eight leaves per tree. CartPole's action is discrete,
+RWDTP on CartPole with trees of depth **3** instead of 11: at most eight leaves per tree. CartPole's action is discrete,
 so XGBoost fits a binary classifier. Tree $k$ sends a state $s$ to one of its leaves and adds that leaf's value
 $f_k(s)$ to the *log-odds of pushing right*:
 
@@ -116,8 +119,8 @@ $$I_j = \frac{\bar g_j}{\sum_{j'} \bar g_{j'}}, \qquad \bar g_j = \frac{1}{|S_j|
 
 where $S_j$ is the set of splits on feature $j$ over all trees. It says which observation entries the policy
 *uses*, and how much a typical split on them helps the fit; it does not say which entries cause the policy's
-success. A feature split on rarely but well can rank above one split on everywhere (exercise 1 compares it with
-the *total* gain).
+success. A feature split on rarely but well can rank above one split on everywhere; exercise 1 computes the shares
+both ways (mean and *total* gain), so you can see how far they move.
 
 **Think first:** hopper's expert hops steadily; its medium policy often falls. Which observation entries would you
 expect a policy imitating each to lean on?
@@ -134,7 +137,8 @@ for robot in ("hopper", "walker2d"):
         datasets[f"{robot} {kind}"] = load_dataset(f"dtp/{robot}/{kind}-v1")
         policies[f"{robot} {kind}"] = make_policy("rwdtp").fit(datasets[f"{robot} {kind}"])
 pd.DataFrame({name: {"steps": len(datasets[name]), "fit seconds": round(p.fit_time_, 1),
-                     "features": len(p.feature_names_)} for name, p in policies.items()}).T
+                     "features": len(p.feature_names_)} for name, p in policies.items()}).T.astype(
+    {"steps": int, "features": int})
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -213,10 +217,12 @@ ax = plots.action_map(angles, velocities, push_right, "pole angle (rad)", "pole 
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-falls_right = (A + 0.1 * V) > 0                    # a linear law: angle plus a tenth of a second of velocity
+k_theta, k_omega = CARTPOLE_GAINS[2], CARTPOLE_GAINS[3]
+falls_right = (k_theta * A + k_omega * V) > 0      # the demonstrator's law with the cart at rest and centred
 agree = float(np.mean(push_right.astype(bool) == falls_right))
-display(Markdown(f"The trees push right where the linear law $\\theta + 0.1\\,\\dot\\theta > 0$ does on "
-                 f"**{agree:.0%}** of this plane: a staircase that follows a line."))
+display(Markdown(f"The data's controller pushes right when ${k_theta:g}\\,\\theta + {k_omega:g}\\,\\dot\\theta > 0$ "
+                 f"here (its law with the cart at rest and centred). The trees push where it does on **{agree:.0%}** "
+                 f"of this plane: a staircase that follows its line."))
 """),
 md(r"""
 ## 4 · Pendulum: the torque surface
@@ -273,7 +279,8 @@ code(r"""
 m = summary.loc["median"]
 closest = m.idxmin()
 why = ("RCDTP also sees the return-to-go and the timestep, which inside one episode nearly name the very sample "
-       "it was fitted on, so its 1000 trees can follow the sampled actions themselves, noise included"
+       f"it was fitted on, so its {rcdtp_hopper.n_estimators} trees can follow the sampled actions themselves, "
+       "noise included"
        if closest == "RCDTP vs data" else
        "both regress on the sampled actions and land near their average, where the sampling noise cancels")
 display(Markdown(
@@ -288,10 +295,8 @@ md(r"""
   policy leans on, not why it succeeds. The largest shares are printed under the bar plots.
 - Maps over two state variables make the control law visible: CartPole's boundary follows a line through the
   origin in steps; Pendulum's torque surface is a lookup table of boxes.
-- Section 5's sentence, rendered from the run, names the closest pair of actions. On the full hopper expert data
-  the two policies agree with each other more than with the sampled actions: regression averages the
-  demonstrator's sampling noise. On a small set, RCDTP's return-to-go and timestep can instead let it follow the
-  samples themselves (run the lesson in quick mode and compare).
+- Section 5's sentence, rendered from the run, names the closest pair of actions and why: a regression on
+  sampled actions lands near their average, unless its inputs let it pick out the samples themselves.
 
 ## Exercises
 
@@ -338,8 +343,10 @@ md(r"""
 ### Exercise 2 · One action by hand
 
 Predict Pendulum's torque for the state $\theta = 0.3$ rad, $\dot\theta = -1$ rad/s from the trees alone: the
-leaf each tree sends it to (`pred_leaf=True`), those leaves' values, and the base score (the margin minus the leaf
-sum, as in section 1). For a regressor the margin *is* the prediction.
+leaf each tree sends it to (`pred_leaf=True`), those leaves' values, and the base score $b$. Read $b$ from the
+model's saved configuration, not from this state's margin (that would make any leaf sum look right):
+`json.loads(booster.save_config())["learner"]["learner_model_param"]["base_score"]` is a string like
+`"[-1.2E-1]"`. For a regressor the margin *is* the prediction.
 """),
 code(r"""
 pendulum_state = np.array([[np.cos(0.3), np.sin(0.3), -1.0]], dtype=np.float32)
@@ -362,8 +369,9 @@ pendulum_booster = pendulum_policy.model_.get_booster()
 leaf_ids = pendulum_booster.predict(xgb.DMatrix(pendulum_state), pred_leaf=True)[0]
 nodes = pendulum_booster.trees_to_dataframe().set_index(["Tree", "Node"])["Gain"]
 leaf_sum = sum(nodes[(tree, leaf)] for tree, leaf in enumerate(leaf_ids))
-# the base score: XGBoost's own margin minus the leaf sum, read on this state (as in section 1)
-base_score = float(pendulum_booster.predict(xgb.DMatrix(pendulum_state), output_margin=True)[0]) - leaf_sum
+# the base score b, from the model's configuration (one value: Pendulum has one action)
+config = json.loads(pendulum_booster.save_config())
+base_score = float(config["learner"]["learner_model_param"]["base_score"].strip("[]"))
 check_torque(base_score + leaf_sum)
 print(f"base {base_score:.4f} + leaves {leaf_sum:.4f}")
 """, hidden=True),
@@ -409,11 +417,19 @@ ax = plots.action_map(cart_positions, cart_speeds, actions, "cart position (m)",
                       "action (0 = push left, 1 = push right)", discrete=True,
                       title="CartPole RWDTP with the pole upright: where it pushes right")
 """, hidden=True),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+X, V = np.meshgrid(cart_positions, cart_speeds)
+law = (CARTPOLE_GAINS[0] * X + CARTPOLE_GAINS[1] * V) > 0     # the demonstrator's law with the pole upright, still
+agree = float(np.mean(actions.astype(bool) == law))
+display(Markdown(
+    f"With the pole upright and still, the cart's own state decides the action. The data's controller "
+    f"(${CARTPOLE_GAINS[0]:g}\\,x + {CARTPOLE_GAINS[1]:g}\\,v > 0$) pushes right on {law.mean():.0%} of this plane, "
+    f"the trees on **{actions.mean():.0%}**; they agree with it on **{agree:.0%}**. That law pushes the cart further "
+    f"the way it is off centre or moving: the pole then tips towards the centre, and the pole's larger terms bring "
+    f"the cart back. Compare with the importance bars of section 2."))
+"""),
 md(r"""
-With the pole upright and still, the pole's splits dominate and the cart's own state matters less; where it does,
-a balance law first pushes the cart *towards* the side it is moving to, to tip the pole back, then follows.
-Compare with the importance bars of section 2.
-
 ## Questions
 1. What does one leaf of a boosted tree contribute to the policy's output, and how is a discrete action read from
    the sum?

@@ -138,7 +138,8 @@ def run_stream(maze, n_steps, seed, noise=ACTION_NOISE, progress=True):
     -------
     dict of arrays: ``observations`` (n_steps + 1, 4), ``actions`` (n_steps, 2),
     ``rewards`` (n_steps,) w.r.t. the fixed evaluation goal, ``targets``
-    (n_steps, 2) the planner's target cell at each step, ``goals_reached`` (int).
+    (n_steps, 2) the planner's target cell at each step, ``arrivals`` (n_steps,) bool, True where the planner
+    reached its target and took a new one before acting, ``goals_reached`` (int, their count).
     """
     from tqdm.auto import tqdm
 
@@ -149,12 +150,12 @@ def run_stream(maze, n_steps, seed, noise=ACTION_NOISE, progress=True):
     cells = free_cells(maze)
     observation, _ = env.reset(seed=seed)
     planner.set_target(cells[rng.integers(len(cells))])
-    observations, actions, rewards, targets = [observation], [], [], []
-    reached = 0
+    observations, actions, rewards, targets, arrivals = [observation], [], [], [], []
     for _ in tqdm(range(n_steps), desc=f"maze2d {maze} stream", unit="step", disable=not progress):
-        if np.linalg.norm(observation[:2] - cell_centre(maze, planner.target)) < REACHED:
-            reached += 1
+        arrived = bool(np.linalg.norm(observation[:2] - cell_centre(maze, planner.target)) < REACHED)
+        if arrived:
             planner.set_target(cells[rng.integers(len(cells))])
+        arrivals.append(arrived)
         action = planner(observation)
         targets.append(planner.target)
         observation, reward, _, _, _ = env.step(action)
@@ -163,7 +164,8 @@ def run_stream(maze, n_steps, seed, noise=ACTION_NOISE, progress=True):
         rewards.append(reward)
     env.close()
     return {"observations": np.asarray(observations, np.float32), "actions": np.asarray(actions, np.float32),
-            "rewards": np.asarray(rewards, np.float64), "targets": np.asarray(targets), "goals_reached": reached}
+            "rewards": np.asarray(rewards, np.float64), "targets": np.asarray(targets),
+            "arrivals": np.asarray(arrivals, bool), "goals_reached": int(np.sum(arrivals))}
 
 
 def cut_stream(stream, episode_steps):
