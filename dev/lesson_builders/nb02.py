@@ -15,7 +15,7 @@ on a 2-core CPU, with making its one dataset on first use (quick mode about 1); 
   SAC training run, and how this course made the same four from SAC runs trained here;
 - to read a score on two scales: ours (100 = our expert) and D4RL's (100 = D4RL's expert);
 - that RWDTP on a replay buffer is one weighted XGBoost fit, and why the weights can beat the data;
-- Table 1 under a protocol a reviewer accepts: settings chosen on validation episodes, three fits per cell that
+- Table 1 under a held-out protocol: settings chosen on validation episodes, three fits per cell that
   differ by their data, 50 test episodes each, beside the paper's numbers;
 - which of the paper's claims hold on our data.
 """),
@@ -112,20 +112,22 @@ datasets[["steps", "episodes", "return_mean", "return_max", "return_top10_mean",
 """),
 md(r"""
 The replay set is the interesting one: its mean is low, but its best episodes are far better. Here is hopper's,
-loaded live (made in under a minute on first use):
+loaded live (the first use makes it; the cell prints how long loading took):
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
+load_start = time.perf_counter()
 data = load_dataset("dtp/hopper/medium-replay-v1")
-print(data)
+print(data, f"loaded in {time.perf_counter() - load_start:.0f} s")
 plots.episode_returns(data, title="hopper medium-replay: a learner's episodes, worst to medium");
 """),
 md(r"""
 ## Section 3 · The key step on a replay buffer, in plain code
 
-RWDTP weighs sample $n$ by its return-to-go $R_n = \sum_{k \ge n} \gamma^{k-n} r_k$, min-max scaled over the
-data to $\tilde R_n \in [0, 1]$ and raised to a power, $w_n = \tilde R_n^{\,p}$, and fits XGBoost with those
-weights:
+RWDTP weighs sample $n$ by its discounted return $R_n = \sum_{k=n}^{T} \gamma^{k-n} r_k$, summed to the end of
+its episode ($\gamma = 1$: the return-to-go), min-max scaled over the whole dataset,
+$\tilde R_n = (R_n - \min R) / (\max R - \min R)$, and raised to a power, $w_n = \tilde R_n^{\,p}$; it fits
+XGBoost with those weights:
 
 $$\min_f \; \sum_n w_n \, \lVert f(s_n) - a_n \rVert^2 .$$
 
@@ -193,8 +195,8 @@ display(Markdown(
 md(r"""
 ## Section 5 · Table 1: three fits, 50 test episodes each, two scales
 
-`dtp-course reproduce table1-test --seeds 0 1 2` fitted each chosen setting on three data (fit 0: the dataset as
-stored; fits 1 and 2: bootstrap resamples of its episodes) and played each fit on 50 episodes of the **test**
+`dtp-course reproduce table1-test --seeds 0 1 2` (for this grid `--seeds` lists the fits) fitted each chosen
+setting on three data (fit 0: the dataset as stored; fits 1 and 2: bootstrap resamples of its episodes) and played each fit on 50 episodes of the **test**
 block. DTP-BC ran beside RWDTP at RWDTP's chosen $\gamma$. `score` and `score_d4rl` are means over the fits;
 `sd` is the standard deviation over the fits (data and evaluation together) on our scale, `sd (D4RL)` the same
 on D4RL's; `se` is the mean standard error over a fit's 50 episodes (our scale).
@@ -227,7 +229,7 @@ ax.scatter(x - 0.27, paper_rows["paper (D4RL)"], marker="D", color="k", zorder=3
 paper_rows = shown[shown["algorithm"] == "rcdtp"].set_index(["robot", "kind"]).reindex(order)
 ax.scatter(x, paper_rows["paper (D4RL)"], marker="D", color="grey", zorder=3, label="paper, RCDTP")
 data_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
-ax.scatter(x, data_rows["data (D4RL)"], marker="_", s=400, color="tab:red", zorder=3, label="the data's mean")
+ax.hlines(data_rows["data (D4RL)"], x - 0.4, x + 0.4, color="tab:red", zorder=3, label="the data's mean")
 ax.set_xticks(x, [f"{r}\n{k}" for r, k in order], fontsize=7)
 ax.set(ylabel="normalized score, D4RL's scale",
        title="Table 1: our data (bars: mean of 3 fits; error bars: sd over fits) vs the paper on D4RL's data")
@@ -246,27 +248,41 @@ def value(robot, kind, algorithm, column="score_d4rl"):
 
 
 def beats(robot, kind, a, b):
-    # the gap of the two fit means against two standard errors of that difference (sd / sqrt(fits) for each)
+    # the gap of the two fit means against twice the standard error of that difference (sd over fits / sqrt(fits))
     cells = table.set_index(["robot", "kind", "algorithm"])
     return beyond_noise(cells.loc[(robot, kind, a)], cells.loc[(robot, kind, b)])
 
 
+def verdict(robot, kind, a, b):
+    fits = min(int(cell.loc[(robot, kind, x), "fits"]) for x in (a, b))
+    return ("yes" if beats(robot, kind, a, b) else "no") if fits >= 2 else f"too few fits ({fits}) to say"
+
+
+needed = [(r, k, a) for r in ROBOTS for k in KINDS for a in ("rwdtp", "rcdtp", "dtp-bc")]
+missing = [c for c in needed if c not in cell.index]
 lines = []
 for robot in ROBOTS:
     data_score = datasets.loc[f"dtp/{robot}/medium-replay-v1", "score_d4rl"]
     lines.append(f"- **{robot} medium-replay**: data {data_score:.1f}, DTP-BC {value(robot, 'medium-replay', 'dtp-bc'):.1f}, "
                  f"RWDTP {value(robot, 'medium-replay', 'rwdtp'):.1f}, RCDTP {value(robot, 'medium-replay', 'rcdtp'):.1f} "
                  f"(paper {paper.TABLE1[(robot, 'medium-replay')][0]:.1f} / {paper.TABLE1[(robot, 'medium-replay')][1]:.1f}); "
-                 f"RWDTP above DTP-BC by more than two standard errors of the difference: {'yes' if beats(robot, 'medium-replay', 'rwdtp', 'dtp-bc') else 'no'}.")
+                 f"RWDTP above DTP-BC by more than twice the standard error of the difference of the fit means: "
+                 f"{verdict(robot, 'medium-replay', 'rwdtp', 'dtp-bc')}; RWDTP above the data's mean: "
+                 f"{'yes' if value(robot, 'medium-replay', 'rwdtp') > data_score else 'no'}.")
 wme = ("walker2d", "medium-expert")
 lines.append(f"- **walker2d medium-expert, RCDTP against RWDTP** (the paper: {paper.TABLE1[wme][1]:.1f} against "
              f"{paper.TABLE1[wme][0]:.1f}): ours {value(*wme, 'rcdtp'):.1f} against {value(*wme, 'rwdtp'):.1f}; "
-             f"RWDTP ahead by more than two standard errors of the difference: {'yes' if beats(*wme, 'rwdtp', 'rcdtp') else 'no'}.")
+             f"RWDTP ahead by more than twice the standard error of the difference: {verdict(*wme, 'rwdtp', 'rcdtp')}.")
 experts = [(r, k) for r in ROBOTS for k in ("expert", "medium-expert")]
 near = [f"{r} {k}" for r, k in experts if value(r, k, "rwdtp", "score") >= 90]
 lines.append(f"- **Expert-level play from expert and medium-expert data** (RWDTP at 90 or more on our scale): "
              f"{len(near)} of {len(experts)} cells ({', '.join(near) or 'none'}).")
-display(Markdown("On D4RL's scale, mean of three fits:\n\n" + "\n".join(lines)))
+if missing:
+    display(Markdown("These claims wait for the full test grid; not run yet: "
+                     + ", ".join(f"{r} {k} {a}" for r, k, a in missing) + "."))
+else:
+    display(Markdown(f"Mean of {int(table['fits'].min())} or more fits per cell; D4RL's scale unless a line says "
+                     "otherwise:\n\n" + "\n".join(lines)))
 """),
 md(r"""
 ## How our data differ from D4RL's
@@ -277,14 +293,15 @@ md(r"""
 | medium-replay | the replay buffer up to the medium checkpoint | the same, from our run: its size is where our run reached a third of its expert |
 | sampling | the policy's own Gaussian | the same |
 | references | D4RL's random and expert returns | ours (random policy, noise-free expert) *and* D4RL's, both reported |
-| fits per cell | 5 training seeds | 3 fits that differ by their data (bootstrap), 50 test episodes each |
+| fits per cell | 5 training seeds | 3 fits: the data as stored and two bootstrap resamples of its episodes; 50 test episodes each |
 
 ## Takeaways
 - D4RL's four datasets are four slices of one training run; with a SAC run of our own we made the same four.
 - Always say which scale a score is on. Ours tells how close a policy comes to *our* expert, D4RL's how strong
   it is in absolute terms; compare with the paper only on D4RL's.
 - RWDTP is a weighted regression: on a replay buffer the weights $\tilde R^{\,p}$ pick out the better episodes'
-  actions, which is how a tree policy can score above the data it was fitted on.
+  actions, which is how a tree policy can score above the data it was fitted on (Section 6 says, per robot, whether
+  it did here).
 - A score means little without its protocol: settings chosen on validation episodes, several fits that differ by
   their data, a test block nobody looked at.
 

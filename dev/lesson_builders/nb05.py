@@ -167,6 +167,8 @@ rcdtp = RCDTP(n_estimators=pick(1000, 50), max_depth=6, max_bin=64, seed=0, verb
 trees = rcdtp.model_.get_booster().trees_to_dataframe()
 rtg_feature = f"f{data.observations.shape[1]}"          # features: x, y, vx, vy, RTG, t
 highest_split = trees.loc[trees["Feature"] == rtg_feature, "Split"].max()
+if np.isnan(highest_split):      # possible with few trees (quick mode): no tree split on the return-to-go
+    highest_split = float(returns.max())
 print("RCDTP settings:", rcdtp.get_params())
 print(f"RCDTP fitted in {rcdtp.fit_time_:.0f} s; best segment return {returns.max():.0f} "
       f"({returns.max() / maze2d.EPISODE_STEPS['umaze']:.0%} of its steps at the goal); "
@@ -204,7 +206,7 @@ md(r"""
 
 If the target is not the whole story, what else separates RCDTP from RWDTP on this maze? Three variants, each
 fitted once on the full umaze data and played on the validation episodes (the script
-`dev/experiments/maze2d_rcdtp_variants.py` wrote the table; it takes about 10 minutes, so it is read here):
+`dev/experiments/maze2d_rcdtp_variants.py` wrote the table, with each fit's seconds; it is read here):
 
 - **no clock**: the timestep feature held at 0 in the fit and in play. A segment is a fixed-length cut of one
   stream, so its clock says nothing about where the ball is;
@@ -241,18 +243,19 @@ code(r"""
 closes = [name for name, row in first.iterrows() if name.startswith("rcdtp,")
           and row["score"] >= rwdtp_row["score"] - 2 * np.hypot(row["score_sem"], rwdtp_row["score_sem"])]
 display(Markdown(
-    (f"Variants within two standard errors of RWDTP: {', '.join(closes)}." if closes else
-     "None of the three comes within two standard errors of RWDTP.")
-    + " What is left is what conditioning on a return can ask of these data: no segment of a planner with random "
-      "targets *stays* at the goal, and RCDTP can only ask for behaviour some segment showed, while RWDTP's "
-      "weights pool the last steps before every goal visit, from all segments."))
+    f"Variants within two standard errors of RWDTP: {', '.join(closes)}." if closes else
+    "None of the three comes within two standard errors of RWDTP. What is left is what conditioning on a return "
+    "can ask of these data: no segment of a planner with random targets *stays* at the goal, and RCDTP can only "
+    "ask for behaviour some segment showed, while RWDTP's weights pool the last steps before every goal visit, "
+    "from all segments."))
 """),
 md(r"""
 ## Section 5 · Settings chosen on validation episodes
 
 `dtp-course reproduce maze2d-validation` tried RWDTP with $\gamma \in \{0.99, 0.9975\}$ and $p \in \{4, 8\}$, and
 RCDTP started at the best segment's return and at 2×, 3× and 5× it (`q100`, `q100+100`, `q100+200`, `q100+400`:
-the best plus 100 %, 200 % and 400 % of the returns' range), 20 validation episodes each.
+the best plus 100 %, 200 % and 400 % of the returns' range; the worst segment earns 0, so the range is the best
+return), 20 validation episodes each.
 """),
 code(r"""
 validation = pd.read_csv(RESULTS / "maze2d_validation.csv")
@@ -276,11 +279,11 @@ test["method"] = [f"bc-{round(100 * json.loads(s)['top'])}" if a == "bc" else a
                   for a, s in zip(test["algorithm"], test["settings"])]
 table = summarize_fits(test, by=("dataset_id", "method"))
 table["maze"] = table["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
-table["paper"] = [paper.MAZE2D.get(m, (np.nan,) * 3)[list(maze2d.MAZES).index(z)]
+table["paper (D4RL scale)"] = [paper.MAZE2D.get(m, (np.nan,) * 3)[list(maze2d.MAZES).index(z)]
                   for m, z in zip(table["method"], table["maze"])]
 # mean over fits, sd over fits, mean standard error over a fit's 50 episodes; on our scale and on D4RL's
 table.set_index(["maze", "method"])[["score", "score_std_over_fits", "score_sem", "score_d4rl",
-                                      "score_d4rl_std_over_fits", "paper", "fits"]].round(1)
+                                      "score_d4rl_std_over_fits", "paper (D4RL scale)", "fits"]].round(1)
 """),
 code(r"""
 fig, ax = plt.subplots(figsize=(7, 4))
@@ -288,14 +291,14 @@ budgets = test[test["method"].isin(["bc-10", "bc-100", "dt"]) & (test["fit"] == 
 budgets = budgets[budgets["curve"].notna()] if "curve" in budgets else budgets.iloc[0:0]
 for (method, maze), rows in budgets.groupby(["method", "dataset_id"]):
     curve = pd.DataFrame(json.loads(rows.iloc[0]["curve"]))
-    ax.plot(curve["train_seconds"], curve["score"], marker=".", label=f"{method}, {maze.split('/')[1]}")
+    ax.plot(curve["train_seconds"], curve["score"], marker=".", label=f"{method}, {maze.split('/')[2].rsplit('-', 1)[0]}")
 trees = validation.loc[validation.groupby(["dataset_id", "algorithm"])["score"].idxmax()]
 for _, row in trees.iterrows():
     ax.scatter(row["fit_seconds"], row["score"], marker="s" if row["algorithm"] == "rwdtp" else "D", s=50,
                zorder=3, label=f"{row['algorithm']}, {row['maze']}")
 ax.set_xscale("log")
 ax.set(xlabel="training seconds (log scale)", ylabel="validation score (our scale)",
-       title="Score against training time (fit 0; validation episodes)")
+       title="Score against training time (fit 0; validation episodes: 10 per check for BC, 5 for DT, 20 for trees)")
 ax.legend(fontsize=6, ncol=2);
 """),
 code(r"""
@@ -309,14 +312,21 @@ def above(a, b, maze):
     return beyond_noise(cells.loc[(maze, a)], cells.loc[(maze, b)])
 
 
-lines = []
-for tree in ("rwdtp", "rcdtp"):
-    for rival in ("dt", "bc-10", "dtp-bc"):
-        if rival in scores and tree in scores:
-            wins = [m for m in maze2d.MAZES if m in scores.index and above(tree, rival, m)]
-            lines.append(f"- {tree} above {rival} by more than two standard errors on {len(wins)} of 3 mazes"
-                         + (f" ({', '.join(wins)})" if wins else ""))
-display(Markdown("\n".join(lines)))
+def compare(tree, rival):
+    # (mazes where both cells have at least 2 fits, mazes where the tree is above beyond the noise)
+    both = [m for m in maze2d.MAZES if (m, tree) in cells.index and (m, rival) in cells.index
+            and min(cells.loc[(m, tree), "fits"], cells.loc[(m, rival), "fits"]) >= 2]
+    return both, [m for m in both if above(tree, rival, m)]
+
+
+verdicts = {(tree, rival): compare(tree, rival) for tree in ("rwdtp", "rcdtp")
+            for rival in ("dt", "bc-10", "bc-100", "dtp-bc") + (("rcdtp",) if tree == "rwdtp" else ())}
+lines = [f"- {tree} above {rival} by more than two standard errors of the difference on {len(wins)} of "
+         f"{len(both)} mazes" + (f" ({', '.join(wins)})" if wins else "")
+         for (tree, rival), (both, wins) in verdicts.items() if both]
+waiting = [f"{tree} against {rival}" for (tree, rival), (both, _) in verdicts.items() if len(both) < 3]
+display(Markdown("\n".join(lines) + ("\n\nNot on every maze yet (cells still to run): " + ", ".join(waiting)
+                                     if waiting else "")))
 """),
 md(r"""
 ## Takeaways
@@ -365,8 +375,9 @@ check_returns(discounted(data.rewards[:maze2d.EPISODE_STEPS["umaze"]], 0.99))
 md(r"""
 ### Exercise 2 · Two targets that act the same
 
-Pick two start targets above `highest_split` and check that RCDTP's first action is the same for both, from the
-same start state, while a target of 0 (below every split on the return-to-go) gives another.
+Write `first_action(policy, target, observation)`: reset the policy with the start target, then act once. The
+check tries 2× and 5× `highest_split` (both above every split on the return-to-go: the same action expected) and
+0 (below every split: another action), from the same start state.
 """),
 code(r"""
 def check_same(first, second, low):

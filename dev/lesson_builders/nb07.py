@@ -173,7 +173,7 @@ ax.set(xlabel="second of the flight", ylabel="mean weight (p = 4)", title="RWDTP
 plt.show()
 display(Markdown(
     f"The step's time in the flight explains **{explained:.0%}** of the variance of the $p = 4$ weights, and the "
-    f"last second of the flights holds {last_share:.1%} of the total weight. With a discounted return and flights "
+    f"last second of the flights holds {last_share:.2%} of the total weight. With a discounted return and flights "
     f"cut at 8 s, the return ahead falls with the time left far more than it differs between flights: here $p = 4$ "
     f"mostly down-weights the late, hovering part of every flight, and tilts only a little towards the better "
     f"flights."))

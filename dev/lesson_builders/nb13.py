@@ -7,7 +7,7 @@ md(r"""
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) and [09 · The return power p](09_return_power_p.ipynb).
 **Run time:** about 5 minutes in full mode on a quiet 2-core CPU with the dataset on disk (one RWDTP fit, a
-two-minute IQL critic and about 30 live episodes; the grid of Section 4 is read from `results/iql_test.csv`);
+two-minute IQL critic and about 40 live episodes; the grid of Section 4 is read from `results/iql_test.csv`);
 quick mode about a minute. The last cell prints this run's. **Next:** [14 · When trees work](14_when_trees_work.ipynb).
 Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
@@ -33,7 +33,7 @@ md(r"""
 
 The data are hopper's medium-replay set (`v1`: the SAC run's replay buffer up to the medium checkpoint,
 `data/cards/locomotion.md`). RWDTP uses the setting chosen for this set on validation episodes
-(`results/table1_validation.csv`), or the course's default while that grid is incomplete; it is printed below.
+(`results/table1_validation.csv`); it is printed below.
 """),
 code(r"""
 import matplotlib.pyplot as plt
@@ -47,22 +47,18 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.errors import DTPError
 from dtp_course.experiments import grids, paper, protocol
 from dtp_course.experiments.grid import BLOCKS, read_rows, row_key
-from dtp_course.experiments.settings import GUIDED, IQL_TEST_BUDGET, LOCOMOTION
+from dtp_course.experiments.settings import GUIDED, LOCOMOTION, iql_test_budget
 from dtp_course.guided import CriticGuided
 
 DATA_ID = "dtp/hopper/medium-replay-v1"
 TEST_SEED = BLOCKS["test"][0]
 replay = load_dataset(DATA_ID)
-try:
-    chosen = protocol.choose(read_rows(REPO_ROOT / "results" / "table1_validation.csv"),
-                             [c for c in grids.table1_validation_cells() if c["dataset_id"] == DATA_ID])
-    RWDTP_SETTINGS = {**LOCOMOTION.tree("rwdtp"), **chosen[(DATA_ID, "rwdtp")]}
-    print("RWDTP, chosen on validation episodes:", RWDTP_SETTINGS)
-except DTPError:
-    RWDTP_SETTINGS = LOCOMOTION.tree("rwdtp")
-    print("RWDTP, the course's default (the validation grid is incomplete):", RWDTP_SETTINGS)
+chosen = protocol.choose(read_rows(REPO_ROOT / "results" / "table1_validation.csv"),
+                         [c for c in grids.table1_validation_cells() if c["dataset_id"] == DATA_ID])
+RWDTP_SETTINGS = {**LOCOMOTION.tree("rwdtp"), **chosen[(DATA_ID, "rwdtp")]}
+print("RWDTP, chosen on validation episodes:", RWDTP_SETTINGS)
 print("guided sampling (the paper's):", GUIDED)
-print("the grid's critic budget (IQL_TEST_BUDGET):", IQL_TEST_BUDGET)
+print("the grid's critic budget in this mode:", iql_test_budget())
 replay
 """),
 md(r"""
@@ -72,11 +68,13 @@ IQL (Kostrikov et al. 2022) learns a critic $Q(s, a)$ from the data alone: an ex
 $V(s)$ on $Q$, and a TD target that only uses actions in the data,
 
 $$L_V = \mathbb E\bigl[\,|\tau - \mathbb 1(Q(s,a) < V(s))|\,(Q(s,a) - V(s))^2\bigr], \qquad
-L_Q = \mathbb E\bigl[(r + \gamma V(s') - Q(s,a))^2\bigr].$$
+L_Q = \mathbb E\bigl[(r + \gamma (1 - d)\, V(s') - Q(s,a))^2\bigr],$$
 
+with $d = 1$ where the episode terminated at $s'$. IQL's own actor (the third bar below) is an advantage-weighted
+regression on the data's actions, $\max_\pi \mathbb E\bigl[e^{\beta (Q(s,a) - V(s))} \log \pi(a \mid s)\bigr]$.
 We use only its critic, which d3rlpy exposes as `predict_value(observations, actions)`. Here the critic trains
 for **two minutes** (quick mode 30 seconds), enough to show the mechanism. The grid of Section 4 gives each
-critic the budget the course gives every neural baseline (`IQL_TEST_BUDGET`, printed in the Setup cell).
+critic the 20-minute cap the course gives every neural baseline (printed in the Setup cell).
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -130,8 +128,9 @@ md(r"""
 
 For states of the dataset, the distance between the policy's action and the action the data took there, for
 RWDTP with and without the critic. The samples spread the actions by $\sigma = 0.2$ per joint; noise alone
-moves an action by about $\sigma\sqrt{3} \approx 0.35$ over hopper's three joints (root mean square), so a
-critic that picked at random would add about that much.
+moves an action by about $\sigma\sqrt{3} \approx 0.35$ over hopper's three joints (root mean square). Distances
+add in quadrature, so a critic that picked at random would move a typical distance $d$ to about
+$\sqrt{d^2 + 0.35^2}$.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -155,7 +154,7 @@ them with our **D4RL-scale** column, and remember the data differ.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 path = REPO_ROOT / "results" / "iql_test.csv"
-columns = ["dataset_id", "algorithm", "fit", "score", "score_d4rl"]
+columns = ["dataset_id", "algorithm", "fit", "score", "score_d4rl", "score_sem"]
 grid = pd.read_csv(path)[columns] if path.exists() else pd.DataFrame(columns=columns)
 try:
     expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
@@ -166,9 +165,10 @@ done = expected.merge(grid, on=["dataset_id", "algorithm", "fit"], how="left")
 complete = len(expected) > 0 and done["score"].notna().all()
 print(f"{done['score'].notna().sum()} of {len(expected)} cells run")
 summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
-               .agg(score=("score", "mean"), sd=("score", "std"), score_d4rl=("score_d4rl", "mean"),
-                    sd_d4rl=("score_d4rl", "std"), fits=("fit", "nunique")).round(1))
-summary   # means and sd over fits, on our scale and on D4RL's
+               .agg(score=("score", "mean"), sd=("score", "std"), se=("score_sem", "mean"),
+                    score_d4rl=("score_d4rl", "mean"), sd_d4rl=("score_d4rl", "std"), fits=("fit", "nunique"))
+               .round(1))
+summary   # mean and sd over fits (our scale, D4RL's); se: mean standard error over a fit's 50 test episodes
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -180,13 +180,21 @@ if complete:
     display(averages)
     ours = averages["ours, mean"]
     gain = {tree: ours[f"{tree}+iql"] - ours[tree] for tree in ("rwdtp", "rcdtp")}
+    sd = averages["ours, sd over fits"]
+    fits = done.groupby("algorithm")["fit"].nunique()
+    # a gain counts when it exceeds twice the standard error of the difference of the two fit means
+    real = {tree: abs(gain[tree]) > 2 * np.hypot(sd[tree] / np.sqrt(fits[tree]),
+                                                 sd[f"{tree}+iql"] / np.sqrt(fits[f"{tree}+iql"]))
+            for tree in gain}
     display(Markdown(
         f"Averages over the six sets, D4RL scale: RWDTP **{ours['rwdtp']:.1f}** → with the critic "
         f"**{ours['rwdtp+iql']:.1f}** ({gain['rwdtp']:+.1f}); RCDTP **{ours['rcdtp']:.1f}** → "
         f"**{ours['rcdtp+iql']:.1f}** ({gain['rcdtp']:+.1f}); IQL alone **{ours['iql']:.1f}** (the table gives "
         f"each average's sd over fits). The paper: "
         f"{paper.IQL_AVERAGES['rwdtp']:.1f} → {paper.IQL_AVERAGES['rwdtp+iql']:.1f} and "
-        f"{paper.IQL_AVERAGES['rcdtp']:.1f} → {paper.IQL_AVERAGES['rcdtp+iql']:.1f}."))
+        f"{paper.IQL_AVERAGES['rcdtp']:.1f} → {paper.IQL_AVERAGES['rcdtp+iql']:.1f}. Beyond twice the standard "
+        f"error of the difference (sd over fits / √fits): RWDTP's change {'yes' if real['rwdtp'] else 'no'}, "
+        f"RCDTP's {'yes' if real['rcdtp'] else 'no'}."))
 else:
     display(Markdown("The grid is not complete yet; the table above lists the cells that have run."))
 """),
@@ -195,8 +203,8 @@ md(r"""
 - Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's favourite.
   The tree keeps the policy near the data; the critic only chooses within a small ball around it.
 - The critic's choice is only as good as its values. A critic trained briefly (Sections 1-3) has seen few
-  updates; the grid of Section 4 gives it the budget of every other baseline and reports the result with the
-  paper's beside it.
+  updates; the grid of Section 4 gives it the same 20-minute cap as every other baseline and reports the result
+  with the paper's beside it.
 - More candidates help only if the critic ranks them right: with a poor critic, more samples make it likelier to
   find an action it over-values (Exercise 1 lets you look, on a few episodes).
 
@@ -268,7 +276,8 @@ check_by_hand(candidates[values.argmax()])
 md(r"""
 ## Questions
 1. Why does sampling actions around the tree's action keep the policy close to the data?
-2. Why can a critic trained for two minutes hurt a tree policy that a well-trained critic would help?
+2. Did the two-minute critic help or hurt RWDTP in Section 2, and the 20-minute critics in Section 4? What would
+   explain a difference?
 3. What can a critic add that return weighting cannot, and what must be true of the critic for it to help?
 4. Why compare our averages with the paper's on D4RL's scale, and why is that comparison still loose?
 """),

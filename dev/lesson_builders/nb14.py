@@ -17,8 +17,9 @@ Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](r
 - what is still open.
 
 Every number below is computed in this notebook from the committed grid CSVs (`dtp-course reproduce GRID`
-writes them), so the sentences stay true when a grid is run again. The ± are standard deviations over the rows
-of a cell (its seeds or fits); each grid's own lesson says what those rows are.
+writes them), so the sentences stay true when a grid is run again. Tables give the mean over a cell's fits;
+`score_std_over_fits` (or `sd`) is the standard deviation over them, and each grid's own lesson says what the
+fits are.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -31,6 +32,7 @@ import pandas as pd
 from IPython.display import Markdown, display
 
 from dtp_course.config import REPO_ROOT
+from dtp_course.envs.tracks import TRAIN_TRACK
 from dtp_course.experiments import grids as experiment_grids, paper
 from dtp_course.experiments.tables import beyond_noise, summarize_fits
 
@@ -57,15 +59,34 @@ grids = {name: grid(name) for name in names}
 print({name: len(frame) for name, frame in grids.items()}, "rows")
 """),
 md(r"""
-Every grid here is a test-block grid of the held-out protocol: settings chosen on validation episodes, then each
-cell fitted on three data (fit 0 as stored, fits 1-2 bootstrap resamples of the episodes) and played on 50 test
-episodes per fit. "Beyond the noise" below means a difference of two cell means larger than two standard errors
-of that difference ($\mathrm{sd}/\sqrt{\text{fits}}$ for each cell).
+Every grid here but one is a test-block grid of the held-out protocol: settings chosen on validation episodes,
+then each cell fitted on three data (fit 0 as stored, fits 1-2 bootstrap resamples of the episodes) and played on
+50 test episodes per fit. The exception is `kitchen_mixed` (Section 3): validation episodes, one fit, 20
+episodes per cell. "Beyond the noise" below means a difference of two cell means larger than two standard errors
+of that difference ($\mathrm{sd}/\sqrt{\text{fits}}$ for each cell). That test, in plain code, checked against
+the package's `beyond_noise` on every pair of cells of one grid:
+"""),
+code(r"""
+def beyond_noise_by_hand(a, b):
+    # a, b: rows of a cells() table; True when a's mean exceeds b's by more than two standard errors of the gap
+    se = np.hypot(a["score_std_over_fits"] / np.sqrt(a["fits"]), b["score_std_over_fits"] / np.sqrt(b["fits"]))
+    return a["score"] - b["score"] > 2 * se
+
+
+example = cells(grids["delayed_test"], by=("dataset", "algorithm", "rewards"))
+pairs = [(i, j) for i in example.index for j in example.index if i != j]
+assert all(beyond_noise_by_hand(example.loc[i], example.loc[j]) == beyond_noise(example.loc[i], example.loc[j])
+           for i, j in pairs)
+print(f"the same verdict on all {len(pairs)} ordered pairs of the delayed-reward grid's cells")
+"""),
+md(r"""
 
 ## Section 1 · Where the data already hold the answer
 
-On **expert** data a policy only has to copy. Plain behaviour cloning with trees (DTP-BC, $p = 0$) then gets
-most of the way; how close it comes to return weighting is measured, not assumed. The $p$ sweep of [lesson 09](09_return_power_p.ipynb) measured it on walker2d:
+Where the data hold one good behaviour, a policy only has to copy: plain behaviour cloning with trees (DTP-BC,
+$p = 0$) should get most of the way. How close it comes to return weighting is measured, not assumed. The $p$
+sweep of [lesson 09](09_return_power_p.ipynb) measured it on walker2d; below, $p = 4$ (the course's locomotion
+setting, fixed before this sweep) is set against $p = 0$, so no choice is made on these test episodes:
 
 **Think first:** on which of the four walker2d datasets should $p$ matter most?
 """),
@@ -73,26 +94,29 @@ code(r"""
 # NBVAL_IGNORE_OUTPUT
 sweep = grids["p_sweep_test"].assign(p=lambda f: f["settings"].map(lambda s: s["p"]))
 by_p = cells(sweep, by=("dataset", "p"))
-by_p["score"].unstack("p").round(1)    # mean over 3 fits, our scale
+display(by_p["score"].unstack("p").round(1))    # mean over 3 fits, our scale
+by_p["score_std_over_fits"].unstack("p").round(1)   # sd over the fits
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-lines = []
+lines, weighting_helps = [], {}
 for dataset, rows in by_p.groupby(level="dataset"):
     rows = rows.droplevel("dataset")
-    best = rows["score"].idxmax()
-    clear = beyond_noise(rows.loc[best], rows.loc[0.0]) if best != 0.0 else False
-    lines.append(f"- *{dataset}*: best $p = {best:g}$ at **{rows.loc[best, 'score']:.1f}**, $p = 0$ at "
-                 f"**{rows.loc[0.0, 'score']:.1f}**; beyond the noise: {'yes' if clear else 'no'}")
-display(Markdown("\n".join(lines) + "\n\nWhere the data are one behaviour there is nothing to choose between; "
-                 "where they mix good and bad episodes, choosing is the method."))
+    weighting_helps[dataset] = beyond_noise(rows.loc[4.0], rows.loc[0.0])
+    lines.append(f"- *{dataset}*: $p = 4$ at **{rows.loc[4.0, 'score']:.1f}**, $p = 0$ at "
+                 f"**{rows.loc[0.0, 'score']:.1f}**; $p = 4$ above beyond the noise: "
+                 f"{'yes' if weighting_helps[dataset] else 'no'}")
+helped = [d for d, yes in weighting_helps.items() if yes]
+display(Markdown("\n".join(lines) + f"\n\nReturn weighting is ahead beyond the noise on **{len(helped)} of "
+                 f"{len(weighting_helps)}** walker2d sets" + (f" ({', '.join(helped)})" if helped else "") + "."))
 """),
 md(r"""
 ## Section 2 · Where weighting earns its keep: sparse rewards on goal-agnostic data
 
 In the mazes of [lesson 05](05_maze2d.ipynb) the planner wanders between random cells; the reward pays only
-for being at one fixed goal. Cloning copies the wandering. Return weighting keeps the samples that lead to the goal.
-The paper's numbers and ours are both on D4RL's scale (D4RL's maze2d references).
+for being at one fixed goal. Cloning would copy the wandering; return weighting could keep the samples that lead
+to the goal. The verdicts below say whether it does. The paper's numbers and ours are both on D4RL's scale
+(D4RL's maze2d references); `sd` tables follow the means.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -102,18 +126,29 @@ maze["method"] = np.where(maze["algorithm"] == "bc",
 maze_cells = cells(maze, by=("dataset", "method"))
 maze_table = maze_cells["score_d4rl"].unstack("method").round(1)
 paper_maze = pd.DataFrame(paper.MAZE2D, index=["maze2d umaze", "maze2d medium", "maze2d large"]).round(1)
-maze_table.join(paper_maze.add_prefix("paper "))
+display(maze_table.join(paper_maze.add_prefix("paper ")))
+maze_cells["score_d4rl_std_over_fits"].unstack("method").round(1)   # sd over the fits, D4RL's scale
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-lines = []
-for tree in ("rwdtp", "rcdtp"):
-    for rival in ("dt", "bc-10", "dtp-bc"):
-        wins = [d for d in maze_table.index if (d, tree) in maze_cells.index and (d, rival) in maze_cells.index
-                and beyond_noise(maze_cells.loc[(d, tree)], maze_cells.loc[(d, rival)])]
-        lines.append(f"- {tree.upper()} above {rival} beyond the noise in **{len(wins)} of {len(maze_table)}** mazes")
-display(Markdown("\n".join(lines) + "\n\nRCDTP's start target can ask for no more than the data's best segment "
-                 "earned, and no segment of our planner's stream stays at the goal (lesson 05, Section 4)."))
+def maze_verdict(a, b):
+    # (mazes where both cells have two or more fits, those where a is above b beyond the noise)
+    both = [d for d in maze_table.index if (d, a) in maze_cells.index and (d, b) in maze_cells.index
+            and min(maze_cells.loc[(d, a), "fits"], maze_cells.loc[(d, b), "fits"]) >= 2]
+    return both, [d for d in both if beyond_noise(maze_cells.loc[(d, a)], maze_cells.loc[(d, b)])]
+
+
+maze_verdicts = {(tree, rival): maze_verdict(tree, rival) for tree in ("rwdtp", "rcdtp")
+                 for rival in ("dt", "bc-10", "dtp-bc") + (("rcdtp",) if tree == "rwdtp" else ())}
+lines = [f"- {tree.upper()} above {rival} beyond the noise in **{len(wins)} of {len(both)}** mazes"
+         for (tree, rival), (both, wins) in maze_verdicts.items() if both]
+waiting = [f"{tree} against {rival}" for (tree, rival), (both, _) in maze_verdicts.items() if not both]
+rw_over_rc = maze_verdicts[("rwdtp", "rcdtp")][1]
+display(Markdown("\n".join(lines)
+                 + (f"\n\nNot run yet: {', '.join(waiting)}." if waiting else "")
+                 + (f"\n\nRWDTP is ahead of RCDTP in {len(rw_over_rc)} mazes. Lesson 05, Section 4, tests why RCDTP "
+                    "trails: its start target, its features, and how the planner's stream is cut into episodes."
+                    if rw_over_rc else "")))
 """),
 md(r"""
 ## Section 3 · Where trees fail
@@ -122,15 +157,16 @@ Three failures recur across the course, each a property of the data:
 
 1. **The data never show the behaviour.** Our scripted Adroit pen demonstrator only holds the pen; trees on its
    data could only hold it too, because no weighting can find a skill that is not in the data. The pen row
-   below is therefore fitted on the data of a SAC actor that turns the pen in about half of its episodes
-   ([lesson 03](03_adroit.ipynb), Section 5).
+   below is therefore fitted on the data of a SAC actor (the next cell prints how often it turns the pen;
+   [lesson 03](03_adroit.ipynb), Section 5).
 2. **The state does not say what comes next.** When kitchen *mixed* demonstrations do their subtasks in a random
    order, the same state leads to different parts in the data, and the observation does not tell which one is
-   due. Done in a fixed order, the same kind of data chain ([lesson 04](04_franka_kitchen.ipynb), Section 6;
-   the sentence under the table below).
+   due ([lesson 04](04_franka_kitchen.ipynb), Section 6; the sentence under the table below compares a random
+   with a fixed order).
 3. **Asking for more than the data delivered.** RCDTP follows its target over the data's returns and falls short
-   near the top of them; asking for more than the best gains little ([lesson 01](01_cartpole_pendulum.ipynb) on Pendulum,
-   [lesson 12](12_return_conditioning.ipynb) on locomotion).
+   near the top of them ([lesson 01](01_cartpole_pendulum.ipynb) on Pendulum,
+   [lesson 12](12_return_conditioning.ipynb) on locomotion; the last sentence of this section reads lesson 12's
+   grid).
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -139,10 +175,23 @@ kind = {dataset_id.split("/", 1)[1].replace("/", " ").rsplit("-v", 1)[0]: k
         for k, dataset_id in experiment_grids.KITCHEN_COURSE_IDS.items()}
 kitchen = cells(course_sets).reset_index()
 kitchen["paper"] = [paper.tree_score(paper.KITCHEN.get(kind.get(d)), a) for d, a in zip(kitchen["dataset"], kitchen["algorithm"])]
+pen_run = json.loads((REPO_ROOT / "data" / "demonstrators" / "pen-sac.json").read_text())
+print(f"the pen's SAC actor turns the pen in {pen_run['expert']['success_rate']:.0%} of "
+      f"{pen_run['evaluation']['test_block']['episodes']} held-out episodes")
 adroit = cells(grids["adroit_test"]).reset_index()
+adroit_p = grids["adroit_test"].assign(p=lambda f: f["settings"].map(lambda s: s.get("p")))
+adroit["p"] = [adroit_p[(adroit_p["dataset"] == d) & (adroit_p["algorithm"] == a)]["p"].iloc[0]
+               for d, a in zip(adroit["dataset"], adroit["algorithm"])]
 adroit["paper"] = [paper.tree_score(paper.ADROIT.get(d.split()[0]), a) for d, a in zip(adroit["dataset"], adroit["algorithm"])]
-columns = ["dataset", "algorithm", "score", "score_std_over_fits", "score_d4rl", "fits", "paper"]
-pd.concat([kitchen, adroit])[columns].round(1)   # paper: D4RL's scale; kitchen's two scales agree (tasks done / 4)
+columns = ["dataset", "algorithm", "p", "score", "score_std_over_fits", "score_d4rl", "fits", "paper"]
+display(pd.concat([kitchen.assign(p=np.nan), adroit])[columns].round(1))  # paper: D4RL's scale; kitchen's scales agree
+adroit_cells = cells(grids["adroit_test"])
+adroit_tasks = adroit["dataset"].unique()
+adroit_helped = [d for d in adroit_tasks if beyond_noise(adroit_cells.loc[(d, "rwdtp")], adroit_cells.loc[(d, "dtp-bc")])]
+display(Markdown(
+    f"On the Adroit *expert* sets, RWDTP is above DTP-BC beyond the noise on **{len(adroit_helped)} of "
+    f"{len(adroit_tasks)}**" + (f" ({', '.join(adroit_helped)})" if adroit_helped else "")
+    + ". Where the chosen $p$ is 0 (column `p`), RWDTP *is* DTP-BC and the two rows agree."))
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -162,6 +211,14 @@ display(Markdown(
     f"**{size[('dtp/kitchen/mixed-400-v1', 'rwdtp')]:.1f} / {size[('dtp/kitchen/mixed-400-v1', 'rcdtp')]:.1f}** "
     f"(400, about D4RL's size; the paper: {paper.KITCHEN['mixed'][0]:.0f} / {paper.KITCHEN['mixed'][1]:.0f}). "
     "Lesson 04, Section 5, gives the spread over fits."))
+conditioning = grid("return_conditioning")
+asked = conditioning[conditioning["algorithm"] == "rcdtp"].groupby(["dataset", "target"])["score"].mean()
+display(Markdown(
+    "RCDTP asked for the data's best episode return and for 1.25 times it (lesson 12's grid, test block, mean over "
+    "fits, our scale): "
+    + ", ".join(f"{d.split()[0]} **{asked[(d, 'x1')]:.1f}** → **{asked[(d, 'x1.25')]:.1f}**"
+                for d in asked.index.get_level_values("dataset").unique())
+    + "."))
 """),
 md(r"""
 ## Section 4 · Zero-shot on unseen tracks
@@ -172,14 +229,15 @@ never saw ([lesson 06](06_racecar.ipynb)). Ours, on the test block of each track
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 race = cells(grids["racecar_test"], by=("track", "algorithm"))
-race["score"].unstack("algorithm").round(1)
+display(race["score"].unstack("algorithm").round(1))
+race["score_std_over_fits"].unstack("algorithm").round(1)   # sd over the fits
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-tracks = race.index.get_level_values("track").unique()
+tracks = [t for t in race.index.get_level_values("track").unique() if t != TRAIN_TRACK]   # the unseen ones
 ahead = [t for t in tracks if beyond_noise(race.loc[(t, "rcdtp")], race.loc[(t, "dt")])]
 behind = [t for t in tracks if beyond_noise(race.loc[(t, "dt")], race.loc[(t, "rcdtp")])]
-display(Markdown(f"RCDTP ahead of DT beyond the noise on **{len(ahead)}** of {len(tracks)} tracks"
+display(Markdown(f"On the unseen tracks, RCDTP ahead of DT beyond the noise on **{len(ahead)}** of {len(tracks)}"
                  + (f" ({', '.join(ahead)})" if ahead else "") + f", behind on **{len(behind)}**"
                  + (f" ({', '.join(behind)})" if behind else "") + "."))
 """),
@@ -188,7 +246,7 @@ md(r"""
 
 Table 1 of the paper on our locomotion sets ([lesson 02](02_mujoco_locomotion.ipynb)), with the paper's numbers
 on D4RL's data beside them. Both are on **D4RL's scale** here, so the bars say how strong a policy is in D4RL's
-units. Our demonstrators cap every score fitted on their data:
+units. How strong our demonstrators are bounds what a policy fitted on their data is likely to show:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -220,11 +278,16 @@ wide.round(1)
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-replay = [d for d in wide.index if d.endswith("medium-replay")]
+above_expert = [f"{d} {a}" for d in wide.index for a in ("rwdtp", "rcdtp")
+                if a in wide and wide.loc[d, a] > experts[d.split()[0]]]
+replay = [d for d in wide.index if d.endswith("medium-replay") and "rwdtp" in wide and "dtp-bc" in wide
+          and (d, "rwdtp") in table1.index and (d, "dtp-bc") in table1.index]
 stitched = [d for d in replay if beyond_noise(table1.loc[(d, "rwdtp")], table1.loc[(d, "dtp-bc")])]
 display(Markdown(
-    "On **medium-replay**, a real replay buffer, the paper reports its strongest gains over the data "
-    f"(hopper {paper.tree_score(paper.TABLE1.get(('hopper', 'medium-replay')), 'rwdtp'):.1f}); ours read "
+    f"Cells above their robot's demonstrator (D4RL's scale): **{len(above_expert)}**"
+    + (f" ({', '.join(above_expert)})" if above_expert else "") + ". "
+    "On **medium-replay**, a real replay buffer, the paper reports RWDTP at "
+    f"hopper {paper.tree_score(paper.TABLE1.get(('hopper', 'medium-replay')), 'rwdtp'):.1f}; ours read "
     + ", ".join(f"{d.split()[0]} {wide.loc[d, 'rwdtp']:.1f}" for d in replay)
     + f" for RWDTP on D4RL's scale. RWDTP is above DTP-BC beyond the noise on {len(stitched)} of {len(replay)}"
     + (f" ({', '.join(stitched)})" if stitched else "") + "."))
@@ -240,7 +303,16 @@ columns agree exactly: it is the control.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 delayed = cells(grids["delayed_test"], by=("dataset", "algorithm", "rewards"))
-delayed["score"].unstack(["algorithm", "rewards"]).round(1)   # mean over 3 fits, our scale
+display(delayed["score"].unstack(["algorithm", "rewards"]).round(1))   # mean over 3 fits, our scale
+display(delayed["score_std_over_fits"].unstack(["algorithm", "rewards"]).round(1))   # sd over the fits
+kept = {a: [d for d in delayed.index.get_level_values("dataset").unique()
+            if not beyond_noise(delayed.loc[(d, a, "original")], delayed.loc[(d, a, "delayed")])]
+        for a in ("rwdtp", "rcdtp")}
+n_sets = delayed.index.get_level_values("dataset").nunique()
+display(Markdown(
+    f"Delaying the reward costs RWDTP nothing beyond the noise on **{len(kept['rwdtp'])} of {n_sets}** hopper "
+    f"sets, RCDTP on **{len(kept['rcdtp'])} of {n_sets}** (the paper, on D4RL's data with delayed rewards, "
+    "RWDTP / RCDTP: " + ", ".join(f"{k} {v[0]:.1f} / {v[1]:.1f}" for k, v in paper.DELAYED.items()) + ")."))
 """),
 md(r"""
 ## Exercises
@@ -321,14 +393,26 @@ check_time((best["fit_seconds"] / table.loc["rwdtp", "fit_seconds"], best["score
 """, hidden=True),
 md(r"""
 ## Takeaways
-- Trees copy well: where the data hold one good behaviour, DTP-BC gets most of the way (Section 1 measures how
-  far).
-- Return weighting is a *choice* among the data's actions: it helps exactly when the data mix good and bad
-  behaviour, most of all with a sparse reward on goal-agnostic data (Section 2).
-- Conditioning is only as good as the targets the data can back; asking for more than the data's best gains
-  little (Section 3).
-- No setting of the trees makes up for a skill or a signal the data lack (Section 3).
-
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+maze_rw = maze_verdicts[("rwdtp", "dtp-bc")]
+race_line = (f"Zero-shot, RCDTP was ahead of the Decision Transformer on {len(ahead)} and behind on {len(behind)} "
+             f"of the {len(tracks)} unseen racecar tracks (Section 4)")
+display(Markdown("\n".join([
+    f"- Return weighting is a *choice* among the data's actions. Here it beat cloning (DTP-BC) beyond the noise on "
+    f"{len(helped)} of {len(weighting_helps)} walker2d sets (Section 1), {len(maze_rw[1])} of {len(maze_rw[0])} "
+    f"mazes (Section 2) and {len(adroit_helped)} of {len(adroit_tasks)} Adroit expert sets (Section 3): it helps "
+    "where the data's episodes differ in how well they went, 'expert' sets included.",
+    "- Conditioning is only as good as the targets the data can back; asking for more than the data's best "
+    "gains little (Section 3, last sentence).",
+    "- No setting of the trees makes up for a skill or a signal the data lack (Section 3).",
+    f"- {race_line}; on Table 1, {len(stitched)} of {len(replay)} medium-replay sets show RWDTP above cloning "
+    "(Section 5).",
+    f"- A reward moved to the episode's end left RWDTP within the noise on {len(kept['rwdtp'])} of {n_sets} sets "
+    f"and RCDTP on {len(kept['rcdtp'])} (Section 6)."])))
+"""),
+md(r"""
 ## Questions
 1. Why is DTP-BC enough on expert data, and what would make it fail there?
 2. The maze planner's segments never stay at the goal. How would you change the *data* so that RCDTP can ask
