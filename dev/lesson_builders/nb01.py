@@ -171,7 +171,7 @@ Evaluate on the **test block**: its episodes run side by side, one batched predi
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-rwdtp_cartpole = evaluate(rwdtp, cartpole, **TEST)
+rwdtp_cartpole = evaluate(rwdtp, cartpole, progress=False, **TEST)
 rwdtp_cartpole
 """),
 code(r"""
@@ -222,7 +222,7 @@ print("return:", episode_return, "| target left:", rcdtp.target_return[0], "| st
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-rcdtp_cartpole = evaluate(rcdtp, cartpole, target_return=500.0, **TEST)
+rcdtp_cartpole = evaluate(rcdtp, cartpole, target_return=500.0, progress=False, **TEST)
 rcdtp_cartpole
 """),
 code(r"""
@@ -247,14 +247,15 @@ plots.episode_returns(pendulum);
 md(r"""
 A Pendulum episode's return depends on where it starts: an upright start costs almost nothing, a hanging one
 costs even the expert a long swing-up. A discount $\gamma = 0.99$ makes $R_t$ about the next ~100 steps rather than the whole episode, and
-$p = 4$ leans on the calmest demonstrations.
+$p = 4$ leans on the calmest demonstrations. These two are fixed for this lesson, not chosen here; Exercise 1
+compares $p = 0$ and $p = 4$ on validation episodes.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 pendulum_rwdtp_settings = dict(gamma=0.99, p=4.0, n_estimators=100, max_depth=11, seed=0)
 print("RWDTP settings:", pendulum_rwdtp_settings)
 rwdtp_pendulum_policy = RWDTP(**pendulum_rwdtp_settings, verbose=False).fit(pendulum)
-rwdtp_pendulum = evaluate(rwdtp_pendulum_policy, pendulum, **TEST)
+rwdtp_pendulum = evaluate(rwdtp_pendulum_policy, pendulum, progress=False, **TEST)
 print(f"fit {rwdtp_pendulum_policy.fit_time_:.2f} s")
 rwdtp_pendulum
 """),
@@ -262,7 +263,8 @@ md(r"""
 ### RCDTP, rebuilt with one plain `XGBRegressor`
 
 The features are $(s, \mathrm{RTG}, t)$ as float32; the targets are the torques; the output is clipped to the
-action space. That is all RCDTP is, and the check below proves it on every state of the data.
+action space. Pendulum's policy gets 300 trees of depth 10 (printed below; fixed for this lesson, not chosen
+here): a torque law over a swing-up needs finer cuts than CartPole's push left or right. That is all RCDTP is, and the check below proves it on every state of the data.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -303,15 +305,17 @@ ax.errorbar(candidates, [a.mean_return for a in achieved], yerr=[a.return_sem fo
             fmt="o-", capsize=3, label=f"RCDTP, mean ± s.e. over {VALIDATION['episodes']} validation episodes")
 ax.plot(candidates, candidates, "--", color="gray", label="achieved = target")
 ax.axhline(pendulum.ref_max_score, color="tab:green", linestyle=":", label="expert")
+short_of = [q for q, g, a in zip(quantiles, candidates, achieved) if a.mean_return < g - 2 * a.return_sem]
 ax.set(xlabel="start target $g_0$ (a quantile of the data's returns)", ylabel="achieved return",
-       title="RCDTP follows its target, then falls short\nat the top of the data's returns")
+       title="RCDTP asked for quantiles of the data's returns\n"
+             + (f"(short of the target from the {short_of[0]:.0%} quantile on)" if short_of else "(never short of it)"))
 ax.legend(fontsize=8);
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 best = int(np.argmax([a.mean_return for a in achieved]))
 chosen_target = float(candidates[best])
-rcdtp_pendulum = evaluate(rcdtp_pendulum_policy, pendulum, target_return=chosen_target, **TEST)
+rcdtp_pendulum = evaluate(rcdtp_pendulum_policy, pendulum, target_return=chosen_target, progress=False, **TEST)
 print(f"chosen on validation: the {quantiles[best]:.0%} quantile, g_0 = {chosen_target:.0f}, which returned "
       f"{achieved[best].mean_return:.0f} ± {achieved[best].return_sem:.0f} there (± s.e.)")
 rcdtp_pendulum
@@ -323,6 +327,9 @@ def compare(result, value):
     return "about level with" if abs(gap) < 2 * max(result.return_sem, 1.0) else ("above" if gap > 0 else "below")
 
 data_mean, expert = pendulum_returns.mean(), pendulum.ref_max_score
+rwdtp_validation = evaluate(rwdtp_pendulum_policy, pendulum, progress=False, **VALIDATION)
+rwdtp_drops = rwdtp_pendulum.mean_return < rwdtp_validation.mean_return - 2 * np.hypot(
+    rwdtp_pendulum.return_sem, rwdtp_validation.return_sem)
 display(Markdown(
     f"On the test block ({len(rwdtp_pendulum.returns)} episodes; ± one standard error) RWDTP returns "
     f"**{rwdtp_pendulum.mean_return:.0f} ± {rwdtp_pendulum.return_sem:.0f}**, {compare(rwdtp_pendulum, data_mean)} "
@@ -330,13 +337,17 @@ display(Markdown(
     f"RCDTP returns **{rcdtp_pendulum.mean_return:.0f} ± {rcdtp_pendulum.return_sem:.0f}**, "
     f"{compare(rcdtp_pendulum, data_mean)} the data's mean; the same target gave "
     f"{achieved[best].mean_return:.0f} ± {achieved[best].return_sem:.0f} on the validation block"
-    + (": a setting picked as the best of five on a few episodes looks better there than it is. "
+    + ((f". RWDTP, which nothing chose there, also moves, from {rwdtp_validation.mean_return:.0f} on the "
+        "validation block to the test block's: the two blocks start the pendulum differently, so part of the gap "
+        "is the blocks, and the rest is picking the best of five targets on 20 episodes. "
+        if rwdtp_drops else
+        ": a setting picked as the best of five on 20 episodes looks better there than it is. ")
        if rcdtp_pendulum.mean_return < achieved[best].mean_return
        - 2 * np.hypot(rcdtp_pendulum.return_sem, achieved[best].return_sem) else ". ")
     + "One start target also serves every episode, though what an episode can earn depends on its start (a hanging "
     f"start needs a swing-up; the data's episode returns range from {pendulum_returns.min():.0f} to "
-    f"{pendulum_returns.max():.0f}): a target right for one start asks the wrong thing of another. RWDTP has no such "
-    "knob to get wrong."))
+    f"{pendulum_returns.max():.0f}): a target right for one start asks the wrong thing of another. RWDTP has no "
+    "start target to get wrong."))
 """),
 md(r"""
 ## Section 6 · What do the trees look at?
@@ -383,14 +394,15 @@ longest = summary["fit (s)"].max()
 display(Markdown(
     "**Takeaways**\n"
     "- A decision tree policy is XGBoost with either **sample weights** (RWDTP, $w = \\tilde R^{\\,p}$) or **two "
-    "extra features** (RCDTP, return-to-go and timestep). No critic, no bootstrapping, no GPU: "
+    "extra features** (RCDTP, return-to-go and timestep). No critic, no TD (bootstrapped) value targets, no GPU: "
     f"the slowest fit here took {longest:.1f} s.\n"
     f"- From data averaging {returns.mean():.0f} of 500 steps, both policies balance for "
     f"{rwdtp_cartpole.mean_return:.0f} and {rcdtp_cartpole.mean_return:.0f} steps on the test block: the random "
     "pushes average out, and the trees keep the controller.\n"
-    "- RCDTP turns *how well should I play?* into an input: the achieved return follows the target until the data "
-    "run out, and at the top of the data's returns it falls short. Its start target is a setting like any other: choose "
-    "it on validation episodes, from the data alone.\n"
+    "- RCDTP turns *how well should I play?* into an input: "
+    + (f"on Pendulum the achieved return fell short of the target from the {short_of[0]:.0%} quantile of the data's "
+       "returns on (Section 5's plot). " if short_of else "on Pendulum it reached every quantile it was asked for. ")
+    + "Its start target is a setting like any other: choose it on validation episodes, from the data alone.\n"
     "- Report on episodes you did not look at while choosing."))
 """),
 md(r"""

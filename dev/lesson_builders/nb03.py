@@ -6,7 +6,7 @@ md(r"""
 # 03 · Adroit hand: scripted demonstrators, and trees that imitate them
 
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb) ([02](02_mujoco_locomotion.ipynb) helps).
-**Run time:** about 4 minutes in full mode on a 2-core CPU with the datasets on disk (one RWDTP fit on the door
+**Run time:** about 2 minutes in full mode on a 2-core CPU with the datasets on disk (one RWDTP fit on the door
 data, 10 live test episodes and a few rendered frames; the tables of Section 4 are read from
 `results/adroit_validation.csv` and `results/adroit_test.csv`); making the four datasets on first use adds
 about 10 minutes; quick mode about a minute. The last cell prints this run's. **Next:**
@@ -69,7 +69,7 @@ the force
 
 $$F = g\,u + b\,q .$$
 
-The hand's servos have $-g/b = 1$ (fingers $g = 1,\ b = -1$; the wrist's ten times stiffer): they come to rest
+The hand's servos have $-g/b = 1$ (fingers $g = 1,\ b = -1$; `data/cards/adroit.md` lists every servo): they come to rest
 at $q = u$. The arm's have $g = 500,\ b = -200$, so
 **the arm rests at $q = 2.5\,u$**, and only without load: gravity pulls on the arm's vertical slide, and its
 servo (stiffness $-b$ = 200 N/m) sags under it (the cell prints by how much). `HandKinematics.to_action` inverts
@@ -248,9 +248,10 @@ fig.tight_layout()
 md(r"""
 ## 4 · Under the protocol, beside the paper
 
-`dtp-course reproduce adroit-test --seeds 0 1 2` fitted the chosen settings, and DTP-BC, on three data per cell:
+`dtp-course reproduce adroit-test --seeds 0 1 2` fitted the chosen settings, and DTP-BC, on three datasets per cell:
 fit 0 is the data as stored, fits 1 and 2 are bootstrap resamples of its episodes. Each fit plays the 50
-episodes of the test block, which nothing above looked at. `score` is the mean over fits, `score_std_over_fits`
+episodes of the test block, on which nothing above was chosen (Section 3's live run only replays its first
+10). `score` is the mean over fits, `score_std_over_fits`
 their spread, `score_sem` the mean standard error over episodes (see
 [how to read our numbers](reading_our_numbers.md)). The paper's numbers are on D4RL's data and scale:
 **quoted, not rerun**.
@@ -317,8 +318,10 @@ lines = [f"- **{task}** ({chosen[(task, 'rwdtp')]}): RWDTP {table.loc[(task, 'rw
          f"{table.loc[(task, 'dtp-bc'), 'score']:.1f}, "
          + ("above it beyond the noise" if beyond_noise(table.loc[(task, "rwdtp")], table.loc[(task, "dtp-bc")])
             else "below it beyond the noise" if beyond_noise(table.loc[(task, "dtp-bc")], table.loc[(task, "rwdtp")])
-            else "within the noise (two standard errors of the difference)")
+            else "within the noise")
          for task in weighted]
+lines.append("\n\"The noise\": two standard errors of the difference of the two means over 3 fits each (the sd over "
+             "fits, divided by √3), on the same 50 test episodes.")
 display(Markdown("\n".join(lines) if lines else "Validation chose $p = 0$ on every task: on these data, weighting "
                  "by return did not beat plain behaviour cloning on the validation block."))
 """),
@@ -365,9 +368,8 @@ display(Markdown(
 md(r"""
 An expert that turns the pen in a fraction of its episodes (the rate above): weaker than DAPG's, but doing the
 task. Its data are what the
-pen row of Section 4 is fitted on. On expert data the trees can only imitate; what the pen row asks is whether
-trees imitate a dexterous, learned policy (24 actions, a pen that slips out of reach of the data's states) as
-well as they imitate the scripted arm-and-grasp controllers.
+pen row of Section 4 is fitted on. What the pen row asks is whether trees imitate a dexterous, learned policy
+(24 actions, sampled with the actor's own noise) as well as they imitate the scripted arm-and-grasp controllers.
 
 ## How our demonstrations differ from D4RL's
 
@@ -387,10 +389,11 @@ where it does not. The card `data/cards/adroit.md` records how the controllers a
 ## Takeaways
 - Adroit's actions are servo targets; the arm's servos rest at 2.5x their control and sag under the hand's weight
   without gravity feed-forward. Getting that right is the first step of any scripted or learned controller.
-- Damped least squares on `mj_jacSite` moves the palm where you want it; finishing a manipulation task also needs
-  contact-aware phases (an enclosing grasp, enough latch rotation, a grip that survives the pull).
-- On expert data the trees can only copy the demonstrator; Section 4 says how close they come on each task and
-  how much the score moves from one fit of the data to another.
+- Damped least squares on `mj_jacSite` moves the palm where you want it; the scripted demonstrators add
+  task phases on top of it (`data/cards/adroit.md` tells how each was built).
+- On expert data the trees imitate the demonstrator; return weighting can still prefer its better episodes.
+  Section 4 says on which tasks that beat plain cloning, how close the trees come on each task, and how much the
+  score moves from one fit of the data to another.
 - Settings are chosen on validation episodes and reported on a test block: Section 3's choice was made without
   looking at Section 4.
 
@@ -469,8 +472,9 @@ rw = table.xs("rwdtp", level="algorithm")
 check_spread({task: bool(rw.loc[task, "score_std_over_fits"] > rw.loc[task, "score_sem"]) for task in TASKS})
 """, hidden=True),
 md(r"""
-Where the spread over fits is the larger, the data decide more than the evaluation episodes: more episodes would
-not narrow the uncertainty, more (or other) data would.
+Where the spread over fits is clearly the larger, the data (not the episodes) are the main source of
+uncertainty, and more episodes would not narrow it. With 3 fits an sd is itself rough, so "clearly" needs a wide
+margin: compare the two columns task by task.
 
 ## Questions
 1. Why does every Adroit actuator need a servo target rather than a torque, and what does that change for a

@@ -5,10 +5,10 @@ cells = [
 md(r"""
 # 04 · Franka Kitchen: scripted subtask controllers, D4RL-style datasets, trees that chain tasks
 
-**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 3 minutes in full mode on
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 2½ minutes in full mode on
 a 2-core CPU with the datasets on disk; making them first takes about 40 minutes once
 (`dtp-course datasets make dtp/kitchen/complete-v1`, `complete-v0`, `partial-v0`, `mixed-400-v1`); quick mode
-about 2. The last cell
+under 2. The last cell
 prints this run's. **Next:** [05 · Maze2d](05_maze2d.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
 
@@ -19,7 +19,7 @@ prints this run's. **Next:** [05 · Maze2d](05_maze2d.ipynb). Terms: [glossary](
   small phase machines (approach, grip, drive the part along its own joint, let go);
 - how D4RL's three kitchen datasets are defined (*complete*, *partial*, *mixed*, each with its target set) and
   how we rebuild them with scripted demonstrators and DART perturbations;
-- why the trees fail on *mixed* data whose subtask order is random, and succeed when the data keep an order;
+- why the trees score far lower on *mixed* data whose subtask order is random than on data that keep an order;
 - what a sparse task reward does to RWDTP's weights and RCDTP's return-to-go, and why a dataset whose episodes
   stop on their last task gives that task weight 0;
 - how the trees score under the held-out protocol next to the paper's (D4RL human data), and what two changes
@@ -52,7 +52,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import kitchen
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, start_target
-from dtp_course.experiments.tables import summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.policies import rwdtp_weights
 from dtp_course.returns import returns_to_go
 
@@ -90,7 +90,8 @@ for compensate in (False, True):
         observation, *_ = env.step(action)
     print(f"{'gravity feed-forward' if compensate else 'zero velocity       '}: joint drift after 20 steps "
           f"{np.round(observation[:7] - start[:7], 3)} rad")
-print("gravity torques at the start pose (N m):", kin.gravity(kitchen.object_qpos(observation))[:7].round(1))
+start_observation, _ = gym.make(kitchen.ENV_ID).reset(seed=0)
+print("gravity torques at the start pose (N m):", kin.gravity(kitchen.object_qpos(start_observation))[:7].round(1))
 """),
 md(r"""
 The observation (30 numbers, the positions of D4RL's kitchen observation) holds the 9 robot joint angles and the
@@ -101,8 +102,8 @@ handle:
 $$\Delta q = J^\top \bigl(J J^\top + \lambda^2 I\bigr)^{-1} e ,$$
 
 with $J$ the Jacobian of the end-effector site (position and, weighted, orientation rows) and $e$ the error. The
-start pose sits on joint 2's lower limit, so a joint that would be pushed past its limit is dropped from $J$ and
-the step solved again:
+start pose sits just past joint 2's lower limit, so a joint that would be pushed past its limit is dropped from
+$J$ and the step solved again:
 """),
 code(r"""
 env = gym.make(kitchen.ENV_ID)
@@ -113,7 +114,8 @@ handle = kin.site_pos("microhandle_site", qpos)
 print("end effector", ee.round(3), " microwave handle", handle.round(3))
 print("joint 2 at", qpos[1].round(3), "limit", kin.model.jnt_range[1].round(4))
 targets = kin.ik_step(qpos, handle, axes=kitchen.FORWARD, max_step=0.07)
-print("joint step dq:", (targets - qpos[:7]).round(3), "(joint 2 stays put)")
+print("joint step dq:", (targets - qpos[:7]).round(3),
+      "(joint 2 left out of the solve; its target only clipped back inside its limit)")
 """),
 md(r"""
 Each subtask is a phase machine over these tools (`dtp_course/demonstrators/kitchen.py`): **microwave** and
@@ -248,6 +250,7 @@ print(f"chosen on validation for complete: RWDTP p = {rw_p}, RCDTP start target 
 policies = {"RWDTP": RWDTP(gamma=1.0, p=rw_p, n_estimators=pick(100, 20), max_depth=11, max_bin=64, seed=0,
                            verbose=False),
             "RCDTP": RCDTP(n_estimators=pick(1000, 20), max_depth=6, max_bin=64, seed=0, verbose=False)}
+data = datasets["complete"]
 live = []
 for name, policy in policies.items():
     policy.fit(data)
@@ -255,7 +258,16 @@ for name, policy in policies.items():
     result = evaluate(policy, data, episodes=TEST_EPISODES, seed=TEST_SEED, target_return=target, progress=False)
     live.append({"policy": name, "fit s": policy.fit_time_, "tasks done": result.mean_return,
                  "score": result.mean_score, "± se": result.score_sem})
-pd.DataFrame(live).round(2)
+grid_fit0 = pd.read_csv(RESULTS / "kitchen_test.csv").query("dataset_id == @complete and fit == 0")
+live = pd.DataFrame(live)
+live["grid fit 0, 50 episodes"] = [grid_fit0.loc[grid_fit0["algorithm"] == name.lower(), "score"].mean()
+                                   for name in live["policy"]]
+same_target = validation[(validation["dataset_id"] == complete) & (validation["algorithm"] == "rcdtp")]
+print(f"{TEST_EPISODES} live episodes, the first of the test block; the grid's fit 0 of the same settings played "
+      "50 (last column). RCDTP's four validation targets on complete scored "
+      + ", ".join(f"{v:.1f}" for v in same_target["score"])
+      + (": here its start target made no difference." if same_target["score"].nunique() == 1 else "."))
+live.round(2)
 """),
 md(r"""
 ## Section 5 · Under the protocol, beside the paper
@@ -289,9 +301,9 @@ def three(data):
 
 def change(before, after, algorithm):
     a, b = cell.loc[(after, algorithm)], cell.loc[(before, algorithm)]
-    spread = max(a["score_std_over_fits"], b["score_std_over_fits"])
-    verdict = "more than" if abs(a["score"] - b["score"]) > spread else "within"
-    return f"{algorithm.upper()} {b['score']:.1f} → {a['score']:.1f} ({verdict} the larger sd over fits, {spread:.1f})"
+    verdict = ("up beyond the noise" if beyond_noise(a, b) else "down beyond the noise" if beyond_noise(b, a)
+               else "within the noise")
+    return f"{algorithm.upper()} {b['score']:.1f} → {a['score']:.1f} ({verdict})"
 
 lines = [f"- *{KIND_OF[data]}* (`{data}`): {three(data)} (paper {paper.KITCHEN[KIND_OF[data]][0]:.0f} / "
          f"{paper.KITCHEN[KIND_OF[data]][1]:.0f})" for data in order[:3]]
@@ -300,10 +312,12 @@ lines += ["", "What the two changes to the data did (mean over fits):",
           + "; ".join(change("complete-v0", "complete-v1", a) for a in ("rwdtp", "rcdtp", "dtp-bc")) + ";",
           "- four times the demonstrations (`mixed-v1` → `mixed-400-v1`): "
           + "; ".join(change("mixed-v1", "mixed-400-v1", a) for a in ("rwdtp", "rcdtp", "dtp-bc")) + "."]
-display(Markdown("Mean over fits ± sd over fits:\n\n" + "\n".join(lines)))
+display(Markdown("Mean over fits ± sd over fits:\n\n" + "\n".join(lines)
+                 + "\n\n\"The noise\": two standard errors of the difference of the two means over 3 fits each."))
 """),
 md(r"""
-Three properties of the data decide these scores; the card `data/cards/kitchen.md` has the measurements:
+Three properties of the data decide these scores. The first two were measured while the datasets were built
+(`data/cards/kitchen.md` has the measurements; this lesson does not re-run them):
 
 1. **Recoveries in the data (DART).** Fitted on clean demonstrations only, the trees end beside the microwave
    handle: the data never show a way back.
@@ -312,7 +326,7 @@ Three properties of the data decide these scores; the card `data/cards/kitchen.m
    "copycat" problem). D4RL's kitchen observation has no velocities either.
 3. **The order of subtasks** (next section).
 
-## Section 6 · Why *mixed* failed: the order of the subtasks
+## Section 6 · The order of the subtasks decides *mixed*
 
 A variant of our *mixed* data, `mixed-v0`, differs from D4RL's in two ways: it is scored on the *complete*
 target set, and each demonstration does its four subtasks in a **random order**.
@@ -353,8 +367,10 @@ display(Markdown(
 md(r"""
 With a random order the data leave the start state towards many different parts, and the state says what is done
 but not what comes next: a policy that regresses on those actions averages them and heads nowhere. Return weights
-cannot help, because every first subtask appears in episodes of every return. With a fixed order the same pieces
-chain: the data's episodes each stop one target short, but the order is shared, so the policy can stitch them.
+cannot help, because every first subtask appears in episodes of every return. With a fixed order the pieces chain
+better: the order is shared, so each state has one next part to imitate. (Whether the trees also *stitch*,
+finishing more tasks than the data's episodes do, compare Section 5's scores with the data's mean in Section 2's
+table.)
 We cannot inspect D4RL's human demonstrations here; people doing four subtasks tend to keep a few habitual orders,
 which is closer to a fixed order than to a random one. That part is a hypothesis, not a measurement.
 
@@ -370,12 +386,10 @@ which is closer to a fixed order than to a random one. That part is a hypothesis
 | observation | 30 joint positions + a constant 30-dim goal | the same 30 joint positions |
 
 ## Takeaways
-- Imitating a scripted expert needs recoveries in the data: record the clean action on perturbed states (DART).
-- What the policy sees matters as much as how much data it gets: observed velocities let the trees copy "slow"
-  from "slow".
-- A velocity action on a position servo needs gravity feed-forward, or the arm sinks.
-- Stitching needs pieces that fit: data whose subtasks come in a random order leave the policy no next step to
-  imitate (Section 6).
+- Imitating a scripted expert needs recoveries in the data: record the clean action on perturbed states (DART;
+  measured in the card, not here).
+- A velocity action on a position servo needs gravity feed-forward, or the arm sinks (Section 1).
+- Data whose subtasks come in a random order leave the policy no single next step to imitate (Section 6).
 - A sparse task reward makes RWDTP's weight and RCDTP's return-to-go a count of tasks still ahead. Min-max
   scaling then gives the steps with the smallest return in the data weight 0: in data whose episodes stop on
   their last task, the whole last subtask (Section 3). Section 5 measures what a tail after it changes, and what
@@ -414,7 +428,7 @@ md(r"""
 
 `complete-v1`'s episodes go on after their last task (Section 3 counts the steps), so the data hold $R = 0$ and
 $\tilde R = R / 4$. For $p = 2$, what is the weight of a step with one task left, relative to a step with four
-left? Compute it from `rtg` (complete-v1's returns-to-go; do not type the number).
+left? Compute it from `rtg` (complete-v1's returns-to-go).
 """),
 code(r"""
 def check_ratio(ratio):

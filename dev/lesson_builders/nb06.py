@@ -338,9 +338,9 @@ md(r"""
 ## Section 8 · Where the car goes
 
 One RCDTP episode per track (the first test seed), its path drawn over the walls (colour: time). A crash shows as
-a path that ends at a wall. A car can also stop short of a wall and stand there until the 25 s run out (the title
-then says "stopped": it moved less than 10 cm in its last 5 s); the crash rate, which counts episodes shorter than
-500 steps, does not count those.
+a path that ends at a wall. A car can also stall short of a wall and crawl until the 25 s run out (the title then
+says "stalled": it moved less than 0.5 m in its last 5 s, where a driving car covers about 10 m); the crash rate,
+which counts episodes shorter than 500 steps, does not count those.
 """),
 code(r"""
 fig, axes = plt.subplots(1, 4, figsize=(16, 4))
@@ -353,9 +353,9 @@ for ax, name in zip(axes, TRACK_NAMES):
         ax.fill(*wall.T, fill=False, color="k", linewidth=1)
     x, y = drive["poses"][:, 0], drive["poses"][:, 1]
     points = ax.scatter(x, y, c=np.arange(len(x)) / 20, s=2, cmap="viridis", vmin=0, vmax=25)   # 20 steps per s
-    stopped = not drive["terminated"] and np.hypot(x[-1] - x[-100], y[-1] - y[-100]) < 0.1  # < 10 cm in the last 5 s
+    stalled = not drive["terminated"] and np.hypot(x[-1] - x[-100], y[-1] - y[-100]) < 0.5  # < 0.1 m/s at the end
     ax.set(title=f"{name}: {drive['rewards'].sum():.2f} laps"
-           + (" (crash)" if drive["terminated"] else " (stopped)" if stopped else ""),
+           + (" (crash)" if drive["terminated"] else " (stalled)" if stalled else ""),
            xlabel="x (m)", ylabel="y (m)", aspect="equal")
 fig.colorbar(points, ax=axes, label="time (s)")
 fig.suptitle("RCDTP's path on each track (trained on the kidney only)");

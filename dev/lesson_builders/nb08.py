@@ -44,7 +44,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import grids, paper, protocol
 from dtp_course.experiments.grid import BLOCKS, read_rows, start_target
 from dtp_course.experiments.settings import LOCOMOTION
-from dtp_course.experiments.tables import summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.returns import delay_rewards, discounted_returns, return_weights, returns_to_go
 
 DATA_ID = "dtp/hopper/medium-replay-v1"
@@ -148,12 +148,13 @@ live.pivot(index="algorithm", columns="rewards", values="score").round(1)
 """),
 md(r"""
 `LIVE_EPISODES` episodes (10 in full mode, 2 in quick mode) and one fit per cell: read these as a
-demonstration, and Section 3 for the result.
+demonstration, and Section 3 for the result. Here a delayed score may even come out higher than the original;
+10 episodes and one fit cannot show a change of the size Section 3 measures.
 
 ## 3 · Under the protocol: four hopper sets, three fits per cell, beside the paper
 
 `dtp-course reproduce delayed-test --seeds 0 1 2` fits DTP-BC, RWDTP and RCDTP with the chosen settings on the
-original and on the delayed rewards of each hopper set, on three data per cell (fit 0: the data as stored; fits
+original and on the delayed rewards of each hopper set, on three datasets per cell (fit 0: the data as stored; fits
 1-2: bootstrap resamples of the episodes), and plays each fit on the 50 episodes of the test block. `change %` is
 the delayed score against the original one; the paper's delayed scores are on D4RL's data and scale,
 **quoted, not rerun**.
@@ -219,13 +220,30 @@ display(Markdown("\n".join([
 """),
 md(r"""
 ## Takeaways
-- Delaying rewards keeps *which* episodes were good and removes *when*. DTP-BC ignores rewards: the same data,
-  weights all 1 and the same seeds give the same trees, so its two columns must be equal, a check on the
-  pipeline.
-- RWDTP with $\gamma = 1$ gives every step its episode's weight after delaying; it loses the ranking of steps
-  within an episode (by reward still ahead). Section 3 shows on which sets that costs most.
-- RCDTP's return-to-go becomes an episode label, and at run time it counts down by rewards it was never trained
-  to count down by. Section 3 shows, with three fits per cell, how much that costs on each set.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+cells = summary.set_index(["kind", "algorithm", "rewards"])
+
+
+def costs(algorithm):
+    # the sets where the delayed score is below the original by more than two standard errors of the difference
+    return [k for k in kinds if beyond_noise(cells.loc[(k, algorithm, "original")], cells.loc[(k, algorithm, "delayed")])]
+
+
+display(Markdown(
+    "- Delaying rewards keeps *which* episodes were good and removes *when*. DTP-BC ignores rewards: the same "
+    "data, weights all 1 and the same fit seed and resample give the same trees, so its two columns must be equal, "
+    "a check on the pipeline.\n"
+    "- RWDTP with $\\gamma = 1$ gives every step its episode's weight after delaying; it loses the ranking of "
+    f"steps within an episode (by reward still ahead). Beyond the noise that cost it score on **{len(costs('rwdtp'))} "
+    f"of {len(kinds)}** sets" + (f" ({', '.join(costs('rwdtp'))})" if costs("rwdtp") else "") + " (Section 3).\n"
+    "- RCDTP's return-to-go becomes an episode label, and at run time it counts down by rewards it was never "
+    f"trained to count down by. Beyond the noise that cost it score on **{len(costs('rcdtp'))} of {len(kinds)}** "
+    "sets" + (f" ({', '.join(costs('rcdtp'))})" if costs("rcdtp") else "") + ".\n"
+    "- \"Beyond the noise\": the drop exceeds two standard errors of the difference of the two means over 3 fits."))
+"""),
+md(r"""
 
 ## Exercises
 
@@ -305,8 +323,8 @@ class HoldTarget:
 check_hold(HoldTarget)
 """, hidden=True),
 md(r"""
-Try it: evaluate `HoldTarget(policy)` for the RCDTP fitted on `delayed` in Section 2 and compare with the
-plain policy (question 3).
+Try it: evaluate `HoldTarget(policy)` for the RCDTP fitted on `delayed` in Section 2 (the last `policy` and
+`target` of Section 2's loop) and compare with the plain policy (question 3).
 
 ## Questions
 1. With all reward on the last step, what does RWDTP's weight of a sample become with $\gamma = 1$, and with

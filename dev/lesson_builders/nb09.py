@@ -117,7 +117,7 @@ md(r"""
 ## 3 · The sweep over $p$ on all four walker2d sets
 
 `dtp-course reproduce p-sweep-test --seeds 0 1 2`: RWDTP ($\gamma = 1$) at $p \in \{0, 1, 2, 4, 5\}$ on each
-walker2d set, three data per point (fit 0: the data as stored; fits 1-2: bootstrap resamples of its episodes),
+walker2d set, three datasets per point (fit 0: the data as stored; fits 1-2: bootstrap resamples of its episodes),
 each played on the 50 episodes of the test block. This sweep chooses nothing: it shows the trend. The band is the
 standard deviation over the three fits.
 """),
@@ -156,11 +156,15 @@ def gain(dataset):
         return f"- **{dataset}**: $p = 0$ scores highest ({column.loc[0.0]:.1f}); no $p > 0$ beats behaviour cloning"
     verdict = ("beyond the noise" if beyond_noise(cell.loc[(dataset, best)], cell.loc[(dataset, 0.0)])
                else "within the noise: two standard errors of the difference cover it")
+    fixed = ("beyond the noise" if beyond_noise(cell.loc[(dataset, 4.0)], cell.loc[(dataset, 0.0)])
+             else "within the noise")
     return (f"- **{dataset}**: {column.loc[0.0]:.1f} at $p = 0$, {column.max():.1f} at the best $p = {best:g}$, "
-            f"{verdict}")
+            f"{verdict}; at the course's fixed $p = 4$ ({column.loc[4.0]:.1f}): {fixed}")
 
-display(Markdown("From behaviour cloning to the best $p$ (the best of five means, so read it as an upper "
-                 "estimate):\n" + "\n".join(gain(d) for d in pivot.columns)))
+display(Markdown("From behaviour cloning to the best $p$ (the best of five means on these same episodes, so read "
+                 "it as an upper estimate), and to the $p = 4$ fixed before this sweep (no choice made here):\n"
+                 + "\n".join(gain(d) for d in pivot.columns)))
+helps_at_4 = [d for d in pivot.columns if beyond_noise(cell.loc[(d, 4.0)], cell.loc[(d, 0.0)])]
 """),
 md(r"""
 ## 4 · Trees: how many, how deep?
@@ -176,6 +180,8 @@ settings = trees["settings"].map(json.loads)
 trees["K"], trees["D"] = settings.map(lambda s: s["n_estimators"]), settings.map(lambda s: s["max_depth"])
 print("fixed settings of every cell:", {k: v for k, v in settings.iloc[0].items()
                                         if k not in ("n_estimators", "max_depth", "seed")})
+print("fit seconds are wall-clock on", ", ".join(trees["machine"].astype(str).unique()),
+      "beside other jobs: read them as rough (they need not grow smoothly with K and D)")
 cells = summarize_fits(trees, by=("K", "D"))
 assert len(cells) == 16 and (cells["fits"] == 3).all(), "run `dtp-course reproduce trees-test` to the end first"
 fig, axes = plt.subplots(1, 2, figsize=(12, 3.5))
@@ -202,14 +208,21 @@ display(Markdown(f"Best cell: K = {best['K']:.0f}, D = {best['D']:.0f}, **{best[
 """),
 md(r"""
 ## Takeaways
-- $p = 0$ is behaviour cloning with trees; $p > 0$ moves the fit towards the best returns at the cost of
-  effective sample size (Section 1).
-- One might expect that trade to pay where the data mix qualities (medium-replay, medium-expert) and to matter
-  less on data from one policy, where there is little to choose between samples. Section 3 says, set by set,
-  whether the best $p$ beats behaviour cloning beyond the noise; compare that with what you expected.
-- More and deeper trees are not free: Section 4 shows what they cost in fit time and whether they bought any
-  score on this set; on a small effective sample a big ensemble can fit noise. Choose $K$, $D$ and $p$ on
-  validation episodes, not on the test block; these sweeps show the landscape, they do not choose.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+display(Markdown(
+    "- $p = 0$ is behaviour cloning with trees; $p > 0$ moves the fit towards the best returns at the cost of "
+    "effective sample size (Section 1).\n"
+    f"- At the fixed $p = 4$, return weighting beat behaviour cloning beyond the noise on **{len(helps_at_4)} of "
+    f"{len(pivot.columns)}** walker2d sets" + (f" ({', '.join(helps_at_4)})" if helps_at_4 else "")
+    + " (Section 3). Compare that with what you expected: one might think the trade pays most where the data mix "
+    "qualities (medium-replay, medium-expert) and least on data from one policy.\n"
+    "- More and deeper trees are not free: Section 4 shows what they cost in fit time and whether they bought any "
+    "score on this set. Choose $K$, $D$ and $p$ on validation episodes, not on the test block; these sweeps show "
+    "the landscape, they do not choose."))
+"""),
+md(r"""
 
 ## Exercises
 
@@ -272,7 +285,9 @@ def check_depths(table):
     assert table is not None, "return the DataFrame"
     assert list(table["depth"]) == [3, 6, 11], "one row per depth, in order"
     assert {"score", "fit seconds"} <= set(table.columns), "columns depth, score and fit seconds"
-    assert table["score"].between(-20, 150).all(), "normalized scores, from evaluate(...).mean_score"
+    assert np.isclose(table.set_index("depth").loc[11, "score"], live.set_index("p").loc[4.0, "score"]), \
+        "depth 11 with p = 4 is Section 2's p = 4 fit: the same settings, seed and episodes"
+    assert (table["fit seconds"] > 0).all(), "fit seconds: policy.fit_time_"
     print("correct:")
     display(table.round(2))
 """),

@@ -203,9 +203,9 @@ fastest_net, best_net = networks["act_us"].idxmin(), networks["score_d4rl"].idxm
 
 
 def times(a, b):
-    # "3.2x less than" or "1.5x more than": how a's time compares with b's.
+    # "3.2x faster than" or "1.5x slower than": how a's time per action compares with b's.
     ratio = b / a
-    return f"{ratio:.1f}x less than" if ratio >= 1 else f"{1 / ratio:.1f}x more than"
+    return f"{ratio:.1f}x faster than" if ratio >= 1 else f"{1 / ratio:.1f}x slower than"
 
 
 display(Markdown(
@@ -231,6 +231,17 @@ RWDTP 111.81, RCDTP 113.68, DT 116.25, Trajectory Transformer 110.82 on D4RL's s
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
+best_tree = trees["score"].idxmax()
+ahead = [n for n in networks.index
+         if networks.loc[n, "score"] - trees.loc[best_tree, "score"]
+         > 2 * np.hypot(networks.loc[n, "score_sem"], trees.loc[best_tree, "score_sem"])]
+score_line = (f"- On score (our scale, 50 test episodes each), {', '.join(n.upper() for n in ahead)} beat the better "
+              f"tree ({best_tree.upper()}) by more than two standard errors of the difference; "
+              + "; ".join(f"{n.upper()} stopped on: {networks.loc[n, 'stopped']}" for n in ahead)
+              + ". A network that stopped on a plateau got what more training would not have bought."
+              if ahead else
+              f"- On score (our scale, 50 test episodes each), no network beat the better tree ({best_tree.upper()}) "
+              "by more than two standard errors of the difference.")
 display(Markdown("\n".join([
     f"- Per action, XGBoost's `predict` pays a fixed cost per call; walking the same trees as flat arrays in "
     f"compiled code gives the same actions faster: in Section 1, RWDTP {timing.loc['RWDTP', 'XGBRegressor.predict (us)']:,.0f} us "
@@ -238,15 +249,16 @@ display(Markdown("\n".join([
     f"{timing.loc['RCDTP', 'XGBRegressor.predict (us)']:,.0f} us -> {timing.loc['RCDTP', 'act (us)']:.0f} us "
     f"({timing.loc['RCDTP', 'speed-up']:.0f}x). Section 3 shows what that leaves of an evaluation's time to the "
     f"simulator.",
-    f"- The walk is limited by memory reads, not arithmetic: this RWDTP has {len(flat.nodes):,} nodes, more than a "
-    f"CPU's fast caches hold. Walking 16 trees side by side lets those reads overlap.",
+    f"- The walk is probably limited by memory reads rather than arithmetic (this RWDTP has {len(flat.nodes):,} "
+    f"nodes, more than a CPU's fast caches hold), which is why 16 trees are walked side by side: a hypothesis this "
+    f"lesson does not test.",
     f"- Evaluation cost {overhead.loc['RWDTP', 'ratio']:.2f}x the simulator alone for RWDTP and "
-    f"{overhead.loc['RCDTP', 'ratio']:.2f}x for RCDTP (Section 3): for a batch of observations each block of 16 "
-    f"trees serves all rows while it is in cache.",
+    f"{overhead.loc['RCDTP', 'ratio']:.2f}x for RCDTP (Section 3): the policy's share of an evaluation's time, on "
+    f"this machine as it was loaded during the run.",
     f"- On hopper expert (Section 4) the trees fitted in {trees['fit_seconds'].max() / 60:.1f} minutes or less "
     f"without a GPU; per action RWDTP was {'faster' if trees.loc['rwdtp', 'act_us'] < networks['act_us'].min() else 'not faster'} "
     f"than every network and RCDTP {'faster' if trees.loc['rcdtp', 'act_us'] < networks['act_us'].min() else 'not faster'}. "
-    f"The networks' scores are what their budget bought on this CPU, read beside the `stopped` column.",
+    score_line,
 ])))
 """),
 md(r"""
@@ -309,7 +321,10 @@ code(r"""
 def check_k_table(table):
     assert table is not None, "return the DataFrame"
     assert list(table["K"]) == [10, 50, 150], "one row per K, in order"
-    assert table["nodes"].is_monotonic_increasing, "more trees, more nodes"
+    assert (table["nodes"].diff().iloc[1:] > 0).all(), "more trees, more nodes"
+    # boosting adds trees to the same ensemble: K = 100 (Section 2's RWDTP) lies between K = 50 and K = 150
+    assert table["nodes"].iloc[1] < len(flat.nodes) < table["nodes"].iloc[2], \
+        "nodes: the number of nodes of the flattened trees (as len(flat.nodes) for Section 2's K = 100)"
     assert table["act (us)"].iloc[-1] > table["act (us)"].iloc[0], "150 trees cost more than 10"
     print("correct:")
     display(table.round(1))

@@ -16,8 +16,8 @@ run's. **Next:** [13 · A critic's help](13_iql_guided.ipynb). Terms: [glossary]
 - what "conditioning on a target return" means at run time: the target counts down by each reward;
 - how the return RCDTP achieves follows the target you give it on data with a wide spread of returns, and where
   it stops following;
-- how a Decision Transformer, trained on the same data until its validation score stopped improving, follows the
-  same targets;
+- how a Decision Transformer, trained on the same data until its validation score stopped improving or 20
+  minutes ran out, follows the same targets;
 - why the timestep is a real input of the policy, not bookkeeping.
 """),
 code(r"""
@@ -158,10 +158,10 @@ md(r"""
 ## 4 · Under the protocol, beside a Decision Transformer
 
 A few live episodes from one fit cannot tell a trend from noise. `dtp-course reproduce return-conditioning
---seeds 0 1 2` fitted RCDTP on three data (fit 0: the set as stored; fits 1-2: bootstrap resamples of its
+--seeds 0 1 2` fitted RCDTP on three datasets (fit 0: the set as stored; fits 1-2: bootstrap resamples of its
 episodes) and drove each fit for 50 test episodes at each of the six targets, on both robots (a target rule such as `x0.5` reads each fit's own data, so the asks differ a little between
 fits; the table gives their mean). On hopper it also
-trained d3rlpy's Decision Transformer on the same three data, with the course's baseline budget: trained until its
+trained d3rlpy's Decision Transformer on the same three datasets, with the course's baseline budget: trained until its
 score on the validation block stopped improving, or 20 minutes, whichever came first; it was then asked for four
 of the targets. The table gives the mean over fits and the spread over fits (sd).
 """),
@@ -219,12 +219,13 @@ def stops_following(part, tolerance=0.8):
     kept = part[part["achieved"] >= tolerance * part["asked"]]
     return float(kept["asked"].max()) if len(kept) else float("nan")
 
-lines = []
+lines, moved_by = [], {}
 for (robot, algorithm), part in follow.groupby(["robot", "algorithm"]):
     best = full_best[f"dtp/{robot}/medium-replay-v1"]
     reach = stops_following(part)
     inside = part[part["asked"] <= best]          # asks the data can back
     moved = inside["achieved"].max() - inside["achieved"].min()
+    moved_by[(robot, algorithm)] = moved
     lines.append(f"- {robot}, {algorithm.upper()}: from an ask of {inside['asked'].min():.0f} to "
                  f"{inside['asked'].max():.0f} its mean return moves by **{moved:.0f}** "
                  f"({inside['achieved'].min():.0f} to {inside['achieved'].max():.0f}); it reaches 80 % of the ask "
@@ -265,10 +266,14 @@ def late_start(policy, env_id, target, start_step, seed=TEST_SEED):
 
 late = {start: late_start(rcdtp["hopper"], datasets["hopper"].env_id, hopper_best, start) for start in (0, 500)}
 change = late[500] / late[0] - 1 if late[0] else float("nan")
-verdict = ("barely changed: on this episode the policy leans on the state more than on the timestep"
-           if abs(change) < 0.2 else ("fell" if change < 0 else "rose") + f" by {abs(change):.0%}")
+verdict = "barely changed on this episode" if abs(change) < 0.2 else \
+    ("fell" if change < 0 else "rose") + f" by {abs(change):.0%}"
+at_best = follow[(follow["robot"] == "hopper") & (follow["algorithm"] == "rcdtp") & (follow["target"] == "x1")]
+mean_text = (f" For scale: at this ask, Section 4's mean over {int(at_best['fits'].iloc[0])} fits of 50 episodes is "
+             f"{at_best['achieved'].iloc[0]:.0f}, so one episode can land far from the mean." if len(at_best) else "")
 display(Markdown(f"Asked for the data's best ({hopper_best:.0f}): **{late[0]:.0f}** with the timestep starting at "
-                 f"0, **{late[500]:.0f}** starting at 500 (one test episode each). The return {verdict}."))
+                 f"0, **{late[500]:.0f}** starting at 500 (one test episode each). The return {verdict}."
+                 + mean_text))
 """),
 md(r"""
 States at step 500 paired with a start-of-episode posture and a large return still wanted are rare or absent in
@@ -277,15 +282,27 @@ the data, so what the trees do there is an extrapolation, and one episode cannot
 other; only its splits decide how much it matters.
 
 ## Takeaways
-- Return conditioning is one extra feature and one subtraction per step; the trees learn which actions went with
-  which remaining return in the data.
-- The achieved return follows the target over the bulk of the data and flattens before the data's best
-  (Section 4's sentences, rendered from the grid): few episodes that good exist to learn from, and a tree cannot
-  extrapolate beyond the return-to-go values it split on. Asking for more than the data support is not a free
-  improvement.
-- One target does not pin down one behaviour: look at the spread of the live episodes at each target in
-  Section 3, and at the bars (sd over fits) in Section 4.
-- Read Section 4, not Section 3, for the trend: three fits and 50 episodes per target, with the spread over fits.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+dt_line = ""
+if ("hopper", "dt") in moved_by and ("hopper", "rcdtp") in moved_by:
+    dt_line = (f"\n- On hopper, across the same asks, the Decision Transformer's mean return moved by "
+               f"**{moved_by[('hopper', 'dt')]:.0f}**, RCDTP's by **{moved_by[('hopper', 'rcdtp')]:.0f}** "
+               "(Section 4): here the trees follow a target far more than the network does.")
+display(Markdown(
+    "- Return conditioning is one extra feature and one subtraction per step; the trees learn which actions went "
+    "with which remaining return in the data.\n"
+    "- The achieved return falls further below the target as the ask grows, well before the data's best, and "
+    "gains little beyond it (Section 4's sentences give, per robot, up to which ask 80 % of it is reached): few "
+    "episodes that good exist to learn from, and a tree cannot extrapolate beyond the return-to-go values it split "
+    "on. Asking for more than the data support is not a free improvement." + dt_line + "\n"
+    "- One target does not pin down one behaviour: look at the spread of the live episodes at each target in "
+    "Section 3, and at the bars (sd over fits) in Section 4.\n"
+    "- Read Section 4, not Section 3, for the trend: three fits and 50 episodes per target, with the spread over "
+    "fits."))
+"""),
+md(r"""
 
 ## Exercises
 
