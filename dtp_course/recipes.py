@@ -199,9 +199,16 @@ def recipes():
             requires=sac_datasets.required_files)
 
     def _maze2d_recipes():
-        for (version, steps, first_seed), (maze_index, maze) in product(
-                (("v0", maze2d.DATA_STEPS, 70_000), ("v1", maze2d.D4RL_STEPS, 80_000)), enumerate(maze2d.MAZES)):
+        # v2 is v1's stream (the same seed, the same steps) cut where the planner reached its targets, as D4RL's
+        # generation script ends its episodes; v0 and v1 are cut into evaluation-length segments.
+        for (version, steps, first_seed, cut), (maze_index, maze) in product(
+                (("v0", maze2d.DATA_STEPS, 70_000, "fixed"), ("v1", maze2d.D4RL_STEPS, 80_000, "fixed"),
+                 ("v2", maze2d.D4RL_STEPS, 80_000, "arrivals")), enumerate(maze2d.MAZES)):
             seed = first_seed + 1_000 * maze_index
+            cut_text = (f"cut into {maze2d.EPISODE_STEPS[maze]}-step segments (the evaluation episode length)"
+                        if cut == "fixed" else
+                        f"cut where the planner reached its target, or after {maze2d.EPISODE_STEPS[maze]} steps "
+                        "without (D4RL's generation script)")
             yield DatasetRecipe(
                 dataset_id=f"dtp/maze2d/{maze}-{version}",
                 env_id=maze2d.ENV_IDS[maze],
@@ -210,11 +217,10 @@ def recipes():
                 description=f"{maze2d.ENV_IDS[maze]} (PointMaze v3 {maze}, goal fixed in D4RL's goal cell "
                             f"{maze2d.GOAL_CELLS[maze]}, sparse reward): one continuing stream of a BFS + PD cell "
                             f"planner driving to random target cells with Gaussian action noise std "
-                            f"{maze2d.ACTION_NOISE}, cut into {maze2d.EPISODE_STEPS[maze]}-step segments "
-                            f"(the evaluation episode length); {steps[maze]:,} steps in full mode"
-                            + (" (D4RL's size)" if version == "v1" else "") + ". Observation (x, y, vx, vy), no goal.",
+                            f"{maze2d.ACTION_NOISE}, {cut_text}; {steps[maze]:,} steps in full mode"
+                            + (" (D4RL's size)" if version != "v0" else "") + ". Observation (x, y, vx, vy), no goal.",
                 observation_names=maze2d.OBSERVATION_NAMES,
-                build=partial(maze2d.make_episodes, maze, steps=steps),
+                build=partial(maze2d.make_episodes, maze, steps=steps, cut=cut),
                 reference_episodes=(50, 5),
                 reference_seed=seed + 1_000_000,
             )

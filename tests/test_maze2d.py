@@ -121,3 +121,37 @@ def test_the_v1_mazes_have_d4rls_sizes_and_their_own_seeds():
         v0, v1 = recipes()[f"dtp/maze2d/{maze}-v0"], recipes()[f"dtp/maze2d/{maze}-v1"]
         assert v0.build.keywords["steps"] is maze2d.DATA_STEPS and v1.build.keywords["steps"] is maze2d.D4RL_STEPS
         assert v0.seed != v1.seed and f"{maze2d.D4RL_STEPS[maze]:,} steps" in v1.description
+
+
+def test_arrival_starts_cut_at_each_arrival_and_after_max_steps_without():
+    arrivals = np.array([0, 0, 1, 0, 0, 0, 0, 1, 1, 0], bool)
+    # step 0; the arrival at 2; 5 = three steps after 2 without one; the arrivals at 7 and 8
+    np.testing.assert_array_equal(np.flatnonzero(maze2d.arrival_starts(arrivals, 3)), [0, 2, 5, 7, 8])
+
+
+def test_stream_cut_at_arrivals_gives_one_target_per_episode():
+    stream = maze2d.run_stream("umaze", 2000, seed=1, progress=False)
+    episodes = maze2d.cut_stream(stream, 300, cut="arrivals")
+    lengths = [len(e.rewards) for e in episodes]
+    assert sum(lengths) == 2000 and max(lengths) <= 300 and len(episodes) > 2000 // 300
+    starts = np.cumsum([0] + lengths[:-1])
+    # every episode but the first starts where the planner took a new target, or 300 steps after the last start
+    assert all(stream["arrivals"][s] or length_before == 300 for s, length_before in zip(starts[1:], lengths[:-1]))
+    # within an episode the planner keeps one target
+    for start, length in zip(starts, lengths):
+        assert len({tuple(t) for t in stream["targets"][start:start + length]}) == 1
+    np.testing.assert_array_equal(np.concatenate([e.rewards for e in episodes]), stream["rewards"])
+    for before, after in zip(episodes[:-1], episodes[1:]):
+        np.testing.assert_array_equal(before.observations[-1], after.observations[0])
+    with pytest.raises(ValueError, match="cut must be"):
+        maze2d.cut_stream(stream, 300, cut="random")
+
+
+def test_the_v2_mazes_are_the_v1_streams_cut_at_arrivals():
+    from dtp_course.recipes import recipes
+
+    for maze in maze2d.MAZES:
+        v1, v2 = recipes()[f"dtp/maze2d/{maze}-v1"], recipes()[f"dtp/maze2d/{maze}-v2"]
+        assert v2.seed == v1.seed and v2.build.keywords["steps"] is maze2d.D4RL_STEPS
+        assert v1.build.keywords["cut"] == "fixed" and v2.build.keywords["cut"] == "arrivals"
+        assert "D4RL's generation script" in v2.description

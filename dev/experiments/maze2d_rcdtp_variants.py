@@ -78,7 +78,7 @@ class RCDTPDiscounted(RCDTP):
 def main(maze="umaze", *names):
     dataset = load_dataset(f"dtp/maze2d/{maze}-v1", progress=False)
     seed, (episodes, _) = BLOCKS["validation"][0], BLOCKS["validation"][1]
-    chosen = grids._chosen_on_validation("maze2d", grids.maze2d_validation_cells())   # the protocol's choice
+    chosen = grids._chosen_on_validation("maze2d-v1", grids.maze2d_v1_validation_cells())   # v1 grid's choice
     rw_cell = {"dataset_id": dataset.dataset_id, "algorithm": "rwdtp", **chosen[(dataset.dataset_id, "rwdtp")]}
     rw_settings = {k: v for k, v in sorted(cell_settings(rw_cell).items())
                    if k in ("gamma", "p", "n_estimators", "max_depth", "max_bin")}

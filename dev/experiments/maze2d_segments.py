@@ -40,21 +40,6 @@ EXTRA_TARGETS = ("q100+800",)   # beyond the grid's highest target: does asking 
 EXTRA_RWDTP = ({"gamma": 0.99, "p": 1.0},)   # a milder power than the grid's 4 and 8
 
 
-def arrival_starts(arrivals, max_steps):
-    """Episode starts (bool, same shape as ``arrivals``) of a stream cut at each arrival, as D4RL's script does.
-
-    Step 0 starts an episode; so does each step at which the planner took a new target, and any step
-    ``max_steps`` steps after the last start without an arrival.
-    """
-    starts = np.zeros(len(arrivals), bool)
-    since = 0
-    for i, arrived in enumerate(arrivals):
-        if i == 0 or arrived or since >= max_steps:
-            starts[i], since = True, 0
-        since += 1
-    return starts
-
-
 def recut(dataset, starts):
     """``dataset`` (one stream laid end to end) with new episode boundaries ``starts``."""
     timesteps = np.zeros(len(starts), np.int64)
@@ -78,7 +63,7 @@ def main(maze="umaze"):
             and np.array_equal(stream["actions"], dataset.actions)):
         raise SystemExit(f"the rebuilt stream differs from {dataset_id} as stored: is the set from this code?")
     cuts = {"fixed length (the course)": dataset,
-            "at the planner's arrivals (D4RL's script)": recut(dataset, arrival_starts(
+            "at the planner's arrivals (D4RL's script)": recut(dataset, maze2d.arrival_starts(
                 stream["arrivals"], maze2d.EPISODE_STEPS[maze]))}
     seed, episodes = BLOCKS["validation"][0], BLOCKS["validation"][1][0]
     rw_cell = {"dataset_id": dataset_id, "algorithm": "rwdtp"}                        # the trees' K, D, bins

@@ -17,9 +17,16 @@ gymnasium-robotics' ``PointMaze_{UMaze,Medium,Large}-v3`` (same maps as D4RL):
 * **Data** :func:`make_stream`: one continuing run of the planner to random
   target cells (a new one each time it comes within ``REACHED`` of the
   target's centre); the env's reward is relative to the fixed evaluation goal.
-  The stream is cut into **fixed-length segments of the evaluation episode
-  length** (D4RL's timeouts); those segments are the episodes that returns,
-  returns-to-go, timesteps and top-x% selections use.
+  The stream is cut into episodes, which returns, returns-to-go, timesteps
+  and top-x% selections use, in one of two ways:
+
+  - ``"arrivals"`` (the ``-v2`` sets), as D4RL's generation script
+    (``scripts/generation/generate_maze2d_datasets.py``) marks its episode
+    ends: an episode ends when the planner reaches its target, or after the
+    evaluation episode length without reaching one. Each episode has one
+    target, so its return says whether that target was the evaluation goal;
+  - ``"fixed"`` (the ``-v0`` and ``-v1`` sets): fixed-length segments of the
+    evaluation episode length, whatever the planner's targets.
 """
 
 from collections import deque
@@ -168,19 +175,41 @@ def run_stream(maze, n_steps, seed, noise=ACTION_NOISE, progress=True):
             "arrivals": np.asarray(arrivals, bool), "goals_reached": int(np.sum(arrivals))}
 
 
-def cut_stream(stream, episode_steps):
-    """Cut a stream into fixed-length segments (the last one may be shorter), as ``EpisodeBuffer`` list.
+def arrival_starts(arrivals, max_steps):
+    """Episode starts of a stream cut as D4RL's maze2d script cuts it: bool array, the shape of ``arrivals``.
 
-    Every segment ends truncated (the task never terminates); segment ``i``
-    covers steps ``i * episode_steps`` to ``(i + 1) * episode_steps - 1``.
+    Step 0 starts an episode; so does each step at which the planner took a new target (``arrivals``), and the
+    step ``max_steps`` steps after the last start when no arrival came in between.
+    """
+    starts = np.zeros(len(arrivals), bool)
+    since = 0
+    for i, arrived in enumerate(arrivals):
+        if i == 0 or arrived or since >= max_steps:
+            starts[i], since = True, 0
+        since += 1
+    return starts
+
+
+def cut_stream(stream, episode_steps, cut="fixed"):
+    """Cut a stream into episodes, as an ``EpisodeBuffer`` list; every one ends truncated (the task never ends).
+
+    ``cut="fixed"``: segment ``i`` covers steps ``i * episode_steps`` to ``(i + 1) * episode_steps - 1`` (the
+    last one may be shorter). ``cut="arrivals"``: an episode ends where the planner reached its target, or after
+    ``episode_steps`` steps without (:func:`arrival_starts`).
     """
     from ..minari_io import episode_buffer
 
     n = len(stream["rewards"])
-    return [episode_buffer(index, stream["observations"][start:start + episode_steps + 1],
-                           stream["actions"][start:start + episode_steps],
-                           stream["rewards"][start:start + episode_steps], terminated=False)
-            for index, start in enumerate(range(0, n, episode_steps))]
+    if cut == "fixed":
+        starts = np.arange(0, n, episode_steps)
+    elif cut == "arrivals":
+        starts = np.flatnonzero(arrival_starts(stream["arrivals"], episode_steps))
+    else:
+        raise ValueError(f"cut must be 'fixed' or 'arrivals' (got {cut!r})")
+    ends = np.append(starts[1:], n)
+    return [episode_buffer(index, stream["observations"][start:end + 1], stream["actions"][start:end],
+                           stream["rewards"][start:end], terminated=False)
+            for index, (start, end) in enumerate(zip(starts, ends))]
 
 
 DATA_STEPS = {"umaze": 150_000, "medium": 240_000, "large": 320_000}   # the v0 sets
@@ -188,13 +217,14 @@ D4RL_STEPS = {"umaze": 1_000_000, "medium": 2_000_000, "large": 4_000_000}  # th
 QUICK_SEGMENTS = 10                                                   # quick mode: 10 evaluation lengths
 
 
-def make_episodes(maze, seed, progress=True, steps=DATA_STEPS):
-    """Episodes of ``dtp/maze2d/<maze>-v0`` (``steps=DATA_STEPS``) or ``-v1`` (``steps=D4RL_STEPS``): the planner
-    stream of ``steps[maze]`` steps (quick mode: 10 evaluation lengths) cut into evaluation-length segments."""
+def make_episodes(maze, seed, progress=True, steps=DATA_STEPS, cut="fixed"):
+    """Episodes of ``dtp/maze2d/<maze>-v0`` (``steps=DATA_STEPS``), ``-v1`` (``steps=D4RL_STEPS``) or ``-v2``
+    (``steps=D4RL_STEPS, cut="arrivals"``): the planner stream of ``steps[maze]`` steps (quick mode: 10 evaluation
+    lengths) cut into episodes by :func:`cut_stream`."""
     from ..config import pick
 
     n_steps = pick(steps[maze], QUICK_SEGMENTS * EPISODE_STEPS[maze])
-    return cut_stream(run_stream(maze, n_steps, seed, progress=progress), EPISODE_STEPS[maze])
+    return cut_stream(run_stream(maze, n_steps, seed, progress=progress), EPISODE_STEPS[maze], cut=cut)
 
 
 def success_rate(maze, episodes=10, seed=0, noise=0.0):

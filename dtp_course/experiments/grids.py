@@ -24,7 +24,8 @@ and on the racecar (trained on one track, tested on all four):
     racecar-test        the chosen settings, DTP-BC and DT; 3 fits,    -> results/racecar_test.csv
                         50 test episodes on every track
 
-and the same pair on maze2d at D4RL's sizes (maze2d-validation, maze2d-test, with %BC and DT), on the kitchen
+and the same pair on maze2d at D4RL's sizes (maze2d-validation, maze2d-test, with %BC and DT; v2, cut as D4RL's
+script cuts its stream; maze2d-v1-validation and maze2d-v1-test: the fixed-length cut, trees only), on the kitchen
 (kitchen-validation, kitchen-test) and on Adroit door, hammer, relocate and pen (v1, from its SAC actor)
 (adroit-validation, adroit-test).
 Two more grids choose nothing:
@@ -251,23 +252,35 @@ def racecar_cells(seeds=(0, 1, 2)):
     return [{**cell, "track": track} for cell in _racecar_test_on_training_track(seeds) for track in TRACK_NAMES]
 
 
-# Maze2d at D4RL's sizes (v1): RWDTP's horizon (gamma) and p; RCDTP's start target includes rules above the best
-# segment's return (a segment leaves the goal; the paper's RCDTP beats its data), up to 5x the best.
-MAZE2D_RWDTP_CANDIDATES = tuple({"gamma": g, "p": p} for g in (0.99, 0.9975) for p in (4.0, 8.0))
+# Maze2d at D4RL's sizes: RWDTP's horizon (gamma) and p; RCDTP's start target includes rules above the best
+# episode's return (the paper's RCDTP beats its data), up to 5x the best. The course's sets are v2 (the stream cut
+# at the planner's arrivals, as D4RL's script cuts it; maze2d-validation, maze2d-test, with %BC and DT). v1 (the
+# same stream in evaluation-length segments) keeps its own pair, maze2d-v1-validation and maze2d-v1-test, trees
+# only: the comparison that shows what the cut does (data/cards/maze2d.md). p = 1 joined the candidates with v2.
+MAZE2D_RWDTP_CANDIDATES = tuple({"gamma": g, "p": p} for g in (0.99, 0.9975) for p in (1.0, 4.0, 8.0))
+MAZE2D_V1_RWDTP_CANDIDATES = tuple({"gamma": g, "p": p} for g in (0.99, 0.9975) for p in (4.0, 8.0))
 MAZE2D_RCDTP_TARGETS = ("q100", "q100+100", "q100+200", "q100+400")
+MAZE2D_VERSION = "v2"
+
+
+def maze2d_ids(version=MAZE2D_VERSION):
+    """The three maze2d sets of one version, umaze first."""
+    return [f"dtp/maze2d/{maze}-{version}" for maze in MAZES]
 
 
 def _maze2d_baselines(fits):
-    """%BC on the top 10 % and on all segments, and the Decision Transformer, each with the validated budget."""
-    return [{"dataset_id": f"dtp/maze2d/{maze}-v1", "seed": 0, "block": "test", "fit": fit, "algorithm": algorithm,
-             **extra}
-            for maze in MAZES for fit in fits
+    """%BC on the top 10 % and on all episodes, and the Decision Transformer, each with the validated budget."""
+    return [{"dataset_id": dataset_id, "seed": 0, "block": "test", "fit": fit, "algorithm": algorithm, **extra}
+            for dataset_id in maze2d_ids() for fit in fits
             for algorithm, extra in (("bc", {"top": 0.1}), ("bc", {"top": 1.0}), ("dt", {}))]
 
 
 maze2d_validation_cells, maze2d_test_cells = _protocol_grids(
-    "maze2d", lambda: [f"dtp/maze2d/{maze}-v1" for maze in MAZES], lambda dataset_id, algorithm: {},
+    "maze2d", maze2d_ids, lambda dataset_id, algorithm: {},
     MAZE2D_RWDTP_CANDIDATES, MAZE2D_RCDTP_TARGETS, extra_test=_maze2d_baselines)
+maze2d_v1_validation_cells, maze2d_v1_test_cells = _protocol_grids(
+    "maze2d-v1", lambda: maze2d_ids("v1"), lambda dataset_id, algorithm: {},
+    MAZE2D_V1_RWDTP_CANDIDATES, MAZE2D_RCDTP_TARGETS)
 
 
 # Kitchen: RWDTP's p (gamma = 1: the return counts the tasks still to do), the paper's K and D. The mixed sets are
@@ -359,6 +372,8 @@ GRIDS = {
     "racecar-test": (racecar_cells, "racecar_test.csv"),
     "maze2d-validation": (maze2d_validation_cells, "maze2d_validation.csv"),
     "maze2d-test": (maze2d_test_cells, "maze2d_test.csv"),
+    "maze2d-v1-validation": (maze2d_v1_validation_cells, "maze2d_v1_validation.csv"),
+    "maze2d-v1-test": (maze2d_v1_test_cells, "maze2d_v1_test.csv"),
     "kitchen-validation": (kitchen_validation_cells, "kitchen_validation.csv"),
     "kitchen-test": (kitchen_test_cells, "kitchen_test.csv"),
     "kitchen-mixed": (kitchen_mixed_cells, "kitchen_mixed.csv"),
