@@ -62,8 +62,8 @@ def main(maze="umaze"):
     if not (np.array_equal(stream["observations"][:-1], dataset.observations)
             and np.array_equal(stream["actions"], dataset.actions)):
         raise SystemExit(f"the rebuilt stream differs from {dataset_id} as stored: is the set from this code?")
-    cuts = {"fixed length (the course)": dataset,
-            "at the planner's arrivals (D4RL's script)": recut(dataset, maze2d.arrival_starts(
+    cuts = {"fixed length (v1)": dataset,
+            "at the planner's arrivals (v2, D4RL's script)": recut(dataset, maze2d.arrival_starts(
                 stream["arrivals"], maze2d.EPISODE_STEPS[maze]))}
     seed, episodes = BLOCKS["validation"][0], BLOCKS["validation"][1][0]
     rw_cell = {"dataset_id": dataset_id, "algorithm": "rwdtp"}                        # the trees' K, D, bins

@@ -14,12 +14,13 @@ run's. **Next:** [06 · Racecar](06_racecar.ipynb). Terms: [glossary](glossary.m
 - how D4RL's maze2d data were made (a planner driving a point mass to random goals in one continuing stream,
   rewarded only near a *fixed* evaluation goal) and how this course rebuilds them, at D4RL's sizes, on
   gymnasium-robotics' PointMaze;
-- how a continuing stream becomes episodes, and why that cut decides returns and returns-to-go;
+- how a continuing stream becomes episodes (D4RL ends one each time the planner reaches its target), and why
+  that cut decides returns, returns-to-go and what RCDTP can be asked for;
 - why a discount turns a sparse reward into weights that point at the goal (RWDTP);
 - why a return-conditioned tree cannot be asked for more than its data showed: every target above its highest
   split on the return-to-go acts the same (RCDTP);
 - whether the trees beat behaviour cloning (trees with $p = 0$, and neural BC on the top 10 % and on all
-  segments) and a Decision Transformer, under the held-out protocol.
+  episodes) and a Decision Transformer, under the held-out protocol.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -28,7 +29,8 @@ import time
 from dtp_course.config import quick_mode
 
 lesson_start = time.perf_counter()
-print("mode:", "quick (DTP_QUICK=1: 10 segments per maze, 2 evaluation episodes)" if quick_mode() else "full")
+print("mode:", "quick (DTP_QUICK=1: 10 evaluation lengths of data per maze, 2 evaluation episodes)" if quick_mode()
+      else "full")
 """),
 md(r"""
 ## Setup
@@ -45,7 +47,7 @@ from IPython.display import Markdown, display
 from dtp_course import RCDTP, RWDTP, evaluate, load_dataset, plots
 from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import maze2d
-from dtp_course.experiments import paper
+from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, start_target
 from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.returns import discounted_returns, return_weights, returns_to_go
@@ -95,15 +97,17 @@ def planner_action(observation, maze="umaze", target=maze2d.GOAL_CELLS["umaze"])
 print(planner_action(observation).round(3), maze2d.MazePlanner("umaze")(observation).round(3))
 """),
 md(r"""
-## Section 2 · One continuing stream, cut into segments
+## Section 2 · One continuing stream, cut into episodes
 
 As in D4RL, the data are **one long run**: the noisy planner (action noise std 0.5) drives to a random target
 cell; within 0.25 m of its centre it draws a new one, and so on, never resetting. The reward is the env's, for
 the *fixed evaluation goal*, so the stream earns reward only when a random target leads the ball through it.
 
-The stream is cut into **segments of the evaluation length**; those are the episodes: returns and
-returns-to-go restart at every segment. `dtp/maze2d/<maze>-v1` holds D4RL's sizes: 1M, 2M and 4M steps (quick mode:
-10 segments). Only umaze is loaded here; the other two are read from the grid in Section 6.
+D4RL's generation script ends an episode each time the planner reaches its target, or after the evaluation
+length (300 / 600 / 800 steps) without reaching one; so does `dtp/maze2d/<maze>-v2`. Each episode then has one
+target, and returns and returns-to-go restart at every episode. The sets hold D4RL's sizes: 1M, 2M and 4M steps
+(quick mode: 10 evaluation lengths). Only umaze is loaded here; the other two are read from the grid in
+Section 6. (`-v1` is the same stream cut into fixed 300 / 600 / 800-step segments; Section 4 compares the two.)
 
 **Think first:** the planner reaches every target it is given. Will behaviour cloning on this stream go to the
 evaluation goal?
@@ -111,12 +115,14 @@ evaluation goal?
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 start = time.perf_counter()
-data = load_dataset("dtp/maze2d/umaze-v1")
+data = load_dataset("dtp/maze2d/umaze-v2")
 returns = data.episode_returns()
+lengths = np.bincount(np.cumsum(data.episode_starts) - 1)
 print(f"{data}  (ready in {time.perf_counter() - start:.0f} s)")
-print(f"segments with any reward: {np.mean(returns > 0):.0%}; best segment {returns.max():.0f} of "
-      f"{maze2d.EPISODE_STEPS['umaze']} steps at the goal; references: random {data.ref_min_score:.1f}, "
-      f"planner {data.ref_max_score:.1f} steps at the goal")
+print(f"episodes: {len(returns):,}, {lengths.mean():.0f} steps on average (at most "
+      f"{maze2d.EPISODE_STEPS['umaze']}); with any reward: {np.mean(returns > 0):.0%}; the best "
+      f"{returns.max():.0f} steps at the goal; references: random {data.ref_min_score:.1f}, planner "
+      f"{data.ref_max_score:.1f} steps at the goal (in a {maze2d.EPISODE_STEPS['umaze']}-step evaluation episode)")
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -124,9 +130,9 @@ episodes = list(data.iter_episodes())
 shown = list(np.argsort(-returns, kind="stable")[:2]) + [int(np.flatnonzero(returns == 0)[0])]
 fig, axes = plt.subplots(1, 2, figsize=(9, 4))
 plots.maze_paths("umaze", [episodes[i][0][:, :2] for i in shown], ax=axes[0],
-                 labels=[f"segment {i}, return {returns[i]:.0f}" for i in shown],
-                 title="umaze data: the two best segments and one without reward")
-plots.episode_returns(data, ax=axes[1], title="umaze: return of each 300-step segment")
+                 labels=[f"episode {i}, return {returns[i]:.0f}" for i in shown],
+                 title="umaze data: the two best episodes and one without reward")
+plots.episode_returns(data, ax=axes[1], title="umaze: return of each episode (one target each)")
 fig.tight_layout()
 """),
 md(r"""
@@ -139,27 +145,28 @@ the weight lies.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-w = return_weights(discounted_returns(data.rewards, data.episode_starts, gamma=0.99), p=8.0)
+w = return_weights(discounted_returns(data.rewards, data.episode_starts, gamma=0.99), p=1.0)
 heavy = w > 0.01
 fig, ax = plt.subplots(figsize=(5, 4))
 ax.scatter(data.observations[~heavy, 0], data.observations[~heavy, 1], s=1, color="lightgray", label="weight ≤ 0.01")
 ax.scatter(data.observations[heavy, 0], data.observations[heavy, 1], s=2, c=w[heavy], cmap="viridis",
            label="weight > 0.01 (colour = weight)")
-ax.set(xlabel="x (m)", ylabel="y (m)", title="umaze, γ = 0.99, p = 8: the weight lies on the way into the goal")
+ax.scatter(*maze2d.cell_centre("umaze", maze2d.GOAL_CELLS["umaze"]), marker="*", s=250, color="red", label="goal")
+ax.set(xlabel="x (m)", ylabel="y (m)", title="umaze, γ = 0.99, p = 1: where the weight lies")
 ax.legend(fontsize=7, loc="lower left")
 print(f"{np.mean(heavy):.1%} of {len(w):,} samples weigh more than 0.01")
 """),
 md(r"""
 ## Section 4 · RCDTP: a tree cannot be asked for more than its data showed
 
-RCDTP fits $\pi(s_t, \hat R_t, t) \approx a_t$ with the undiscounted return-to-go $\hat R_t$ of the segment.
+RCDTP fits $\pi(s_t, \hat R_t, t) \approx a_t$ with the undiscounted return-to-go $\hat R_t$ of the episode.
 At run time the target starts at $\hat R_0$ and falls by each reward. A tree splits each feature at thresholds
 it saw in the data, so for **every** $\hat R$ above the highest threshold on the return-to-go it takes the same
-branch: asking for 2× or 5× the best segment gives exactly the same actions, until the target has fallen below
+branch: asking for 2× or 5× the best episode gives exactly the same actions, until the target has fallen below
 that threshold.
 
-**Think first:** even the best umaze segment spends only part of its steps at the goal (the print below gives
-the fraction). What will RCDTP do once its target is used up?
+**Think first:** even the best umaze episode spends only a few dozen steps at the goal (the print below gives
+how many), far fewer than a 300-step evaluation episode could. What will RCDTP do once its target is used up?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -170,8 +177,8 @@ highest_split = trees.loc[trees["Feature"] == rtg_feature, "Split"].max()
 if np.isnan(highest_split):      # possible with few trees (quick mode): no tree split on the return-to-go
     highest_split = float(returns.max())
 print("RCDTP settings:", rcdtp.get_params())
-print(f"RCDTP fitted in {rcdtp.fit_time_:.0f} s; best segment return {returns.max():.0f} "
-      f"({returns.max() / maze2d.EPISODE_STEPS['umaze']:.0%} of its steps at the goal); "
+print(f"RCDTP fitted in {rcdtp.fit_time_:.0f} s; best episode return {returns.max():.0f} "
+      f"(steps at the goal, of a {maze2d.EPISODE_STEPS['umaze']}-step evaluation episode); "
       f"highest split on the return-to-go {highest_split:.1f}")
 """),
 code(r"""
@@ -197,15 +204,16 @@ display(Markdown(
     f"{len(above_split)} of the {len(by_rule)} targets lie above the highest split ({highest_split:.1f}): asked "
     f"from {above_split['target'].min():.0f} to {above_split['target'].max():.0f}, they achieved mean returns "
     f"{spread:.1f} steps apart ({EPISODES} episodes each). Until the countdown brings a target below the split, "
-    "the trees take the same branches for all of them. The best segment "
-    f"spends {returns.max():.0f} of its {maze2d.EPISODE_STEPS['umaze']} steps at the goal, then the planner leaves "
-    "for its next random target: even the best segments' return-to-go says \"pass through the goal, then go on\"."))
+    "the trees take the same branches for all of them. The best episode of the data earns "
+    f"{returns.max():.0f} steps at the goal, where a {maze2d.EPISODE_STEPS['umaze']}-step evaluation episode could "
+    "earn nearly all of its steps: asked for more than any episode earned, RCDTP can only repeat what episodes did "
+    "on their way to the goal."))
 """),
 md(r"""
-### Three more suspects, measured
+### What else separates RCDTP from RWDTP? Four suspects, measured
 
-If the target is not the whole story, what else separates RCDTP from RWDTP on this maze? Three variants, each
-fitted once on the full umaze data and played on the validation episodes (the script
+Cut into fixed 300-step segments (`umaze-v1`), the same stream leaves RCDTP far behind RWDTP. Three variants of
+RCDTP, each fitted once on `umaze-v1` and played on the validation episodes (the script
 `dev/experiments/maze2d_rcdtp_variants.py` wrote the table, with each fit's seconds; it is read here):
 
 - **no clock**: the timestep feature held at 0 in the fit and in play. A segment is a fixed-length cut of one
@@ -244,21 +252,55 @@ closes = [name for name, row in first.iterrows() if name.startswith("rcdtp,")
           and row["score"] >= rwdtp_row["score"] - 2 * np.hypot(row["score_sem"], rwdtp_row["score_sem"])]
 display(Markdown(
     f"Variants within two standard errors of RWDTP: {', '.join(closes)}." if closes else
-    "None of the three comes within two standard errors of RWDTP. What is left is what conditioning on a return "
-    "can ask of these data: no segment of a planner with random targets *stays* at the goal, and RCDTP can only "
-    "ask for behaviour some segment showed, while RWDTP's weights pool the last steps before every goal visit, "
-    "from all segments."))
+    "None of the three comes within two standard errors of RWDTP."))
+"""),
+md(r"""
+The fourth suspect is **the cut**. In a fixed-length segment the return-to-go counts goal visits of several
+random targets; cut where the planner reaches its target, as D4RL's script cuts it, an episode has one target, so
+a return-to-go above 0 says "this episode's target is the goal". `dev/experiments/maze2d_segments.py` rebuilt the
+stream, cut it both ways and fitted each cut with the candidates of the maze2d grid (plus RWDTP $p = 1$ and
+RCDTP's `q100+800`), one fit each, on the validation episodes. Best candidate per cut and policy:
+
+**Think first:** which policy should the cut change more, and why?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+cuts = pd.concat([pd.read_csv(f) for f in sorted(RESULTS.glob("maze2d_segments*.csv"))])
+cuts["maze"] = cuts["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
+cuts["policy"] = cuts["policy"].str.split(" ").str[0]
+best_cut = cuts.loc[cuts.groupby(["maze", "cut", "policy"], sort=False)["score"].idxmax()]
+display(best_cut[["maze", "cut", "policy", "target", "score", "score_sem", "segments", "segments_with_reward"]])
+
+
+def cut_line(maze):
+    rows = best_cut[best_cut["maze"] == maze].set_index(["cut", "policy"])
+    fixed, arrivals = [c for c in rows.index.get_level_values("cut").unique()]
+    gap = {c: rows.loc[(c, "rwdtp"), "score"] - rows.loc[(c, "rcdtp"), "score"] for c in (fixed, arrivals)}
+    noise = {c: 2 * np.hypot(rows.loc[(c, "rwdtp"), "score_sem"], rows.loc[(c, "rcdtp"), "score_sem"])
+             for c in (fixed, arrivals)}
+    return (f"- **{maze}**: RCDTP {rows.loc[(fixed, 'rcdtp'), 'score']:.1f} → "
+            f"**{rows.loc[(arrivals, 'rcdtp'), 'score']:.1f}**, RWDTP {rows.loc[(fixed, 'rwdtp'), 'score']:.1f} → "
+            f"**{rows.loc[(arrivals, 'rwdtp'), 'score']:.1f}** (fixed length → at arrivals); RWDTP's lead "
+            f"{gap[fixed]:.1f} ({'beyond' if gap[fixed] > noise[fixed] else 'within'} the noise) → {gap[arrivals]:.1f} "
+            f"({'beyond' if gap[arrivals] > noise[arrivals] else 'within'} the noise)")
+
+
+display(Markdown("\n".join(cut_line(m) for m in best_cut["maze"].unique())
+                 + "\n\nBest of the candidates on the same 20 validation episodes, so read them as upper estimates; "
+                   "the noise is two standard errors (over episodes) of the difference. This is why the course's "
+                   "maze2d sets (`-v2`) are cut at the planner's arrivals, and Sections 5 and 6 use them."))
 """),
 md(r"""
 ## Section 5 · Settings chosen on validation episodes
 
-`dtp-course reproduce maze2d-validation` tried RWDTP with $\gamma \in \{0.99, 0.9975\}$ and $p \in \{4, 8\}$, and
-RCDTP started at the best segment's return and at 2×, 3× and 5× it (`q100`, `q100+100`, `q100+200`, `q100+400`:
-the best plus 100 %, 200 % and 400 % of the returns' range; the worst segment earns 0, so the range is the best
-return), 20 validation episodes each.
+`dtp-course reproduce maze2d-validation` tried RWDTP with $\gamma \in \{0.99, 0.9975\}$ and $p \in \{1, 4, 8\}$,
+and RCDTP started at the best episode's return and at 2×, 3× and 5× it (`q100`, `q100+100`, `q100+200`,
+`q100+400`: the best plus 100 %, 200 % and 400 % of the returns' range; the worst episode earns 0, so the range is
+the best return), 20 validation episodes each, on the `-v2` sets.
 """),
 code(r"""
 validation = pd.read_csv(RESULTS / "maze2d_validation.csv")
+validation = validation[validation["dataset_id"].isin(grids.maze2d_ids())]
 validation["candidate"] = [json.loads(k).get("target") or f"γ = {json.loads(k)['gamma']}, p = {json.loads(k)['p']:.0f}"
                            for k in validation["key"]]
 validation["maze"] = validation["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
@@ -267,14 +309,15 @@ validation.pivot_table(index=["algorithm", "candidate"], columns="maze", values=
 md(r"""
 ## Section 6 · All three mazes under the protocol, beside the paper
 
-`dtp-course reproduce maze2d-test --seeds 0 1 2` fitted each chosen setting on three data (fit 0 as stored,
-fits 1-2 bootstrap resamples of the segments) and played 50 test episodes per fit. Neural BC on the top 10 % and
-on all segments, and the Decision Transformer, trained until their validation score stopped improving for 5
+`dtp-course reproduce maze2d-test --seeds 0 1 2` fitted each chosen setting on three datasets (fit 0 as stored,
+fits 1-2 bootstrap resamples of the episodes) and played 50 test episodes per fit. Neural BC on the top 10 % and
+on all episodes, and the Decision Transformer, trained until their validation score stopped improving for 5
 checks or 20 minutes had passed. The paper's numbers are on D4RL's data (quoted, not re-run); ours are on
 D4RL's scale too (D4RL's maze2d references).
 """),
 code(r"""
 test = pd.read_csv(RESULTS / "maze2d_test.csv")
+test = test[test["dataset_id"].isin(grids.maze2d_ids())]
 test["method"] = [f"bc-{round(100 * json.loads(s)['top'])}" if a == "bc" else a
                   for a, s in zip(test["algorithm"], test["settings"])]
 table = summarize_fits(test, by=("dataset_id", "method"))
@@ -284,6 +327,19 @@ table["paper (D4RL scale)"] = [paper.MAZE2D.get(m, (np.nan,) * 3)[list(maze2d.MA
 # mean over fits, sd over fits, mean standard error over a fit's 50 episodes; on our scale and on D4RL's
 table.set_index(["maze", "method"])[["score", "score_std_over_fits", "score_sem", "score_d4rl",
                                       "score_d4rl_std_over_fits", "paper (D4RL scale)", "fits"]].round(1)
+"""),
+md(r"""
+The same protocol on the fixed-length cut of the same stream (`dtp-course reproduce maze2d-v1-test`, trees only),
+D4RL's scale, mean over 3 fits: what the cut changes under the protocol.
+"""),
+code(r"""
+v1_test = pd.read_csv(RESULTS / "maze2d_v1_test.csv")
+v1 = summarize_fits(v1_test[v1_test["algorithm"].isin(["rwdtp", "rcdtp", "dtp-bc"])], by=("dataset_id", "algorithm"))
+v1["maze"] = v1["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
+v2 = table.rename(columns={"method": "algorithm"})
+both_cuts = pd.concat([v1.assign(cut="fixed length (v1)"), v2[v2["algorithm"].isin(["rwdtp", "rcdtp", "dtp-bc"])]
+                       .assign(cut="at arrivals (v2)")])
+both_cuts.pivot_table(index=["maze", "algorithm"], columns="cut", values="score_d4rl", sort=False).round(1)
 """),
 code(r"""
 fig, ax = plt.subplots(figsize=(7, 4))
@@ -330,36 +386,54 @@ display(Markdown("\n".join(lines) + ("\n\nNot on every maze yet (cells still to 
 """),
 md(r"""
 ## Takeaways
-- A sparse reward plus a discount is a direction: the weights $\tilde R^{\,p}$ with $\gamma < 1$ single out the
-  steps just before each goal visit, and near the goal their actions average to "stop here".
-- Behaviour cloning, with trees or a network, copies the wandering of a planner with random targets; filtering
-  the best segments (%BC) keeps the segments that happened to pass the goal, and Section 6 shows how far that
-  gets in each maze.
-- A return-conditioned tree cannot extrapolate in its return-to-go: targets above the highest split all act the
-  same, and a target that runs out leaves the goal. RCDTP needs data whose best segments do what you want.
-- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def count(tree, rival):
+    both, wins = verdicts.get((tree, rival), ([], []))
+    return f"{len(wins)} of {len(both)}" if both else "none yet (cells still to run)"
+
+
+umaze_cut = best_cut[best_cut["maze"] == "umaze"].set_index(["cut", "policy"])["score"]
+fixed_cut, arrival_cut = umaze_cut.index.get_level_values("cut").unique()[:2]
+display(Markdown("\n".join([
+    "- A sparse reward plus a discount is a direction: the weights $\\tilde R^{\\,p}$ with $\\gamma < 1$ single out "
+    "the steps shortly before a goal visit (Section 3).",
+    f"- Return weighting beat cloning the data with trees (DTP-BC) beyond the noise on {count('rwdtp', 'dtp-bc')} "
+    f"mazes, and %BC on the top 10 % on {count('rwdtp', 'bc-10')} (Section 6).",
+    "- A return-conditioned tree cannot extrapolate in its return-to-go: targets above the highest split all act the "
+    "same (Section 4).",
+    f"- How a stream is cut into episodes decides what a return-to-go means: cut where the planner reaches its "
+    f"target (one target per episode), RCDTP went from {umaze_cut[(fixed_cut, 'rcdtp')]:.1f} to "
+    f"{umaze_cut[(arrival_cut, 'rcdtp')]:.1f} on umaze's validation episodes (Section 4).",
+    "- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.",
+])))
+"""),
+md(r"""
 
 ## Exercises
 
 ### Exercise 1 · The discounted return by hand
 
-Compute the discounted return $R_n$ ($\gamma = 0.99$) of the first segment by a backward loop,
+Compute the discounted return $R_n$ ($\gamma = 0.99$) of the first episode by a backward loop,
 $R_n = r_n + \gamma R_{n+1}$, and check it against `discounted_returns`.
 """),
 code(r"""
-def check_returns(first_segment_returns):
-    assert first_segment_returns is not None, "return the array for the first segment"
-    length = maze2d.EPISODE_STEPS["umaze"]
-    expected = discounted_returns(data.rewards, data.episode_starts, gamma=0.99)[:length]
-    assert np.allclose(first_segment_returns, expected), "R_n = r_n + 0.99 R_(n+1), from the segment's end"
-    print(f"correct: R_0 = {first_segment_returns[0]:.3f}")
+first_length = int(np.flatnonzero(data.episode_starts)[1])   # the second episode's first step
+
+
+def check_returns(first_episode_returns):
+    assert first_episode_returns is not None, "return the array for the first episode"
+    expected = discounted_returns(data.rewards, data.episode_starts, gamma=0.99)[:first_length]
+    assert np.allclose(first_episode_returns, expected), "R_n = r_n + 0.99 R_(n+1), from the episode's end"
+    print(f"correct: R_0 = {first_episode_returns[0]:.3f} over the first episode's {first_length} steps")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
 def discounted(rewards, gamma):
-    raise NotImplementedError("Exercise 1: a backward loop over one segment's rewards")
+    raise NotImplementedError("Exercise 1: a backward loop over one episode's rewards")
 
-check_returns(discounted(data.rewards[:maze2d.EPISODE_STEPS["umaze"]], 0.99))
+check_returns(discounted(data.rewards[:first_length], 0.99))
 """),
 code(r"""
 # Worked solution
@@ -370,7 +444,7 @@ def discounted(rewards, gamma):
         out[n] = running
     return out
 
-check_returns(discounted(data.rewards[:maze2d.EPISODE_STEPS["umaze"]], 0.99))
+check_returns(discounted(data.rewards[:first_length], 0.99))
 """, hidden=True),
 md(r"""
 ### Exercise 2 · Two targets that act the same
@@ -410,7 +484,7 @@ md(r"""
 1. Why does plain behaviour cloning wander in a maze whose data were made by a planner that reaches every goal?
 2. How does filtered BC (top 10 %) compare across the three mazes in Section 6's table, and why?
 3. Why can a return-conditioned tree not be asked for more than its data showed? What would a network do there?
-4. How would you change the data so that RCDTP's best segments stay at the goal?
+4. How would you change the data so that RCDTP's best episodes stay at the goal?
 
 **Next:** [06 · Racecar](06_racecar.ipynb).
 """),
