@@ -257,7 +257,7 @@ display(Markdown("\n".join([
     f"this machine as it was loaded during the run.",
     f"- On hopper expert (Section 4) the trees fitted in {trees['fit_seconds'].max() / 60:.1f} minutes or less "
     f"without a GPU; per action RWDTP was {'faster' if trees.loc['rwdtp', 'act_us'] < networks['act_us'].min() else 'not faster'} "
-    f"than every network and RCDTP {'faster' if trees.loc['rcdtp', 'act_us'] < networks['act_us'].min() else 'not faster'}. "
+    f"than every network and RCDTP {'faster' if trees.loc['rcdtp', 'act_us'] < networks['act_us'].min() else 'not faster'}.",
     score_line,
 ])))
 """),

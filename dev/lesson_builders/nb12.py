@@ -286,10 +286,16 @@ other; only its splits decide how much it matters.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 dt_line = ""
-if ("hopper", "dt") in moved_by and ("hopper", "rcdtp") in moved_by:
-    dt_line = (f"\n- On hopper, across the same asks, the Decision Transformer's mean return moved by "
-               f"**{moved_by[('hopper', 'dt')]:.0f}**, RCDTP's by **{moved_by[('hopper', 'rcdtp')]:.0f}** "
-               "(Section 4): here the trees follow a target far more than the network does.")
+hopper = follow[follow["robot"] == "hopper"]
+common = sorted(set(hopper.loc[hopper["algorithm"] == "dt", "target"]) & set(hopper.loc[hopper["algorithm"] == "rcdtp", "target"]))
+if common:
+    span = {a: hopper[(hopper["algorithm"] == a) & hopper["target"].isin(common)]["achieved"] for a in ("dt", "rcdtp")}
+    moved_dt, moved_rc = (span[a].max() - span[a].min() for a in ("dt", "rcdtp"))
+    dt_line = (f"\n- On hopper, over the asks both were given ({', '.join(t.lstrip('x') for t in common)} times the data's best), the Decision "
+               f"Transformer's mean return moved by **{moved_dt:.0f}**, RCDTP's by **{moved_rc:.0f}** (Section 4): "
+               + ("here the trees follow a target far more than the network does." if moved_rc > 2 * moved_dt else
+                  "the network follows a target about as much as the trees, or more." if moved_dt >= moved_rc else
+                  "the trees follow a target more than the network does."))
 display(Markdown(
     "- Return conditioning is one extra feature and one subtraction per step; the trees learn which actions went "
     "with which remaining return in the data.\n"
