@@ -450,15 +450,16 @@ md(r"""
 ### Exercise 2 · Two targets that act the same
 
 Write `first_action(policy, target, observation)`: reset the policy with the start target, then act once. The
-check tries 2× and 5× `highest_split` (both above every split on the return-to-go: the same action expected) and
-0 (below every split: another action), from the same start state.
+check tries 2× and 5× `highest_split` (both above every split on the return-to-go: the same action expected), from
+the same start state, and shows what a target of 0 (below every split) does.
 """),
 code(r"""
 def check_same(first, second, low):
     assert first is not None and second is not None and low is not None, "three actions"
     assert np.allclose(first, second), "above the highest split the trees take the same branches"
-    assert not np.allclose(first, low), "a target of 0 lies below every split: other branches, another action"
-    print(f"same action for both high targets: {np.round(first, 3)}; for the low target {np.round(low, 3)}")
+    print(f"correct: the same action for both high targets, {np.round(first, 3)}. The target 0 gives "
+          f"{np.round(low, 3)}: " + ("other branches, another action." if not np.allclose(first, low) else
+                                     "the same; from this state the trees' paths never test the return-to-go."))
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
