@@ -278,17 +278,23 @@ def cut_line(maze):
     gap = {c: rows.loc[(c, "rwdtp"), "score"] - rows.loc[(c, "rcdtp"), "score"] for c in (fixed, arrivals)}
     noise = {c: 2 * np.hypot(rows.loc[(c, "rwdtp"), "score_sem"], rows.loc[(c, "rcdtp"), "score_sem"])
              for c in (fixed, arrivals)}
+    moved = {a: rows.loc[(arrivals, a), "score"] - rows.loc[(fixed, a), "score"] for a in ("rcdtp", "rwdtp")}
+    moved_noise = {a: 2 * np.hypot(rows.loc[(arrivals, a), "score_sem"], rows.loc[(fixed, a), "score_sem"])
+                   for a in ("rcdtp", "rwdtp")}
+    word = {a: "beyond" if abs(moved[a]) > moved_noise[a] else "within" for a in moved}
     return (f"- **{maze}**: RCDTP {rows.loc[(fixed, 'rcdtp'), 'score']:.1f} → "
-            f"**{rows.loc[(arrivals, 'rcdtp'), 'score']:.1f}**, RWDTP {rows.loc[(fixed, 'rwdtp'), 'score']:.1f} → "
-            f"**{rows.loc[(arrivals, 'rwdtp'), 'score']:.1f}** (fixed length → at arrivals); RWDTP's lead "
+            f"**{rows.loc[(arrivals, 'rcdtp'), 'score']:.1f}** ({word['rcdtp']} the noise), RWDTP "
+            f"{rows.loc[(fixed, 'rwdtp'), 'score']:.1f} → **{rows.loc[(arrivals, 'rwdtp'), 'score']:.1f}** "
+            f"({word['rwdtp']} the noise), fixed length → at arrivals; RWDTP's lead "
             f"{gap[fixed]:.1f} ({'beyond' if gap[fixed] > noise[fixed] else 'within'} the noise) → {gap[arrivals]:.1f} "
             f"({'beyond' if gap[arrivals] > noise[arrivals] else 'within'} the noise)")
 
 
 display(Markdown("\n".join(cut_line(m) for m in best_cut["maze"].unique())
                  + "\n\nBest of the candidates on the same 20 validation episodes, so read them as upper estimates; "
-                   "the noise is two standard errors (over episodes) of the difference. This is why the course's "
-                   "maze2d sets (`-v2`) are cut at the planner's arrivals, and Sections 5 and 6 use them."))
+                   "the noise is two standard errors (over episodes) of the difference. The course's maze2d sets "
+                   "(`-v2`) are cut as D4RL cuts its data, at the planner's arrivals, and Sections 5 and 6 use them; "
+                   "Section 6 also sets the two cuts side by side under the protocol."))
 """),
 md(r"""
 ## Section 5 · Settings chosen on validation episodes
@@ -394,8 +400,9 @@ def count(tree, rival):
     return f"{len(wins)} of {len(both)}" if both else "none yet (cells still to run)"
 
 
-umaze_cut = best_cut[best_cut["maze"] == "umaze"].set_index(["cut", "policy"])["score"]
-fixed_cut, arrival_cut = umaze_cut.index.get_level_values("cut").unique()[:2]
+by_cut = best_cut.set_index(["maze", "cut", "policy"])["score"]
+fixed_cut, arrival_cut = best_cut["cut"].unique()[:2]
+cut_mazes = list(best_cut["maze"].unique())
 display(Markdown("\n".join([
     "- A sparse reward plus a discount is a direction: the weights $\\tilde R^{\\,p}$ with $\\gamma < 1$ single out "
     "the steps shortly before a goal visit (Section 3).",
@@ -403,9 +410,11 @@ display(Markdown("\n".join([
     f"mazes, and %BC on the top 10 % on {count('rwdtp', 'bc-10')} (Section 6).",
     "- A return-conditioned tree cannot extrapolate in its return-to-go: targets above the highest split all act the "
     "same (Section 4).",
-    f"- How a stream is cut into episodes decides what a return-to-go means: cut where the planner reaches its "
-    f"target (one target per episode), RCDTP went from {umaze_cut[(fixed_cut, 'rcdtp')]:.1f} to "
-    f"{umaze_cut[(arrival_cut, 'rcdtp')]:.1f} on umaze's validation episodes (Section 4).",
+    "- How a stream is cut into episodes decides what a return-to-go means. Cut where the planner reaches its "
+    "target (one target per episode), RCDTP's best validation score went "
+    + ", ".join(f"from {by_cut[(m, fixed_cut, 'rcdtp')]:.1f} to {by_cut[(m, arrival_cut, 'rcdtp')]:.1f} on {m}"
+                for m in cut_mazes)
+    + " (Section 4, with which changes are beyond the noise).",
     "- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.",
 ])))
 """),
