@@ -143,7 +143,7 @@ def test_stream_cut_at_arrivals_gives_one_target_per_episode():
     np.testing.assert_array_equal(np.concatenate([e.rewards for e in episodes]), stream["rewards"])
     for before, after in zip(episodes[:-1], episodes[1:]):
         np.testing.assert_array_equal(before.observations[-1], after.observations[0])
-    with pytest.raises(ValueError, match="cut must be"):
+    with pytest.raises(InvalidInputError, match="cut must be"):
         maze2d.cut_stream(stream, 300, cut="random")
 
 

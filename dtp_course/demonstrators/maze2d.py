@@ -205,7 +205,9 @@ def cut_stream(stream, episode_steps, cut="fixed"):
     elif cut == "arrivals":
         starts = np.flatnonzero(arrival_starts(stream["arrivals"], episode_steps))
     else:
-        raise ValueError(f"cut must be 'fixed' or 'arrivals' (got {cut!r})")
+        from ..errors import InvalidInputError
+
+        raise InvalidInputError(f"cut must be 'fixed' or 'arrivals' (got {cut!r})")
     ends = np.append(starts[1:], n)
     return [episode_buffer(index, stream["observations"][start:end + 1], stream["actions"][start:end],
                            stream["rewards"][start:end], terminated=False)
