@@ -41,8 +41,12 @@ RESULTS = REPO_ROOT / "results"
 
 
 def grid(name):
-    # one committed grid, with the cell's settings parsed and a short dataset name ("hopper medium")
-    frame = pd.read_csv(RESULTS / f"{name}.csv")
+    # one committed grid, with the cell's settings parsed and a short dataset name ("hopper medium"); a grid not run
+    # yet reads as no rows, and the sections below say what is missing
+    path = RESULTS / f"{name}.csv"
+    frame = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=[
+        "key", "dataset_id", "algorithm", "seed", "block", "fit", "settings", "score", "score_d4rl", "score_sem",
+        "episodes", "fit_seconds"])
     frame["settings"] = frame["settings"].map(json.loads)
     frame["dataset"] = frame["dataset_id"].str.split("/").str[1:].str.join(" ").str.replace(r"-v\d$", "", regex=True)
     return frame
