@@ -60,9 +60,9 @@ md(r"""
 ## Section 1 · The task: reach one fixed goal, rewarded only when there
 
 D4RL's maze2d (Fu et al., 2020) is a point mass (a ball pushed by a 2-D force in $[-1, 1]^2$) in three mazes.
-The reward is **sparse**: $r_t = 1$ on every step the ball is within 0.45 m of the maze's goal, 0 otherwise; the
-episode never ends early (300 steps in umaze, 600 in medium, 800 in large), so the return counts the steps spent
-at the goal. The goal is fixed per maze and **not part of the observation** $(x, y, v_x, v_y)$.
+The reward is **sparse**: $r_t = 1$ on every step the ball is within 0.45 m of the maze's goal, 0 otherwise; an
+evaluation episode never ends early (300 steps in umaze, 600 in medium, 800 in large), so its return counts the
+steps spent at the goal. The goal is fixed per maze and **not part of the observation** $(x, y, v_x, v_y)$.
 """),
 code(r"""
 # NBVAL_CHECK_OUTPUT
@@ -104,7 +104,8 @@ cell; within 0.25 m of its centre it draws a new one, and so on, never resetting
 the *fixed evaluation goal*, so the stream earns reward only when a random target leads the ball through it.
 
 D4RL's generation script ends an episode each time the planner reaches its target, or after the evaluation
-length (300 / 600 / 800 steps) without reaching one; so does `dtp/maze2d/<maze>-v2`. Each episode then has one
+length (300 / 600 / 800 steps) without reaching one; so does `dtp/maze2d/<maze>-v2` (our planner counts a
+target reached within 0.25 m of its centre, D4RL's within 0.1 m). Each episode then has one
 target, and returns and returns-to-go restart at every episode. The sets hold D4RL's sizes: 1M, 2M and 4M steps
 (quick mode: 10 evaluation lengths). Only umaze is loaded here; the other two are read from the grid in
 Section 6. (`-v1` is the same stream cut into fixed 300 / 600 / 800-step segments; Section 4 compares the two.)
@@ -119,10 +120,23 @@ data = load_dataset("dtp/maze2d/umaze-v2")
 returns = data.episode_returns()
 lengths = np.bincount(np.cumsum(data.episode_starts) - 1)
 print(f"{data}  (ready in {time.perf_counter() - start:.0f} s)")
-print(f"episodes: {len(returns):,}, {lengths.mean():.0f} steps on average (at most "
-      f"{maze2d.EPISODE_STEPS['umaze']}); with any reward: {np.mean(returns > 0):.0%}; the best "
+print(f"episodes: {len(returns):,}, {lengths.mean():.0f} steps on average, the longest {lengths.max()} (the cut "
+      f"stops one at {maze2d.EPISODE_STEPS['umaze']}); with any reward: {np.mean(returns > 0):.0%}; the best "
       f"{returns.max():.0f} steps at the goal; references: random {data.ref_min_score:.1f}, planner "
       f"{data.ref_max_score:.1f} steps at the goal (in a {maze2d.EPISODE_STEPS['umaze']}-step evaluation episode)")
+
+# Where do the rewarded episodes start and end? The reward circle (0.45 m) is wider than the 0.25 m at which the
+# planner counts its target reached, so an episode aimed at the goal ends a few rewarded steps after entering it.
+goal = maze2d.cell_centre("umaze", maze2d.GOAL_CELLS["umaze"])
+first_step = np.flatnonzero(data.episode_starts)
+last_step = np.append(first_step[1:], len(data)) - 1
+starts_at_goal = np.linalg.norm(data.observations[first_step, :2] - goal, axis=1) < 0.45
+ends_at_goal = np.linalg.norm(data.next_observations[last_step, :2] - goal, axis=1) < maze2d.REACHED
+best20 = np.argsort(-returns, kind="stable")[:20]
+print(f"episodes that end at the goal (its target was the goal): {ends_at_goal.sum():,}, returns at most "
+      f"{returns[ends_at_goal].max():.0f}; of the 20 best episodes, {starts_at_goal[best20].sum()} start inside the "
+      f"reward circle (where the previous episode reached the goal); episodes that start there hold "
+      f"{returns[starts_at_goal].sum() / returns.sum():.0%} of all rewarded steps")
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -132,16 +146,18 @@ fig, axes = plt.subplots(1, 2, figsize=(9, 4))
 plots.maze_paths("umaze", [episodes[i][0][:, :2] for i in shown], ax=axes[0],
                  labels=[f"episode {i}, return {returns[i]:.0f}" for i in shown],
                  title="umaze data: the two best episodes and one without reward")
-plots.episode_returns(data, ax=axes[1], title="umaze: return of each episode (one target each)")
+plots.episode_returns(data, ax=axes[1],
+                      title="umaze: return of each episode\n(dashed: 300-step evaluation episodes, not comparable)")
 fig.tight_layout()
 """),
 md(r"""
-## Section 3 · RWDTP: a discount makes the weights point at the goal
+## Section 3 · RWDTP: where a discounted sparse reward puts the weight
 
-RWDTP weights sample $n$ by its discounted return $R_n = \sum_{k \ge n} \gamma^{k-n} r_k$, min-max scaled and
-raised to a power: $w_n = \tilde R_n^{\,p}$. With a sparse reward, $R_n$ is large only when the goal is reached
-*soon* after step $n$, and "soon" is about $1 / (1 - \gamma)$ steps: 100 for $\gamma = 0.99$. The map shows where
-the weight lies.
+RWDTP weights sample $n$ by its discounted return $R_n = \sum_{k \ge n} \gamma^{k-n} r_k$, summed to the end of
+its episode, min-max scaled and raised to a power: $w_n = \tilde R_n^{\,p}$. With a sparse reward, $R_n$ is large
+only when goal steps follow *soon* after step $n$ within the same episode: "soon" is about $1 / (1 - \gamma)$
+steps (100 for $\gamma = 0.99$), but an episode here is shorter than that on average (Section 2), so the cut
+limits the horizon as much as $\gamma$ does. The map shows where the weight lies.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -154,7 +170,11 @@ ax.scatter(data.observations[heavy, 0], data.observations[heavy, 1], s=2, c=w[he
 ax.scatter(*maze2d.cell_centre("umaze", maze2d.GOAL_CELLS["umaze"]), marker="*", s=250, color="red", label="goal")
 ax.set(xlabel="x (m)", ylabel="y (m)", title="umaze, γ = 0.99, p = 1: where the weight lies")
 ax.legend(fontsize=7, loc="lower left")
-print(f"{np.mean(heavy):.1%} of {len(w):,} samples weigh more than 0.01")
+in_goal_start = np.repeat(starts_at_goal, lengths)            # each step: does its episode start at the goal?
+w8 = return_weights(discounted_returns(data.rewards, data.episode_starts, gamma=0.99), p=8.0)
+print(f"{np.mean(heavy):.1%} of {len(w):,} samples weigh more than 0.01; episodes that start at the goal hold "
+      f"{w[in_goal_start].sum() / w.sum():.0%} of the weight at p = 1 and {w8[in_goal_start].sum() / w8.sum():.0%} "
+      "at p = 8")
 """),
 md(r"""
 ## Section 4 · RCDTP: a tree cannot be asked for more than its data showed
@@ -163,7 +183,9 @@ RCDTP fits $\pi(s_t, \hat R_t, t) \approx a_t$ with the undiscounted return-to-g
 At run time the target starts at $\hat R_0$ and falls by each reward. A tree splits each feature at thresholds
 it saw in the data, so for **every** $\hat R$ above the highest threshold on the return-to-go it takes the same
 branch: asking for 2× or 5× the best episode gives exactly the same actions, until the target has fallen below
-that threshold.
+that threshold. The same holds for the clock: $t$ counts the steps since the planner took its target, at most
+the longest episode (Section 2), while an evaluation episode runs to 300; past that, $t$ too lies above every
+split.
 
 **Think first:** even the best umaze episode spends only a few dozen steps at the goal (the print below gives
 how many), far fewer than a 300-step evaluation episode could. What will RCDTP do once its target is used up?
@@ -206,8 +228,8 @@ display(Markdown(
     f"{spread:.1f} steps apart ({EPISODES} episodes each). Until the countdown brings a target below the split, "
     "the trees take the same branches for all of them. The best episode of the data earns "
     f"{returns.max():.0f} steps at the goal, where a {maze2d.EPISODE_STEPS['umaze']}-step evaluation episode could "
-    "earn nearly all of its steps: asked for more than any episode earned, RCDTP can only repeat what episodes did "
-    "on their way to the goal."))
+    "earn nearly all of its steps: asked for more than any episode earned, RCDTP can only repeat what the "
+    "highest-return episodes did, and Section 2 printed where those start."))
 """),
 md(r"""
 ### What else separates RCDTP from RWDTP? Four suspects, measured
@@ -256,10 +278,13 @@ display(Markdown(
 """),
 md(r"""
 The fourth suspect is **the cut**. In a fixed-length segment the return-to-go counts goal visits of several
-random targets; cut where the planner reaches its target, as D4RL's script cuts it, an episode has one target, so
-a return-to-go above 0 says "this episode's target is the goal". `dev/experiments/maze2d_segments.py` rebuilt the
-stream, cut it both ways and fitted each cut with the candidates of the maze2d grid (plus RWDTP $p = 1$ and
-RCDTP's `q100+800`), one fit each, on the validation episodes. Best candidate per cut and policy:
+random targets. Cut where the planner reaches its target, as D4RL's script cuts it, an episode has one target
+and its return counts only the goal visits before that target is reached: an episode aimed at the goal ends a few
+rewarded steps after entering the reward circle, and the largest returns belong to episodes that start at the goal
+and earn while they leave it (Section 2's print). `dev/experiments/maze2d_segments.py` rebuilt the stream, cut it
+both ways and fitted each cut, on umaze and medium, with the candidates of the fixed-length grid (RWDTP
+$\gamma \in \{0.99, 0.9975\}$, $p \in \{4, 8\}$; RCDTP `q100` to `q100+400`) plus RWDTP $\gamma = 0.99$,
+$p = 1$ and RCDTP's `q100+800`, one fit each, on the validation episodes. Best candidate per cut and policy:
 
 **Think first:** which policy should the cut change more, and why?
 """),
@@ -267,9 +292,11 @@ code(r"""
 # NBVAL_IGNORE_OUTPUT
 cuts = pd.concat([pd.read_csv(f) for f in sorted(RESULTS.glob("maze2d_segments*.csv"))])
 cuts["maze"] = cuts["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
+cuts["setting"] = cuts["policy"].str.split(" ", n=1).str[1].fillna(cuts["target"])
 cuts["policy"] = cuts["policy"].str.split(" ").str[0]
 best_cut = cuts.loc[cuts.groupby(["maze", "cut", "policy"], sort=False)["score"].idxmax()]
-display(best_cut[["maze", "cut", "policy", "target", "score", "score_sem", "segments", "segments_with_reward"]])
+display(best_cut[["maze", "cut", "policy", "setting", "score", "score_sem", "segments", "segments_with_reward"]]
+        .rename(columns={"segments": "episodes in the data", "segments_with_reward": "share with reward"}))
 
 
 def cut_line(maze):
@@ -322,8 +349,13 @@ checks or 20 minutes had passed. The paper's numbers are on D4RL's data (quoted,
 D4RL's scale too (D4RL's maze2d references).
 """),
 code(r"""
-test = pd.read_csv(RESULTS / "maze2d_test.csv")
+path = RESULTS / "maze2d_test.csv"
+test = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=[
+    "key", "dataset_id", "algorithm", "seed", "block", "fit", "settings", "score", "score_d4rl", "score_sem",
+    "episodes", "fit_seconds", "curve"])
 test = test[test["dataset_id"].isin(grids.maze2d_ids())]
+if test.empty:
+    print("The test grid has not been run yet: dtp-course reproduce maze2d-test --seeds 0 1 2")
 test["method"] = [f"bc-{round(100 * json.loads(s)['top'])}" if a == "bc" else a
                   for a, s in zip(test["algorithm"], test["settings"])]
 table = summarize_fits(test, by=("dataset_id", "method"))
@@ -336,7 +368,7 @@ table.set_index(["maze", "method"])[["score", "score_std_over_fits", "score_sem"
 """),
 md(r"""
 The same protocol on the fixed-length cut of the same stream (`dtp-course reproduce maze2d-v1-test`, trees only),
-D4RL's scale, mean over 3 fits: what the cut changes under the protocol.
+D4RL's scale, mean over the fits run (3 when complete): what the cut changes under the protocol.
 """),
 code(r"""
 v1_test = pd.read_csv(RESULTS / "maze2d_v1_test.csv")
@@ -397,24 +429,24 @@ code(r"""
 # NBVAL_IGNORE_OUTPUT
 def count(tree, rival):
     both, wins = verdicts.get((tree, rival), ([], []))
-    return f"{len(wins)} of {len(both)}" if both else "none yet (cells still to run)"
+    return f"{len(wins)} of {len(both)} mazes" if both else "no maze yet (cells still to run)"
 
 
 by_cut = best_cut.set_index(["maze", "cut", "policy"])["score"]
 fixed_cut, arrival_cut = best_cut["cut"].unique()[:2]
 cut_mazes = list(best_cut["maze"].unique())
 display(Markdown("\n".join([
-    "- A sparse reward plus a discount is a direction: the weights $\\tilde R^{\\,p}$ with $\\gamma < 1$ single out "
-    "the steps shortly before a goal visit (Section 3).",
-    f"- Return weighting beat cloning the data with trees (DTP-BC) beyond the noise on {count('rwdtp', 'dtp-bc')} "
-    f"mazes, and %BC on the top 10 % on {count('rwdtp', 'bc-10')} (Section 6).",
+    "- With a sparse reward, RWDTP's weights follow the goal steps ahead *within an episode*; cut at the planner's "
+    "arrivals, the heaviest fall on episodes that start at the goal (Section 3), so the power $p$ decides how much "
+    "of the rest keeps any weight (Section 5).",
+    f"- Return weighting beat cloning the data with trees (DTP-BC) beyond the noise on {count('rwdtp', 'dtp-bc')}, "
+    f"and %BC on the top 10 % on {count('rwdtp', 'bc-10')} (Section 6).",
     "- A return-conditioned tree cannot extrapolate in its return-to-go: targets above the highest split all act the "
     "same (Section 4).",
-    "- How a stream is cut into episodes decides what a return-to-go means. Cut where the planner reaches its "
-    "target (one target per episode), RCDTP's best validation score went "
-    + ", ".join(f"from {by_cut[(m, fixed_cut, 'rcdtp')]:.1f} to {by_cut[(m, arrival_cut, 'rcdtp')]:.1f} on {m}"
-                for m in cut_mazes)
-    + " (Section 4, with which changes are beyond the noise).",
+    "- How a stream is cut into episodes decides what a return-to-go means. RCDTP's best validation score is "
+    + ", ".join(f"{by_cut[(m, fixed_cut, 'rcdtp')]:.1f} cut at fixed length and "
+                f"{by_cut[(m, arrival_cut, 'rcdtp')]:.1f} cut at the planner's arrivals on {m}" for m in cut_mazes)
+    + " (Section 4 says which differences are beyond the noise).",
     "- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.",
 ])))
 """),
@@ -424,25 +456,27 @@ md(r"""
 
 ### Exercise 1 · The discounted return by hand
 
-Compute the discounted return $R_n$ ($\gamma = 0.99$) of the first episode by a backward loop,
+Compute the discounted return $R_n$ ($\gamma = 0.99$) of the best episode (the steps `best_steps`) by a backward
+loop,
 $R_n = r_n + \gamma R_{n+1}$, and check it against `discounted_returns`.
 """),
 code(r"""
-first_length = int(np.flatnonzero(data.episode_starts)[1])   # the second episode's first step
+best = int(np.argmax(returns))                             # the episode with the most goal steps
+best_steps = slice(first_step[best], last_step[best] + 1)
 
 
-def check_returns(first_episode_returns):
-    assert first_episode_returns is not None, "return the array for the first episode"
-    expected = discounted_returns(data.rewards, data.episode_starts, gamma=0.99)[:first_length]
-    assert np.allclose(first_episode_returns, expected), "R_n = r_n + 0.99 R_(n+1), from the episode's end"
-    print(f"correct: R_0 = {first_episode_returns[0]:.3f} over the first episode's {first_length} steps")
+def check_returns(best_episode_returns):
+    assert best_episode_returns is not None, "return the array for the best episode"
+    expected = discounted_returns(data.rewards, data.episode_starts, gamma=0.99)[best_steps]
+    assert np.allclose(best_episode_returns, expected), "R_n = r_n + 0.99 R_(n+1), from the episode's end"
+    print(f"correct: R_0 = {best_episode_returns[0]:.3f} over the best episode's {len(expected)} steps")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
 def discounted(rewards, gamma):
     raise NotImplementedError("Exercise 1: a backward loop over one episode's rewards")
 
-check_returns(discounted(data.rewards[:first_length], 0.99))
+check_returns(discounted(data.rewards[best_steps], 0.99))
 """),
 code(r"""
 # Worked solution
@@ -453,21 +487,35 @@ def discounted(rewards, gamma):
         out[n] = running
     return out
 
-check_returns(discounted(data.rewards[:first_length], 0.99))
+check_returns(discounted(data.rewards[best_steps], 0.99))
 """, hidden=True),
 md(r"""
 ### Exercise 2 · Two targets that act the same
 
 Write `first_action(policy, target, observation)`: reset the policy with the start target, then act once. The
-check tries 2× and 5× `highest_split` (both above every split on the return-to-go: the same action expected), from
-the same start state, and shows what a target of 0 (below every split) does.
+check tries 2× and 5× `highest_split` (both above every split on the return-to-go: the same action expected) from
+a start at the goal, and shows what a target of 0 (below every split) does there.
 """),
 code(r"""
-def check_same(first, second, low):
-    assert first is not None and second is not None and low is not None, "three actions"
-    assert np.allclose(first, second), "above the highest split the trees take the same branches"
-    print(f"correct: the same action for both high targets, {np.round(first, 3)}. The target 0 gives "
-          f"{np.round(low, 3)}: " + ("other branches, another action." if not np.allclose(first, low) else
+def reference_action(target, observation):
+    # RCDTP asked for `target` at the first step of an episode that starts at `observation`
+    rcdtp.reset(np.array([target]))
+    return rcdtp.act(observation[None])[0]
+
+
+def check_same(first_action):
+    assert first_action is not None, "write first_action(policy, target, observation)"
+    # a start inside the goal circle, where the data's highest-return episodes begin
+    observation = np.array([*maze2d.cell_centre("umaze", maze2d.GOAL_CELLS["umaze"]), 0.0, 0.0], dtype=np.float32)
+    answers = {f: first_action(rcdtp, f * highest_split, observation) for f in (2, 5)}
+    for f, action in answers.items():
+        assert np.allclose(action, reference_action(f * highest_split, observation)), \
+            f"reset the policy with the target ({f} x highest_split), then act once on the observation"
+    assert np.allclose(answers[2], answers[5]), "above the highest split the trees take the same branches"
+    low = first_action(rcdtp, 0.0, observation)
+    assert np.allclose(low, reference_action(0.0, observation)), "the same for a target of 0"
+    print(f"correct: the same action for both high targets, {np.round(answers[2], 3)}. The target 0 gives "
+          f"{np.round(low, 3)}: " + ("other branches, another action." if not np.allclose(answers[2], low) else
                                      "the same; from this state the trees' paths never test the return-to-go."))
 """),
 code(r"""
@@ -475,9 +523,7 @@ code(r"""
 def first_action(policy, target, observation):
     raise NotImplementedError("Exercise 2: reset the policy with the target, act on the observation")
 
-observation, _ = gym.make(maze2d.ENV_IDS["umaze"]).reset(seed=TEST_SEED)
-check_same(first_action(rcdtp, 2 * highest_split, observation), first_action(rcdtp, 5 * highest_split, observation),
-           first_action(rcdtp, 0.0, observation))
+check_same(first_action)
 """),
 code(r"""
 # Worked solution
@@ -485,13 +531,12 @@ def first_action(policy, target, observation):
     policy.reset(np.array([target]))
     return policy.act(observation[None])[0]
 
-observation, _ = gym.make(maze2d.ENV_IDS["umaze"]).reset(seed=TEST_SEED)
-check_same(first_action(rcdtp, 2 * highest_split, observation), first_action(rcdtp, 5 * highest_split, observation),
-           first_action(rcdtp, 0.0, observation))
+check_same(first_action)
 """, hidden=True),
 md(r"""
 ## Questions
-1. Why does plain behaviour cloning wander in a maze whose data were made by a planner that reaches every goal?
+1. Does plain behaviour cloning (`bc-100` in Section 6) reach the goal? Why might it not, when the planner reaches
+   every target?
 2. How does filtered BC (top 10 %) compare across the three mazes in Section 6's table, and why?
 3. Why can a return-conditioned tree not be asked for more than its data showed? What would a network do there?
 4. How would you change the data so that RCDTP's best episodes stay at the goal?

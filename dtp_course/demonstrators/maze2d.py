@@ -24,7 +24,9 @@ gymnasium-robotics' ``PointMaze_{UMaze,Medium,Large}-v3`` (same maps as D4RL):
     (``scripts/generation/generate_maze2d_datasets.py``) marks its episode
     ends: an episode ends when the planner reaches its target, or after the
     evaluation episode length without reaching one. Each episode has one
-    target, so its return says whether that target was the evaluation goal;
+    target; its return counts the goal steps before that target is reached
+    (an episode that starts where the last one reached the goal earns while
+    it leaves);
   - ``"fixed"`` (the ``-v0`` and ``-v1`` sets): fixed-length segments of the
     evaluation episode length, whatever the planner's targets.
 """
