@@ -22,7 +22,8 @@ WORK_DATE = re.compile(r"\b20\d\d-\d\d-\d\d\b")
 
 # Lessons in the lesson shape (objectives, prerequisites, run time, next, exercises with checks, questions).
 LESSONS = ("00_start_here", "01_cartpole_pendulum", "03_adroit", "04_franka_kitchen", "06_racecar", "07_drone", "10_speed", "11_explainability",
-           "08_delayed_rewards", "09_return_power_p", "12_return_conditioning", "13_iql_guided", "14_when_trees_work")
+           "08_delayed_rewards", "09_return_power_p", "12_return_conditioning", "13_iql_guided", "14_when_trees_work",
+           "05_maze2d")
 
 
 def _cells(path):

@@ -5,9 +5,9 @@ cells = [
 md(r"""
 # 05 · Maze2d: sparse rewards, and are tree policies only as good as behaviour cloning?
 
-**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 6 minutes in full mode on
-a 2-core CPU, 3 of them making the umaze dataset on first use (quick mode about 1); the last cell prints this
-run's. **Next:** [06 · Racecar](06_racecar.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 1½ minutes in full mode on
+a 2-core CPU with the umaze dataset on disk, and a few more to make it on first use (quick mode under a minute);
+the last cell prints this run's. **Next:** [06 · Racecar](06_racecar.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
 
 **What you will learn**
@@ -290,7 +290,7 @@ $p = 1$ and RCDTP's `q100+800`, one fit each, on the validation episodes. Best c
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-cuts = pd.concat([pd.read_csv(f) for f in sorted(RESULTS.glob("maze2d_segments*.csv"))])
+cuts = pd.concat([pd.read_csv(f) for f in sorted(RESULTS.glob("maze2d_segments*.csv"))], ignore_index=True)
 cuts["maze"] = cuts["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
 cuts["setting"] = cuts["policy"].str.split(" ", n=1).str[1].fillna(cuts["target"])
 cuts["policy"] = cuts["policy"].str.split(" ").str[0]
