@@ -276,8 +276,7 @@ def _reproduce(args):
         return
     out.parent.mkdir(parents=True, exist_ok=True)
     _check_writable_file(out, "--out")
-    rows = experiments.grid.read_rows(out)
-    done = {row.get("key") for row in rows}
+    done = {row.get("key") for row in experiments.grid.read_rows(out)}
     todo = sum(row_key(cell) not in done for cell in cells)
     on_stale = "recompute" if args.recompute_stale else "refuse"
     if todo and (args.workers or args.scheduler):

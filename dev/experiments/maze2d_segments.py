@@ -34,6 +34,7 @@ from dtp_course.demonstrators import maze2d
 from dtp_course.experiments import grids
 from dtp_course.experiments.grid import BLOCKS, cell_settings, start_target
 from dtp_course.recipes import recipes
+from dtp_course.returns import episode_timesteps
 
 
 EXTRA_TARGETS = ("q100+800",)   # beyond the grid's highest target: does asking for still more help?
@@ -42,17 +43,9 @@ EXTRA_RWDTP = ({"gamma": 0.99, "p": 1.0},)   # a milder power than the grid's 4 
 
 def recut(dataset, starts):
     """``dataset`` (one stream laid end to end) with new episode boundaries ``starts``."""
-    timesteps = np.zeros(len(starts), np.int64)
-    for i in range(1, len(starts)):
-        timesteps[i] = 0 if starts[i] else timesteps[i - 1] + 1
     last = np.append(starts[1:], True)
     return dataclasses.replace(dataset, dataset_id=dataset.dataset_id.replace("-v1", "-arrivals"),
-                               episode_starts=starts, timesteps=timesteps, truncations=last.copy())
-
-
-def segment_returns(dataset):
-    index = np.cumsum(dataset.episode_starts) - 1
-    return np.bincount(index, weights=dataset.rewards)
+                               episode_starts=starts, timesteps=episode_timesteps(starts), truncations=last)
 
 
 def main(maze="umaze"):
@@ -75,7 +68,7 @@ def main(maze="umaze"):
         policies[f"rwdtp {settings}"] = lambda settings=settings: RWDTP(**settings, verbose=False)
     rows = []
     for cut, data in cuts.items():
-        returns = segment_returns(data)
+        returns = data.episode_returns()
         for name, make in policies.items():
             start = time.perf_counter()
             policy = make().fit(data)

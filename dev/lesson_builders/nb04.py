@@ -84,13 +84,12 @@ kin = kitchen.KitchenKinematics()
 for compensate in (False, True):
     env = gym.make(kitchen.ENV_ID)
     observation, _ = env.reset(seed=0)
-    start = observation[:9].copy()
+    start_observation, start = observation.copy(), observation[:9].copy()
     for _ in range(20):
         action = kin.to_action(observation, start) if compensate else np.zeros(9)
         observation, *_ = env.step(action)
     print(f"{'gravity feed-forward' if compensate else 'zero velocity       '}: joint drift after 20 steps "
           f"{np.round(observation[:7] - start[:7], 3)} rad")
-start_observation, _ = gym.make(kitchen.ENV_ID).reset(seed=0)
 print("gravity torques at the start pose (N m):", kin.gravity(kitchen.object_qpos(start_observation))[:7].round(1))
 """),
 md(r"""
