@@ -221,7 +221,12 @@ def with_slider(draw, options, value, description="value"):
             plt.show()
 
     slider.observe(redraw, names="value")
-    display(widgets.VBox([slider, output]))
+    # A viewer without a live kernel (GitHub, nbviewer, a saved file) shows the text fallback, not the widget:
+    # make it say what is missing instead of the widget's repr.
+    bundle = widgets.VBox([slider, output])._repr_mimebundle_()
+    bundle["text/plain"] = (f"[A slider over {description} ({len(slider.options)} values) appears here when the "
+                            "notebook runs in Jupyter; the figure above is its first value.]")
+    display(bundle, raw=True)
     return slider
 
 

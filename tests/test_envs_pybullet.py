@@ -185,3 +185,16 @@ def test_evaluate_on_an_env_factory_reports_the_registered_id():
 
     result = evaluate(Straight(), partial(gym.make, RACECAR_ID, track="oval"), episodes=1, seed=0, progress=False)
     assert result.env_id == RACECAR_ID  # so a policy's check_env accepts every track
+
+
+def test_first_env_prints_nothing_from_pybullet():
+    """pybullet's C banner ("pybullet build time: ...", on descriptor 2) must not land in a notebook's outputs."""
+    import subprocess
+    import sys
+
+    code = ("import gymnasium as gym; from dtp_course.envs import RACECAR_ID; "
+            "env = gym.make(RACECAR_ID); env.reset(seed=0); env.close(); print('done')")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout == "done\n"
+    assert "pybullet" not in run.stderr and "argv[0]" not in run.stdout, run.stderr

@@ -73,3 +73,15 @@ def test_with_slider_draws_the_static_figure_first():
     plots.with_slider(lambda value: drawn.append(value) or plt.plot([value]), options=[1, 2, 3], value=2)
     assert drawn == [2]  # one static figure for the default value; the slider only redraws on a move
     plt.close("all")
+
+
+def test_with_slider_says_in_text_what_a_static_viewer_misses(monkeypatch):
+    import IPython.display
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", lambda obj, raw=False: shown.append((obj, raw)))
+    plots.with_slider(lambda value: plt.plot([value]), options=[1, 2, 3], value=2, description="tree")
+    (bundle, raw), = shown
+    assert raw and "application/vnd.jupyter.widget-view+json" in bundle
+    assert "slider over tree (3 values)" in bundle["text/plain"] and "VBox" not in bundle["text/plain"]
+    plt.close("all")

@@ -398,27 +398,33 @@ which is closer to a fixed order than to a random one. That part is a hypothesis
 
 ### Exercise 1 · When does a task count?
 
-The env counts a task as done when its joints are within `BONUS_THRESH` = 0.3 of the goal. Write `needed(task)`,
-the joint value at which a one-joint task first counts (starting from 0), from `kitchen._GOALS`.
+The env counts a task as done when its joints are within `BONUS_THRESH` = 0.3 of the goal. Write
+`needed(task, goals)`: the joint value at which a one-joint task first counts, starting from 0, read from a goal
+table shaped like `kitchen._GOALS` (task name to `(joint indices, goal values)`). The check tries the kitchen's
+table and a table of made-up goals, so read the value from `goals`; do not type it in.
 """),
 code(r"""
 def check_needed(needed):
-    assert np.isclose(needed("microwave"), -0.45) and np.isclose(needed("slide cabinet"), 0.07), \
-        "goal minus 0.3 towards the start (0)"
-    print("correct: the microwave counts from -0.45 rad, the slide cabinet from 0.07 m")
+    assert np.isclose(needed("microwave", kitchen._GOALS), -0.45), "goal minus 0.3, towards the start (0)"
+    assert np.isclose(needed("slide cabinet", kitchen._GOALS), 0.07), "goal minus 0.3, towards the start (0)"
+    made_up = {f"task {i}": ([i], [goal]) for i, goal in enumerate(np.random.default_rng(4).uniform(-2, 2, 5).round(2))}
+    for task, (_, (goal,)) in made_up.items():
+        assert np.isclose(needed(task, made_up), goal - np.sign(goal) * kitchen.BONUS_THRESH), \
+            f"{task} (goal {goal}): read the goal from the table you are given"
+    print("correct: the microwave counts from -0.45 rad, the slide cabinet from 0.07 m, and made-up goals work too")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-def needed(task):
+def needed(task, goals):
     raise NotImplementedError("Exercise 1: the joint value at which `task` first counts as completed")
 
 check_needed(needed)
 """),
 code(r"""
 # Worked solution
-def needed(task):
-    (index,), (goal,) = kitchen._GOALS[task]
-    return round(goal - np.sign(goal) * kitchen.BONUS_THRESH, 2)
+def needed(task, goals):
+    (index,), (goal,) = goals[task]
+    return goal - np.sign(goal) * kitchen.BONUS_THRESH
 
 check_needed(needed)
 """, hidden=True),

@@ -1,8 +1,9 @@
 """One private pybullet physics server per env, opened without pybullet's console chatter.
 
-pybullet prints its build time on import and ``argv[0]=`` on every connect,
-from C, straight to file descriptor 1; in a notebook that lands in cell
-outputs. ``new_client`` silences that descriptor for the two calls only.
+pybullet prints its build time on import (to file descriptor 2) and, in some
+builds and modes, ``argv[0]=`` on connect (descriptor 1), from C, past
+Python's ``sys.stdout``; in a notebook that lands in cell outputs.
+``new_client`` silences both descriptors for the two calls only.
 """
 
 import contextlib
@@ -12,22 +13,25 @@ import sys
 
 
 @contextlib.contextmanager
-def _quiet_stdout():
+def _quiet_c_output(descriptors=(1, 2)):
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in descriptors}
     try:
         with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
+            for fd in descriptors:
+                os.dup2(devnull.fileno(), fd)
             yield
-            ctypes.CDLL(None).fflush(None)  # C's stdout buffer goes to /dev/null too, not to a later cell
+            ctypes.CDLL(None).fflush(None)  # C's buffers go to /dev/null too, not to a later cell
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        for fd, copy in saved.items():
+            os.dup2(copy, fd)
+            os.close(copy)
 
 
 def new_client():
     """A ``BulletClient`` in DIRECT mode (no GUI) with ``pybullet_data`` on its search path."""
-    with _quiet_stdout():
+    with _quiet_c_output():
         import pybullet
         import pybullet_data
         from pybullet_utils.bullet_client import BulletClient
