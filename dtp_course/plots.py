@@ -225,7 +225,7 @@ def with_slider(draw, options, value, description="value"):
     # make it say what is missing instead of the widget's repr.
     bundle = widgets.VBox([slider, output])._repr_mimebundle_()
     bundle["text/plain"] = (f"[A slider over {description} ({len(slider.options)} values) appears here when the "
-                            "notebook runs in Jupyter; the figure above is its first value.]")
+                            f"notebook runs in Jupyter; the figure above shows {description} = {value}.]")
     display(bundle, raw=True)
     return slider
 

@@ -84,4 +84,5 @@ def test_with_slider_says_in_text_what_a_static_viewer_misses(monkeypatch):
     (bundle, raw), = shown
     assert raw and "application/vnd.jupyter.widget-view+json" in bundle
     assert "slider over tree (3 values)" in bundle["text/plain"] and "VBox" not in bundle["text/plain"]
+    assert "shows tree = 2" in bundle["text/plain"], "the static figure is drawn at the default value, not the first"
     plt.close("all")
