@@ -1,6 +1,7 @@
 """How much RCDTP's umaze score depends on which episodes it is fitted on: fits on resamples, validation block.
 
-    OMP_NUM_THREADS=1 python dev/experiments/maze2d_rcdtp_resamples.py [umaze|medium|large] [--resamples 6]
+    OMP_NUM_THREADS=1 python dev/experiments/maze2d_rcdtp_resamples.py [umaze|medium|large] [--resamples 4]
+    OMP_NUM_THREADS=1 python dev/experiments/maze2d_rcdtp_resamples.py umaze --kinds stream --resamples 3
 
 On ``maze2d-test`` (v2), RCDTP's three umaze fits scored far apart: the data as stored against two bootstrap
 resamples of its episodes (``results/maze2d_test.csv``). This asks, on the *validation* block only (env seeds
@@ -11,7 +12,11 @@ many or whether resampling itself costs score:
   episodes drawn with replacement, about 63 % of them distinct);
 * ``subsample k``: 63 % of the episodes drawn *without* replacement (seed k), so the fit loses episodes as a
   bootstrap does but sees none twice;
+* ``stream k``: a new planner stream of the same length from another seed (the recipe's seed + k), cut at
+  arrivals as v2 is: data that differ by the data seed, as a regenerated dataset would;
 * ``stored``: the data as stored (the grid's fit 0).
+
+``--kinds`` runs some of them; rows of the kinds run replace their old rows in the CSV, the others stay.
 
 Every fit uses the test grid's RCDTP settings and start-target rule (chosen on validation by ``maze2d-validation``).
 Prints and writes ``results/maze2d_rcdtp_resamples[_MAZE].csv``: one row per fit with the validation score (our
@@ -27,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from dtp_course import RCDTP, evaluate, load_dataset
+from dtp_course.dataset import OfflineDataset
 from dtp_course.config import REPO_ROOT
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, cell_settings, start_target
@@ -41,6 +47,20 @@ def subsample_episodes(dataset, k, fraction=SUBSAMPLE_FRACTION):
     return dataset.select_episodes(picked, suffix=f"[subsample {k}]")
 
 
+def new_stream(dataset, maze, k):
+    """A v2-style dataset from the planner stream of seed (the recipe's seed + ``k``), as long as ``dataset``."""
+    from dtp_course.demonstrators import maze2d
+    from dtp_course.recipes import recipes
+
+    seed = recipes()[dataset.dataset_id].seed + k
+    stream = maze2d.run_stream(maze, len(dataset.rewards), seed, progress=False)
+    starts = maze2d.arrival_starts(stream["arrivals"], maze2d.EPISODE_STEPS[maze])
+    return OfflineDataset.from_arrays(stream["observations"][:-1], stream["actions"], stream["rewards"], starts,
+                                      dataset.action_space, env_id=dataset.env_id,
+                                      dataset_id=f"{dataset.dataset_id}[stream seed {seed}]",
+                                      observation_names=dataset.observation_names)
+
+
 def starts_at_goal(dataset):
     """Per episode: True where its first step already earns the goal reward (it starts inside the circle)."""
     return dataset.rewards[dataset.episode_starts] > 0
@@ -49,7 +69,9 @@ def starts_at_goal(dataset):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("maze", nargs="?", default="umaze", choices=["umaze", "medium", "large"])
-    parser.add_argument("--resamples", type=int, default=6, help="bootstrap and subsample fits of each kind")
+    parser.add_argument("--resamples", type=int, default=4, help="fits of each kind but the stored one")
+    parser.add_argument("--kinds", nargs="+", default=["stored", "bootstrap", "subsample"],
+                        choices=["stored", "bootstrap", "subsample", "stream"])
     args = parser.parse_args(argv)
 
     dataset = load_dataset(f"dtp/maze2d/{args.maze}-v2", progress=False)
@@ -59,11 +81,13 @@ def main(argv=None):
     seed, episodes = BLOCKS["validation"][0], BLOCKS["validation"][1][0]
     print(f"{dataset}; RCDTP {settings}, start target {rule}; validation block: {episodes} episodes from "
           f"env seed {seed}", flush=True)
-    fits = [("stored", 0, dataset)]
-    fits += [("bootstrap", k, bootstrap_episodes(dataset, k)) for k in range(1, args.resamples + 1)]
-    fits += [("subsample", k, subsample_episodes(dataset, k)) for k in range(1, args.resamples + 1)]
+    make = {"bootstrap": bootstrap_episodes, "subsample": subsample_episodes,
+            "stream": lambda data, k: new_stream(data, args.maze, k)}
+    fits = [("stored", 0)] if "stored" in args.kinds else []
+    fits += [(kind, k) for kind in make if kind in args.kinds for k in range(1, args.resamples + 1)]
     rows = []
-    for kind, k, data in fits:
+    for kind, k in fits:
+        data = dataset if kind == "stored" else make[kind](dataset, k)
         start = time.perf_counter()
         policy = RCDTP(**settings, verbose=False).fit(data)
         seconds = time.perf_counter() - start
@@ -77,10 +101,15 @@ def main(argv=None):
         print(rows[-1], flush=True)
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, target=rule, first_env_seed=seed,
                                       block="validation", eval_episodes=episodes)
+    path = REPO_ROOT / f"results/maze2d_rcdtp_resamples{'' if args.maze == 'umaze' else '_' + args.maze}.csv"
+    if path.exists():   # keep the kinds not run this time
+        old = pd.read_csv(path)
+        table = pd.concat([old[~old["data"].isin(args.kinds)], table], ignore_index=True)
+    table = table.sort_values("data", key=lambda c: c.map({"stored": 0, "bootstrap": 1, "subsample": 2,
+                                                           "stream": 3}), kind="stable")
     print(table.to_string(index=False))
-    print(table.groupby("data")["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
-    suffix = "" if args.maze == "umaze" else f"_{args.maze}"
-    table.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_resamples{suffix}.csv", index=False)
+    print(table.groupby("data", sort=False)["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
+    table.to_csv(path, index=False)
 
 
 if __name__ == "__main__":

@@ -423,6 +423,64 @@ display(Markdown("\n".join(lines) + ("\n\nNot on every maze yet (cells still to 
                                      if waiting else "")))
 """),
 md(r"""
+### One fit or three? RCDTP and the episodes it is fitted on
+
+The test grid's fits 1 and 2 are bootstrap resamples of the episodes: drawn with replacement, so each holds
+about 63 % of the episodes, some of them twice. If RCDTP's fits differ far more than RWDTP's, is the data as
+stored a lucky draw, or does resampling itself cost RCDTP its score? `dev/experiments/maze2d_rcdtp_resamples.py`
+fitted RCDTP (the test grid's settings and start target) on umaze-v2 as stored, on more bootstrap resamples, and
+on *subsamples*: 63 % of the episodes drawn without replacement, which lose episodes as a bootstrap does but see
+none twice. All on the validation episodes; the test block was not played.
+
+**Think first:** if the stored fit is simply a lucky one, where should the subsamples' scores fall?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+resamples = pd.read_csv(RESULTS / "maze2d_rcdtp_resamples.csv")
+display(resamples[["data", "k", "score", "score_sem", "score_d4rl", "starting_at_goal", "fit_seconds"]])
+fig, ax = plt.subplots(figsize=(6, 2.8))
+kinds = list(resamples["data"].unique())
+for i, kind in enumerate(kinds):
+    rows = resamples[resamples["data"] == kind]
+    ax.errorbar(rows["score"], np.full(len(rows), i) + np.linspace(-0.15, 0.15, len(rows)), xerr=2 * rows["score_sem"],
+                fmt="o", capsize=2)
+ax.set(yticks=range(len(kinds)), yticklabels=kinds, xlabel="validation score (our scale); bars: ± 2 standard errors",
+       title="RCDTP on umaze-v2: one fit per point");
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+stored = resamples[resamples["data"] == "stored"].iloc[0]
+others = resamples[resamples["data"] != "stored"]
+summary = others.groupby("data", sort=False)["score"].agg(["mean", "min", "max", "count"])
+lines = [f"- stored: **{stored['score']:.1f}** ± {stored['score_sem']:.1f}"]
+lines += [f"- {kind} ({int(row['count'])} fits): mean **{row['mean']:.1f}**, from {row['min']:.1f} to {row['max']:.1f}"
+          for kind, row in summary.iterrows()]
+best_of_all = stored["score"] > others["score"].max()
+reading = (f"The stored fit scores above all {len(others)} other fits: it is the best draw here, not a typical one."
+           if best_of_all else
+           f"The stored fit lies within the other fits' range ({others['score'].min():.1f} to "
+           f"{others['score'].max():.1f}).")
+spread = others["score"].max() - others["score"].min()
+two_se = 2 * others["score_sem"].median()
+reading += (f" The other fits spread over {spread:.1f} points, where two standard errors of one fit over its "
+            f"episodes are about {two_se:.1f}: " + ("the data, not the evaluation episodes, make most of the spread."
+                                                    if spread > 2 * two_se else
+                                                    "much of that spread could be evaluation noise."))
+
+
+def fit_scores(algorithm):
+    rows = test[(test["dataset_id"] == "dtp/maze2d/umaze-v2") & (test["algorithm"] == algorithm)]
+    return ", ".join(f"{v:.1f}" for v in rows.sort_values("fit")["score"])
+
+
+test_line = (f"\n\nOn the test block the grid's umaze fits score {fit_scores('rcdtp')} for RCDTP and "
+             f"{fit_scores('rwdtp')} for RWDTP (fit 0 first; Section 6's table)."
+             if len(test[test["dataset_id"] == "dtp/maze2d/umaze-v2"]) else "")
+display(Markdown("\n".join(lines) + f"\n\n{reading}{test_line}\n\nOne fit per point, 20 validation episodes "
+                 "each; a fit's standard error is over its episodes. The start target was chosen on fit 0's "
+                 "validation score, so the stored fit's number carries that choice too."))
+"""),
+md(r"""
 ## Takeaways
 """),
 code(r"""
@@ -447,6 +505,9 @@ display(Markdown("\n".join([
     + ", ".join(f"{by_cut[(m, fixed_cut, 'rcdtp')]:.1f} cut at fixed length and "
                 f"{by_cut[(m, arrival_cut, 'rcdtp')]:.1f} cut at the planner's arrivals on {m}" for m in cut_mazes)
     + " (Section 4 says which differences are beyond the noise).",
+    f"- RCDTP's umaze score depends on the data it is fitted on: {len(others)} fits on resampled or regenerated "
+    f"episodes scored from {others['score'].min():.1f} to {others['score'].max():.1f} on the validation episodes, "
+    f"the data as stored {stored['score']:.1f} (Section 6, \"One fit or three?\"). Quote the mean over fits.",
     "- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.",
 ])))
 """),
