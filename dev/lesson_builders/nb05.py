@@ -481,6 +481,34 @@ display(Markdown("\n".join(lines) + f"\n\n{reading}{test_line}\n\nOne fit per po
                  "validation score, so the stored fit's number carries that choice too."))
 """),
 md(r"""
+**Where can RCDTP find what it is asked for?** RCDTP plays $\pi(s, \hat R, t)$ with a high $\hat R$ from wherever
+an evaluation episode starts. Below: how far from the goal the data's steps lie, for steps whose return-to-go
+reaches a given level, beside how far the evaluation episodes start.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+rtg = returns_to_go(data.rewards, data.episode_starts)
+distance = np.linalg.norm(data.observations[:, :2] - goal, axis=1)          # m from the goal cell's centre
+levels = [1, 5, 10, 20, 30]
+where = pd.DataFrame([{"return-to-go at least": level, "steps": int((rtg >= level).sum()),
+                       "median m from goal": np.median(distance[rtg >= level]),
+                       "farthest m from goal": distance[rtg >= level].max()} for level in levels]).round(2)
+display(where)
+eval_env = gym.make(maze2d.ENV_IDS["umaze"])
+eval_starts = np.array([np.linalg.norm(eval_env.reset(seed=VALIDATION_SEED + i)[0][:2] - goal) for i in range(20)])
+eval_env.close()
+near = where[where["farthest m from goal"] < 0.45]
+display(Markdown(
+    (f"Every step with a return-to-go of {near['return-to-go at least'].min()} or more lies within "
+     f"{near['farthest m from goal'].max():.2f} m of the goal, inside the reward circle. "
+     if len(near) else "High returns-to-go occur away from the goal too. ")
+    + f"The 20 validation episodes start a median {np.median(eval_starts):.2f} m from the goal "
+      f"({(eval_starts > 0.45).sum()} of 20 outside the circle). So from such a start, RCDTP asked for a high "
+      "return meets a (state, return-to-go) pair the data never hold, and what its trees do there is "
+      "extrapolation: a plausible reason, not a proof, why its score moves so much with the draw of the data "
+      "while RWDTP's, which only reweights actions the data took in those states, does not."))
+"""),
+md(r"""
 ## Takeaways
 """),
 code(r"""
