@@ -428,9 +428,10 @@ md(r"""
 The test grid's fits 1 and 2 are bootstrap resamples of the episodes: drawn with replacement, so each holds
 about 63 % of the episodes, some of them twice. If RCDTP's fits differ far more than RWDTP's, is the data as
 stored a lucky draw, or does resampling itself cost RCDTP its score? `dev/experiments/maze2d_rcdtp_resamples.py`
-fitted RCDTP (the test grid's settings and start target) on umaze-v2 as stored, on more bootstrap resamples, and
-on *subsamples*: 63 % of the episodes drawn without replacement, which lose episodes as a bootstrap does but see
-none twice. All on the validation episodes; the test block was not played.
+fitted RCDTP (the test grid's settings and start target) on umaze-v2 as stored, on more bootstrap resamples, on
+*subsamples* (63 % of the episodes drawn without replacement, which lose episodes as a bootstrap does but see
+none twice) and on new planner *streams* of the same length from other seeds, cut as umaze-v2 is (data that
+differ by their seed). All on the validation episodes; the test block was not played.
 
 **Think first:** if the stored fit is simply a lucky one, where should the subsamples' scores fall?
 """),
