@@ -510,6 +510,92 @@ display(Markdown(
       "while RWDTP's, which only reweights actions the data took in those states, does not."))
 """),
 md(r"""
+**Testing it: ask only for what the data reach from here.** If extrapolation is the cause, keeping the trees
+inside their data should help. `dev/experiments/maze2d_rcdtp_support.py` plays the same fits three times on the
+validation episodes. First as the grid does: the trees read the running target $g_t$ (the start target minus the
+reward so far). Then reading
+
+$$\hat R_t = \min\big(g_t,\ c(x_t)\big),$$
+
+where $c(x_t)$ is the highest return-to-go among the 64 dataset steps nearest the current position $x_t$: the
+policy is never asked for more than the data reached from where it is. Last, with the timestep capped the same
+way, $\min(t, \tau(x_t))$, where $\tau(x_t)$ is the highest timestep among those neighbours. Cut at the planner's
+arrivals, most episodes are short, so a late step of a 300-step evaluation episode is another input the data
+rarely hold there. Both caps use the data alone; the fits, the start target and the episodes stay the same.
+
+A second check needs no env: on 4,000 dataset states, how much do the fits disagree on the action (the standard
+deviation across fits, averaged over the two action entries) when asked for the start target, against the same
+states at their own return-to-go?
+
+**Think first:** if extrapolation were the whole story, what should capping do to the mean score, and to the
+spread between fits?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+support = pd.read_csv(RESULTS / "maze2d_rcdtp_support.csv")
+paired = support.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False)
+display(paired.round(1))
+agreement = pd.read_csv(RESULTS / "maze2d_rcdtp_support_agreement.csv").pivot_table(
+    index="distance_to_goal", columns="return_to_go_asked", values="action_spread", sort=False)
+display(agreement)
+
+as_grid = paired["as the grid"]
+lines = [f"- as the grid: mean **{as_grid.mean():.1f}**, from {as_grid.min():.1f} to {as_grid.max():.1f} "
+         f"(standard deviation {as_grid.std():.1f})"]
+for name in paired.columns.drop("as the grid"):
+    gain = paired[name] - as_grid
+    gain_se = gain.std(ddof=1) / np.sqrt(len(gain))
+    d4rl = support[support["conditioning"] == name]["score_d4rl"].mean()
+    lines.append(f"- {name}: mean **{paired[name].mean():.1f}** ({d4rl:.1f} on D4RL's scale), from "
+                 f"{paired[name].min():.1f} to {paired[name].max():.1f} (standard deviation {paired[name].std():.1f}); "
+                 f"paired gain over the grid's play {gain.mean():+.1f} ± {gain_se:.1f}, higher on {(gain > 0).sum()} "
+                 f"of {len(gain)} fits, " + ("beyond" if abs(gain.mean()) > 2 * gain_se else "within")
+                 + " two standard errors")
+far = agreement.index[-1]
+display(Markdown(
+    "\n".join(lines)
+    + f"\n\nOff the data, {far} from the goal, the fits disagree on the action by "
+      f"{agreement.loc[far, 'start target']:.2f} when asked for the start target and by "
+      f"{agreement.loc[far, 'own return-to-go']:.2f} at the states' own return-to-go (actions lie in [-1, 1]). "
+      f"One fit per row, {len(paired)} fits, 20 validation episodes each; the gains' standard error is over the "
+      "fits."))
+capped_both = paired["return and clock capped"]
+disagree = agreement["start target"] / agreement["own return-to-go"]
+display(Markdown(
+    f"**Reading.** Asked for the start target, the fits disagree {disagree.min():.0f} to {disagree.max():.0f} times "
+    "more than at the return-to-go the data hold: where the trees extrapolate is where the draws of the data part "
+    "ways. Keeping both inputs within the data's reach "
+    + ("raises the mean score" if capped_both.mean() > as_grid.mean() else "does not raise the mean score")
+    + (", but the spread between fits does not shrink" if capped_both.std() > 0.75 * as_grid.std() else
+       ", and the spread between fits shrinks")
+    + f" (standard deviation {capped_both.std():.1f} against {as_grid.std():.1f}), and the fit that scored best as "
+      f"the grid plays it, the data as stored ({as_grid.loc[('stored', 0)]:.1f}), scores "
+      f"{capped_both.loc[('stored', 0)]:.1f} capped. "
+    + ("So extrapolation explains part of the low score, not why one draw of the data plays so differently from "
+       "another. A candidate reason, not measured here: $c(x_t)$ is the highest return-to-go near $x_t$, the edge "
+       "of the data, where few steps shape the trees." if capped_both.std() > 0.75 * as_grid.std() else
+       "So extrapolation explains much of both the low score and the spread.")))
+"""),
+md(r"""
+The caps were looked at on validation episodes only. Then, once, the test grid's own three fits (the data as
+stored and bootstrap resamples 1 and 2, as in Section 6) were played under all three conditionings on the test
+block, 50 episodes each (`maze2d_rcdtp_support.py --block test`):
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+held_out = pd.read_csv(RESULTS / "maze2d_rcdtp_support_test.csv")
+display(held_out.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False).round(1))
+held_out_means = held_out.groupby("conditioning", sort=False)[["score", "score_d4rl"]].mean()
+d4rl_grid, d4rl_capped = held_out_means.loc[["as the grid", "return and clock capped"], "score_d4rl"]
+display(Markdown(
+    "Mean over the three fits, test block: "
+    + "; ".join(f"{name} **{row['score']:.1f}** ({row['score_d4rl']:.1f} on D4RL's scale)"
+                for name, row in held_out_means.iterrows())
+    + f". On D4RL's scale both caps move RCDTP {d4rl_capped - d4rl_grid:+.1f} points, to "
+      f"{101.6 - d4rl_capped:.1f} below the paper's 101.6. The capped play is a variant of RCDTP, not the "
+      "paper's method: Section 6's table keeps the grid's RCDTP."))
+"""),
+md(r"""
 ## Takeaways
 """),
 code(r"""
@@ -537,6 +623,11 @@ display(Markdown("\n".join([
     f"- RCDTP's umaze score depends on the data it is fitted on: {len(others)} fits on resampled or regenerated "
     f"episodes scored from {others['score'].min():.1f} to {others['score'].max():.1f} on the validation episodes, "
     f"the data as stored {stored['score']:.1f} (Section 6, \"One fit or three?\"). Quote the mean over fits.",
+    f"- Asked for a return and a timestep the data never reach where it is, RCDTP extrapolates, and there its fits "
+    f"disagree most; capping both at the data's reach raised its mean from {as_grid.mean():.1f} to "
+    f"{capped_both.mean():.1f} over {len(paired)} validation fits, and from "
+    f"{held_out_means.loc['as the grid', 'score']:.1f} to {held_out_means.loc['return and clock capped', 'score']:.1f} "
+    "over the test grid's three (Section 6, \"Testing it\").",
     "- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.",
 ])))
 """),
