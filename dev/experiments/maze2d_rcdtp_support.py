@@ -2,6 +2,7 @@
 
     OMP_NUM_THREADS=1 python dev/experiments/maze2d_rcdtp_support.py [--kinds stored bootstrap subsample stream]
     OMP_NUM_THREADS=1 python dev/experiments/maze2d_rcdtp_support.py --block test
+    OMP_NUM_THREADS=1 python dev/experiments/maze2d_rcdtp_support.py medium --kinds stored bootstrap --resamples 2
 
 The hypothesis (``data/cards/maze2d.md``): on umaze-v2 every step with a return-to-go of 10 or more lies inside
 the goal's reward circle, while evaluation starts a median 2.31 m away. RCDTP conditioned on the start target
@@ -37,6 +38,9 @@ Fits are kept in the fit cache (``dtp_course.fit_cache``), so a second run only 
 (the data as stored, bootstrap resamples 1 and 2) on the test block (env seeds 30,000,000 + i, 50 episodes), under
 all three conditionings, and writes ``results/maze2d_rcdtp_support_test.csv`` (no agreement probe), so the
 capped policy has a held-out number beside the grid's RCDTP.
+
+``medium`` / ``large`` run the same on that maze (files ``..._medium.csv``, ``..._large.csv``); with ``--kinds stored
+bootstrap --resamples 2`` they play only the test grid's three fits, which the fit cache already holds.
 
 A dev experiment (a measurement for the card and lesson 05), not a grid: nothing here chooses a setting of the
 test grids.
@@ -115,10 +119,10 @@ class CappedAtData:
         return self
 
 
-def draws(dataset, kinds, n):
+def draws(dataset, maze, kinds, n):
     """(kind, k, data) for the stored data and ``n`` draws of each other kind, as the resamples experiment."""
     make = {"bootstrap": bootstrap_episodes, "subsample": resamples.subsample_episodes,
-            "stream": lambda data, k: resamples.new_stream(data, "umaze", k)}
+            "stream": lambda data, k: resamples.new_stream(data, maze, k)}
     if "stored" in kinds:
         yield "stored", 0, dataset
     for kind in make:
@@ -129,6 +133,7 @@ def draws(dataset, kinds, n):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("maze", nargs="?", default="umaze", choices=["umaze", "medium", "large"])
     parser.add_argument("--kinds", nargs="+", default=["stored", "bootstrap", "subsample", "stream"],
                         choices=["stored", "bootstrap", "subsample", "stream"])
     parser.add_argument("--resamples", type=int, default=4, help="draws of each kind but the stored one")
@@ -138,12 +143,12 @@ def main(argv=None):
     if args.block == "test":   # the grid's fits 0, 1, 2
         args.kinds, args.resamples = ["stored", "bootstrap"], 2
 
-    dataset = load_dataset("dtp/maze2d/umaze-v2", progress=False)
+    dataset = load_dataset(f"dtp/maze2d/{args.maze}-v2", progress=False)
     cell = next(c for c in grids.maze2d_test_cells((0,))
                 if c["algorithm"] == "rcdtp" and c["dataset_id"] == dataset.dataset_id)
     settings, rule = cell_settings(cell), cell["target"]
     seed, episodes = BLOCKS[args.block][0], BLOCKS[args.block][1][0]
-    goal = np.asarray(maze2d.cell_centre("umaze", maze2d.GOAL_CELLS["umaze"]))
+    goal = np.asarray(maze2d.cell_centre(args.maze, maze2d.GOAL_CELLS[args.maze]))
     probe = np.random.default_rng(0).choice(len(dataset.rewards), PROBE_STATES, replace=False)
     probe_distance = np.linalg.norm(dataset.observations[probe, :2] - goal, axis=1)
     probe_rtg = returns_to_go(dataset.rewards, dataset.episode_starts)[probe]
@@ -151,7 +156,7 @@ def main(argv=None):
           f"{seed}; c(x) over the {K_NEIGHBOURS} nearest steps of each draw", flush=True)
 
     rows, probe_actions = [], {"start target": [], "own return-to-go": []}
-    for kind, k, data in draws(dataset, args.kinds, args.resamples):
+    for kind, k, data in draws(dataset, args.maze, args.kinds, args.resamples):
         start = time.perf_counter()
         policy = fit_or_load(RCDTP(**settings, verbose=False), data, fit_path(data, "rcdtp", 0, settings))
         fit_seconds = time.perf_counter() - start
@@ -174,7 +179,8 @@ def main(argv=None):
 
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, target=rule, first_env_seed=seed,
                                       block=args.block, eval_episodes=episodes, neighbours=K_NEIGHBOURS)
-    table.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support{'_test' if args.block == 'test' else ''}.csv", index=False)
+    suffix = ("_test" if args.block == "test" else "") + ("" if args.maze == "umaze" else f"_{args.maze}")
+    table.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support{suffix}.csv", index=False)
     print(table.drop(columns=["dataset_id", "first_env_seed", "block", "eval_episodes", "neighbours"])
           .to_string(index=False))
     print(table.groupby("conditioning")["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
@@ -190,7 +196,7 @@ def main(argv=None):
             agreement.append({"return_to_go_asked": asked, "distance_to_goal": band, "states": int((bands == band).sum()),
                               "action_spread": round(float(spread[bands == band].mean()), 3)})
     agreement = pd.DataFrame(agreement).assign(draws=len(probe_actions["start target"]), start_target=rule)
-    agreement.to_csv(REPO_ROOT / "results/maze2d_rcdtp_support_agreement.csv", index=False)
+    agreement.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support_agreement{suffix}.csv", index=False)
     print(agreement.to_string(index=False))
 
 

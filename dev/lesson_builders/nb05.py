@@ -596,6 +596,36 @@ display(Markdown(
       "paper's method: Section 6's table keeps the grid's RCDTP."))
 """),
 md(r"""
+**The other mazes.** The same three plays of the test grid's three fits on medium and large, on the validation
+block (20 episodes) and then the test block (50), D4RL's scale, mean over the fits:
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def support_means(maze, block):
+    path = RESULTS / f"maze2d_rcdtp_support{'_test' if block == 'test' else ''}_{maze}.csv"
+    if not path.exists():
+        return None
+    return pd.read_csv(path).groupby("conditioning", sort=False)["score_d4rl"].mean().rename((maze, block))
+
+
+other = [m for m in (support_means(maze, block) for maze in ("medium", "large") for block in ("validation", "test"))
+         if m is not None]
+if other:
+    other_table = pd.DataFrame(other).round(1)
+    other_table.index.names = ["maze", "block"]
+    other_table["paper's RCDTP"] = [round(paper.MAZE2D["rcdtp"][maze2d.MAZES.index(maze)], 1)
+                                      for maze, _ in other_table.index]
+    display(other_table)
+    test_rows = other_table.xs("test", level="block")
+    moved = test_rows["return and clock capped"] - test_rows["as the grid"]
+    display(Markdown("On the test block both caps move RCDTP "
+                     + ", ".join(f"{moved[m]:+.1f} points on {m} (to {test_rows.loc[m, 'return and clock capped']:.1f})"
+                                 for m in moved.index)
+                     + ". Three fits per maze, so read the direction, not the decimals."))
+else:
+    print("not run yet: dev/experiments/maze2d_rcdtp_support.py medium / large")
+"""),
+md(r"""
 ## Takeaways
 """),
 code(r"""

@@ -151,7 +151,9 @@ rw_over_rc = maze_verdicts[("rwdtp", "rcdtp")][1]
 display(Markdown("\n".join(lines)
                  + (f"\n\nNot run yet: {', '.join(waiting)}." if waiting else "")
                  + (f"\n\nRWDTP is ahead of RCDTP in {len(rw_over_rc)} mazes. Lesson 05, Section 4, tests why RCDTP "
-                    "trails: its start target, its features, and how the planner's stream is cut into episodes."
+                    "trails: its start target, its features, and how the planner's stream is cut into episodes; "
+                    "Section 6 (\"Testing it\") asks it only for returns-to-go and timesteps the data reach from "
+                    "where it is, which narrows the gap on umaze without closing it."
                     if rw_over_rc else "")))
 """),
 md(r"""
@@ -428,7 +430,8 @@ md(r"""
 - **Stitching.** Can a tree policy combine the good halves of two bad episodes? Build a dataset where only
   stitching reaches the goal, and test RWDTP, RCDTP and a critic-guided tree on it.
 - **Targets per episode.** RCDTP uses one start target for every episode. Fit a second model that predicts the
-  achievable return from the first state, and condition on that.
+  achievable return from the first state, and condition on that. Lesson 05's cap at the highest return-to-go
+  near the current position is the crudest such model: can a smoother one do better, and make the fits agree?
 - **Which $p$?** Choose $p$ from the data alone (for example for an effective sample size you fix in advance) and
   compare with choosing it on validation episodes.
 - **Trees and time.** The timestep is an input of RCDTP. What happens on a task whose episodes have no natural
