@@ -39,6 +39,10 @@ Fits are kept in the fit cache (``dtp_course.fit_cache``), so a second run only 
 all three conditionings, and writes ``results/maze2d_rcdtp_support_test.csv`` (no agreement probe), so the
 capped policy has a held-out number beside the grid's RCDTP.
 
+``--no-clock`` fits each draw without the timestep (RCDTP's features are then state and return-to-go; the
+variants experiment's ``rcdtp, no clock``, there on the fixed-length cut) and plays it as the grid and capped at the
+data (``..._noclock.csv``): is dropping the clock as good as capping it?
+
 ``medium`` / ``large`` run the same on that maze (files ``..._medium.csv``, ``..._large.csv``); with ``--kinds stored
 bootstrap --resamples 2`` they play only the test grid's three fits, which the fit cache already holds.
 
@@ -69,9 +73,17 @@ PROBE_STATES = 4000
 CONDITIONINGS = (("as the grid", False, False), ("capped at the data", True, False),
                  ("return and clock capped", True, True))   # (name, cap g_t at c(x_t), cap t at tau(x_t))
 
-_spec = importlib.util.spec_from_file_location("resamples", Path(__file__).with_name("maze2d_rcdtp_resamples.py"))
-resamples = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(resamples)   # the same draws as that experiment: subsample_episodes, new_stream
+
+
+def _sibling(name):
+    """A module of this folder (dev experiments are scripts, not a package)."""
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+resamples = _sibling("maze2d_rcdtp_resamples")   # the same draws as that experiment: subsample_episodes, new_stream
 
 
 class DataReach:
@@ -139,7 +151,11 @@ def main(argv=None):
     parser.add_argument("--resamples", type=int, default=4, help="draws of each kind but the stored one")
     parser.add_argument("--block", choices=["validation", "test"], default="validation",
                         help="test: the test grid's three fits on the test block")
+    parser.add_argument("--no-clock", action="store_true",
+                        help="fit RCDTP without its timestep (held at 0 in fit and play), as the variants experiment")
     args = parser.parse_args(argv)
+    # "no clock": the variants experiment's RCDTP without its timestep, fitted here (the fit cache names RCDTP only)
+    Policy = _sibling("maze2d_rcdtp_variants").RCDTPNoClock if args.no_clock else RCDTP
     if args.block == "test":   # the grid's fits 0, 1, 2
         args.kinds, args.resamples = ["stored", "bootstrap"], 2
 
@@ -158,11 +174,12 @@ def main(argv=None):
     rows, probe_actions = [], {"start target": [], "own return-to-go": []}
     for kind, k, data in draws(dataset, args.maze, args.kinds, args.resamples):
         start = time.perf_counter()
-        policy = fit_or_load(RCDTP(**settings, verbose=False), data, fit_path(data, "rcdtp", 0, settings))
+        policy = (Policy(**settings, verbose=False).fit(data) if args.no_clock else
+                  fit_or_load(Policy(**settings, verbose=False), data, fit_path(data, "rcdtp", 0, settings)))
         fit_seconds = time.perf_counter() - start
         target = start_target(data, rule)
         reach = DataReach(data)
-        for conditioning, cap, cap_clock in CONDITIONINGS:
+        for conditioning, cap, cap_clock in CONDITIONINGS[:2] if args.no_clock else CONDITIONINGS:
             player = CappedAtData(policy, reach, cap=cap, cap_clock=cap_clock)
             result = evaluate(player, dataset, episodes=episodes, seed=seed, target_return=target, progress=False)
             rows.append({"data": kind, "k": k, "conditioning": conditioning, "score": round(result.mean_score, 1),
@@ -179,12 +196,13 @@ def main(argv=None):
 
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, target=rule, first_env_seed=seed,
                                       block=args.block, eval_episodes=episodes, neighbours=K_NEIGHBOURS)
-    suffix = ("_test" if args.block == "test" else "") + ("" if args.maze == "umaze" else f"_{args.maze}")
+    suffix = (("_test" if args.block == "test" else "") + ("" if args.maze == "umaze" else f"_{args.maze}")
+              + ("_noclock" if args.no_clock else ""))
     table.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support{suffix}.csv", index=False)
     print(table.drop(columns=["dataset_id", "first_env_seed", "block", "eval_episodes", "neighbours"])
           .to_string(index=False))
     print(table.groupby("conditioning")["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
-    if args.block == "test":
+    if args.block == "test" or args.no_clock:
         return
 
     bands = pd.cut(probe_distance, [0, REWARD_RADIUS, 1.5, np.inf],
