@@ -74,7 +74,6 @@ CONDITIONINGS = (("as the grid", False, False), ("capped at the data", True, Fal
                  ("return and clock capped", True, True))   # (name, cap g_t at c(x_t), cap t at tau(x_t))
 
 
-
 def _sibling(name):
     """A module of this folder (dev experiments are scripts, not a package)."""
     spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))

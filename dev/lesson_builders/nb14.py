@@ -153,7 +153,7 @@ display(Markdown("\n".join(lines)
                  + (f"\n\nRWDTP is ahead of RCDTP in {len(rw_over_rc)} mazes. Lesson 05, Section 4, tests why RCDTP "
                     "trails: its start target, its features, and how the planner's stream is cut into episodes; "
                     "Section 6 (\"Testing it\") asks it only for returns-to-go and timesteps the data reach from "
-                    "where it is, which narrows the gap on umaze without closing it."
+                    "where it is, which narrows the gap in every maze without closing it."
                     if rw_over_rc else "")))
 """),
 md(r"""
