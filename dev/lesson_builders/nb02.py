@@ -260,8 +260,16 @@ def verdict(robot, kind, a, b):
 
 needed = [(r, k, a) for r in ROBOTS for k in KINDS for a in ("rwdtp", "rcdtp", "dtp-bc")]
 missing = [c for c in needed if c not in cell.index]
+
+
+def ready(robot, kind, *algorithms):
+    return all((robot, kind, a) in cell.index for a in algorithms)
+
+
 lines = []
 for robot in ROBOTS:
+    if not ready(robot, "medium-replay", "rwdtp", "rcdtp", "dtp-bc"):
+        continue
     data_score = datasets.loc[f"dtp/{robot}/medium-replay-v1", "score_d4rl"]
     lines.append(f"- **{robot} medium-replay**: data {data_score:.1f}, DTP-BC {value(robot, 'medium-replay', 'dtp-bc'):.1f}, "
                  f"RWDTP {value(robot, 'medium-replay', 'rwdtp'):.1f}, RCDTP {value(robot, 'medium-replay', 'rcdtp'):.1f} "
@@ -270,19 +278,18 @@ for robot in ROBOTS:
                  f"{verdict(robot, 'medium-replay', 'rwdtp', 'dtp-bc')}; RWDTP above the data's mean: "
                  f"{'yes' if value(robot, 'medium-replay', 'rwdtp') > data_score else 'no'}.")
 wme = ("walker2d", "medium-expert")
-lines.append(f"- **walker2d medium-expert, RCDTP against RWDTP** (the paper: {paper.TABLE1[wme][1]:.1f} against "
-             f"{paper.TABLE1[wme][0]:.1f}): ours {value(*wme, 'rcdtp'):.1f} against {value(*wme, 'rwdtp'):.1f}; "
-             f"RWDTP ahead by more than twice the standard error of the difference: {verdict(*wme, 'rwdtp', 'rcdtp')}.")
-experts = [(r, k) for r in ROBOTS for k in ("expert", "medium-expert")]
+if ready(*wme, "rwdtp", "rcdtp"):
+    lines.append(f"- **walker2d medium-expert, RCDTP against RWDTP** (the paper: {paper.TABLE1[wme][1]:.1f} against "
+                 f"{paper.TABLE1[wme][0]:.1f}): ours {value(*wme, 'rcdtp'):.1f} against {value(*wme, 'rwdtp'):.1f}; "
+                 f"RWDTP ahead by more than twice the standard error of the difference: {verdict(*wme, 'rwdtp', 'rcdtp')}.")
+experts = [(r, k) for r in ROBOTS for k in ("expert", "medium-expert") if ready(r, k, "rwdtp")]
 near = [f"{r} {k}" for r, k in experts if value(r, k, "rwdtp", "score") >= 90]
 lines.append(f"- **Expert-level play from expert and medium-expert data** (RWDTP at 90 or more on our scale): "
-             f"{len(near)} of {len(experts)} cells ({', '.join(near) or 'none'}).")
-if missing:
-    display(Markdown("These claims wait for the full test grid; not run yet: "
-                     + ", ".join(f"{r} {k} {a}" for r, k, a in missing) + "."))
-else:
-    display(Markdown(f"Mean of {int(table['fits'].min())} or more fits per cell; D4RL's scale unless a line says "
-                     "otherwise:\n\n" + "\n".join(lines)))
+             f"{len(near)} of the {len(experts)} such cells run ({', '.join(near) or 'none'}).")
+display(Markdown(f"Mean of {int(table['fits'].min())} or more fits per cell; D4RL's scale unless a line says "
+                 "otherwise:\n\n" + "\n".join(lines)
+                 + ("\n\nNot judged yet, because the test grid has not run these cells: "
+                    + ", ".join(f"{r} {k} {a}" for r, k, a in missing) + "." if missing else "")))
 """),
 md(r"""
 ## How our data differ from D4RL's

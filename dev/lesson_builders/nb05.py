@@ -511,21 +511,25 @@ display(Markdown(
 """),
 md(r"""
 **Testing it: ask only for what the data reach from here.** If extrapolation is the cause, keeping the trees
-inside their data should help. `dev/experiments/maze2d_rcdtp_support.py` plays the same fits three times on the
-validation episodes. First as the grid does: the trees read the running target $g_t$ (the start target minus the
-reward so far). Then reading
+inside their data should help. `dev/experiments/maze2d_rcdtp_support.py` takes the twelve fits above plus one
+more new stream (13 fits) and plays each of them three ways on the validation episodes:
 
-$$\hat R_t = \min\big(g_t,\ c(x_t)\big),$$
+1. *as the grid*: uncapped, as the test grid plays RCDTP. The trees read the running target $g_t$ (the start
+   target minus the reward so far) and the timestep $t$.
+2. *capped at the data*: the trees read
+   $$\hat R_t = \min\big(g_t,\ c(x_t)\big),$$
+   where $c(x_t)$ is the highest (undiscounted) return-to-go among the 64 dataset steps nearest the current
+   position $x_t$. The policy is never asked for more than the data reached from where it is.
+3. *return and clock capped*: the return capped as in 2, and the trees also read $\min(t, \tau(x_t))$ in place of
+   $t$, where $\tau(x_t)$ is the highest timestep among those neighbours. Cut at the planner's arrivals, most
+   episodes are short, so a late step of a 300-step evaluation episode is another input the data rarely hold
+   there.
 
-where $c(x_t)$ is the highest return-to-go among the 64 dataset steps nearest the current position $x_t$: the
-policy is never asked for more than the data reached from where it is. Last, with the timestep capped the same
-way, $\min(t, \tau(x_t))$, where $\tau(x_t)$ is the highest timestep among those neighbours. Cut at the planner's
-arrivals, most episodes are short, so a late step of a 300-step evaluation episode is another input the data
-rarely hold there. Both caps use the data alone; the fits, the start target and the episodes stay the same.
+Both caps use the data alone; the fits, the start target and the episodes stay the same.
 
-A second check needs no env: on 4,000 dataset states, how much do the fits disagree on the action (the standard
-deviation across fits, averaged over the two action entries) when asked for the start target, against the same
-states at their own return-to-go?
+A second check needs no env: on 4,000 dataset states (each at its own timestep), how much do the fits disagree
+on the action (the standard deviation across fits, averaged over the two action entries) when asked for the
+start target, against the same states at their own return-to-go?
 
 **Think first:** if extrapolation were the whole story, what should capping do to the mean score, and to the
 spread between fits?
@@ -554,32 +558,34 @@ for name in paired.columns.drop("as the grid"):
 far = agreement.index[-1]
 display(Markdown(
     "\n".join(lines)
-    + f"\n\nOff the data, {far} from the goal, the fits disagree on the action by "
+    + f"\n\nFar from the goal ({far}), the fits disagree on the action by "
       f"{agreement.loc[far, 'start target']:.2f} when asked for the start target and by "
       f"{agreement.loc[far, 'own return-to-go']:.2f} at the states' own return-to-go (actions lie in [-1, 1]). "
-      f"One fit per row, {len(paired)} fits, 20 validation episodes each; the gains' standard error is over the "
-      "fits."))
+      f"One fit per row, {len(paired)} fits, {support['eval_episodes'].iloc[0]} validation episodes each; the "
+      "gains' standard error is over the fits."))
 capped_both = paired["return and clock capped"]
 disagree = agreement["start target"] / agreement["own return-to-go"]
+best_as_grid = as_grid.idxmax()
+best_name = "the data as stored" if best_as_grid[0] == "stored" else f"{best_as_grid[0]} {best_as_grid[1]}"
+ratio = capped_both.std() / as_grid.std()
+spread = ("does not shrink" if ratio >= 1 else "barely shrinks" if ratio > 0.75 else "shrinks")
 display(Markdown(
     f"**Reading.** Asked for the start target, the fits disagree {disagree.min():.0f} to {disagree.max():.0f} times "
     "more than at the return-to-go the data hold: where the trees extrapolate is where the draws of the data part "
     "ways. Keeping both inputs within the data's reach "
     + ("raises the mean score" if capped_both.mean() > as_grid.mean() else "does not raise the mean score")
-    + (", but the spread between fits does not shrink" if capped_both.std() > 0.75 * as_grid.std() else
-       ", and the spread between fits shrinks")
-    + f" (standard deviation {capped_both.std():.1f} against {as_grid.std():.1f}), and the fit that scored best as "
-      f"the grid plays it, the data as stored ({as_grid.loc[('stored', 0)]:.1f}), scores "
-      f"{capped_both.loc[('stored', 0)]:.1f} capped. "
+    + (", but" if ratio > 0.75 else ", and") + f" the spread between fits {spread} (standard deviation {capped_both.std():.1f} against "
+      f"{as_grid.std():.1f}). The fit that scored best as the grid plays it ({best_name}, "
+      f"{as_grid.max():.1f}) scores {capped_both.loc[best_as_grid]:.1f} with both caps. "
     + ("So extrapolation explains part of the low score, not why one draw of the data plays so differently from "
-       "another. A candidate reason, not measured here: $c(x_t)$ is the highest return-to-go near $x_t$, the edge "
-       "of the data, where few steps shape the trees." if capped_both.std() > 0.75 * as_grid.std() else
-       "So extrapolation explains much of both the low score and the spread.")))
+       "another. Because $c(x_t)$ is a maximum, the capped target sits at the top edge of what nearby data hold, "
+       "where few training steps inform the trees' splits; that may keep the fits apart (not measured here)."
+       if ratio > 0.75 else "So extrapolation explains much of both the low score and the spread.")))
 """),
 md(r"""
-The caps were looked at on validation episodes only. Then, once, the test grid's own three fits (the data as
-stored and bootstrap resamples 1 and 2, as in Section 6) were played under all three conditionings on the test
-block, 50 episodes each (`maze2d_rcdtp_support.py --block test`):
+The caps were designed on validation episodes; the test block was used only for this final check. The test
+grid's own three fits (the data as stored and bootstrap resamples 1 and 2, as in Section 6's table above) played
+all three ways on the test block:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -587,17 +593,18 @@ held_out = pd.read_csv(RESULTS / "maze2d_rcdtp_support_test.csv")
 display(held_out.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False).round(1))
 held_out_means = held_out.groupby("conditioning", sort=False)[["score", "score_d4rl"]].mean()
 d4rl_grid, d4rl_capped = held_out_means.loc[["as the grid", "return and clock capped"], "score_d4rl"]
+paper_umaze = paper.MAZE2D["rcdtp"][maze2d.MAZES.index("umaze")]
 display(Markdown(
-    "Mean over the three fits, test block: "
+    f"Mean over the three fits, {held_out['eval_episodes'].iloc[0]} test episodes each: "
     + "; ".join(f"{name} **{row['score']:.1f}** ({row['score_d4rl']:.1f} on D4RL's scale)"
                 for name, row in held_out_means.iterrows())
-    + f". On D4RL's scale both caps move RCDTP {d4rl_capped - d4rl_grid:+.1f} points, to "
-      f"{101.6 - d4rl_capped:.1f} below the paper's 101.6. The capped play is a variant of RCDTP, not the "
-      "paper's method: Section 6's table keeps the grid's RCDTP."))
+    + f". On D4RL's scale, capping both the return and the timestep moves RCDTP {d4rl_capped - d4rl_grid:+.1f} "
+      f"points, to {d4rl_capped:.1f}, still {paper_umaze - d4rl_capped:.1f} below the paper's {paper_umaze:.1f}. "
+      "The capped play is a variant of RCDTP, not the paper's method: Section 6's table keeps the grid's RCDTP."))
 """),
 md(r"""
 **The other mazes.** The same three plays of the test grid's three fits on medium and large, on the validation
-block (20 episodes) and then the test block (50), D4RL's scale, mean over the fits:
+block and then the test block, D4RL's scale, mean over the fits:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -605,7 +612,9 @@ def support_means(maze, block):
     path = RESULTS / f"maze2d_rcdtp_support{'_test' if block == 'test' else ''}_{maze}.csv"
     if not path.exists():
         return None
-    return pd.read_csv(path).groupby("conditioning", sort=False)["score_d4rl"].mean().rename((maze, block))
+    plays = pd.read_csv(path)
+    means = plays.groupby("conditioning", sort=False)["score_d4rl"].mean()
+    return pd.concat([means, pd.Series({"episodes per fit": plays["eval_episodes"].iloc[0]})]).rename((maze, block))
 
 
 other = [m for m in (support_means(maze, block) for maze in ("medium", "large") for block in ("validation", "test"))
@@ -618,12 +627,12 @@ if other:
     display(other_table)
     test_rows = other_table.xs("test", level="block")
     moved = test_rows["return and clock capped"] - test_rows["as the grid"]
-    display(Markdown("On the test block both caps move RCDTP "
+    display(Markdown("On the test block, capping both the return and the timestep moves RCDTP "
                      + ", ".join(f"{moved[m]:+.1f} points on {m} (to {test_rows.loc[m, 'return and clock capped']:.1f})"
                                  for m in moved.index)
                      + ". Three fits per maze, so read the direction, not the decimals."))
 else:
-    print("not run yet: dev/experiments/maze2d_rcdtp_support.py medium / large")
+    print("the plays on medium and large are not in results/ yet")
 """),
 md(r"""
 ## Takeaways
@@ -653,8 +662,9 @@ display(Markdown("\n".join([
     f"- RCDTP's umaze score depends on the data it is fitted on: {len(others)} fits on resampled or regenerated "
     f"episodes scored from {others['score'].min():.1f} to {others['score'].max():.1f} on the validation episodes, "
     f"the data as stored {stored['score']:.1f} (Section 6, \"One fit or three?\"). Quote the mean over fits.",
-    f"- Asked for a return and a timestep the data never reach where it is, RCDTP extrapolates, and there its fits "
-    f"disagree most; capping both at the data's reach raised its mean from {as_grid.mean():.1f} to "
+    f"- Asked for a return the data never reach where it is (and often a late timestep), RCDTP extrapolates, and "
+    f"its fits disagree most on the action for such returns; capping both at the data's reach raised its mean from "
+    f"{as_grid.mean():.1f} to "
     f"{capped_both.mean():.1f} over {len(paired)} validation fits, and from "
     f"{held_out_means.loc['as the grid', 'score']:.1f} to {held_out_means.loc['return and clock capped', 'score']:.1f} "
     "over the test grid's three (Section 6, \"Testing it\").",
