@@ -43,6 +43,9 @@ capped policy has a held-out number beside the grid's RCDTP.
 variants experiment's ``rcdtp, no clock``, there on the fixed-length cut) and plays it as the grid and capped at the
 data (``..._noclock.csv``): is dropping the clock as good as capping it?
 
+``--neighbours N`` (default 64) changes how many dataset steps define ``c(x)`` and ``tau(x)``: a check that the
+finding does not hang on that number (``..._kN.csv``).
+
 ``medium`` / ``large`` run the same on that maze (files ``..._medium.csv``, ``..._large.csv``); with ``--kinds stored
 bootstrap --resamples 2`` they play only the test grid's three fits, which the fit cache already holds.
 
@@ -150,6 +153,8 @@ def main(argv=None):
     parser.add_argument("--resamples", type=int, default=4, help="draws of each kind but the stored one")
     parser.add_argument("--block", choices=["validation", "test"], default="validation",
                         help="test: the test grid's three fits on the test block")
+    parser.add_argument("--neighbours", type=int, default=K_NEIGHBOURS,
+                        help="dataset steps that define c(x) and tau(x); not the default: files end in _kN")
     parser.add_argument("--no-clock", action="store_true",
                         help="fit RCDTP without its timestep (held at 0 in fit and play), as the variants experiment")
     args = parser.parse_args(argv)
@@ -168,7 +173,7 @@ def main(argv=None):
     probe_distance = np.linalg.norm(dataset.observations[probe, :2] - goal, axis=1)
     probe_rtg = returns_to_go(dataset.rewards, dataset.episode_starts)[probe]
     print(f"{dataset}; RCDTP {settings}, start target {rule}; {args.block} block: {episodes} episodes from env seed "
-          f"{seed}; c(x) over the {K_NEIGHBOURS} nearest steps of each draw", flush=True)
+          f"{seed}; c(x) over the {args.neighbours} nearest steps of each draw", flush=True)
 
     rows, probe_actions = [], {"start target": [], "own return-to-go": []}
     for kind, k, data in draws(dataset, args.maze, args.kinds, args.resamples):
@@ -177,7 +182,7 @@ def main(argv=None):
                   fit_or_load(Policy(**settings, verbose=False), data, fit_path(data, "rcdtp", 0, settings)))
         fit_seconds = time.perf_counter() - start
         target = start_target(data, rule)
-        reach = DataReach(data)
+        reach = DataReach(data, k=args.neighbours)
         for conditioning, cap, cap_clock in CONDITIONINGS[:2] if args.no_clock else CONDITIONINGS:
             player = CappedAtData(policy, reach, cap=cap, cap_clock=cap_clock)
             result = evaluate(player, dataset, episodes=episodes, seed=seed, target_return=target, progress=False)
@@ -194,14 +199,15 @@ def main(argv=None):
         probe_actions["own return-to-go"].append(policy.predict(probe_obs, probe_rtg, probe_t))
 
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, target=rule, first_env_seed=seed,
-                                      block=args.block, eval_episodes=episodes, neighbours=K_NEIGHBOURS)
+                                      block=args.block, eval_episodes=episodes, neighbours=args.neighbours)
     suffix = (("_test" if args.block == "test" else "") + ("" if args.maze == "umaze" else f"_{args.maze}")
-              + ("_noclock" if args.no_clock else ""))
+              + ("_noclock" if args.no_clock else "")
+              + ("" if args.neighbours == K_NEIGHBOURS else f"_k{args.neighbours}"))
     table.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support{suffix}.csv", index=False)
     print(table.drop(columns=["dataset_id", "first_env_seed", "block", "eval_episodes", "neighbours"])
           .to_string(index=False))
     print(table.groupby("conditioning")["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
-    if args.block == "test" or args.no_clock:
+    if args.block == "test" or args.no_clock or args.neighbours != K_NEIGHBOURS:
         return
 
     bands = pd.cut(probe_distance, [0, REWARD_RADIUS, 1.5, np.inf],
