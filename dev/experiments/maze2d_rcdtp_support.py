@@ -170,8 +170,11 @@ def main(argv=None):
     seed, episodes = BLOCKS[args.block][0], BLOCKS[args.block][1][0]
     goal = np.asarray(maze2d.cell_centre(args.maze, maze2d.GOAL_CELLS[args.maze]))
     probe = np.random.default_rng(0).choice(len(dataset.rewards), PROBE_STATES, replace=False)
-    probe_distance = np.linalg.norm(dataset.observations[probe, :2] - goal, axis=1)
+    probe_obs, probe_t = dataset.observations[probe], dataset.timesteps[probe]
+    probe_distance = np.linalg.norm(probe_obs[:, :2] - goal, axis=1)
     probe_rtg = returns_to_go(dataset.rewards, dataset.episode_starts)[probe]
+    # the agreement probe belongs to the default validation run only; the other runs write scores alone
+    probes = args.block == "validation" and not args.no_clock and args.neighbours == K_NEIGHBOURS
     print(f"{dataset}; RCDTP {settings}, start target {rule}; {args.block} block: {episodes} episodes from env seed "
           f"{seed}; c(x) over the {args.neighbours} nearest steps of each draw", flush=True)
 
@@ -193,10 +196,9 @@ def main(argv=None):
                          "steps_beyond_clock": round(player.late / player.steps, 3),
                          "start_target": round(target, 1), "fit_or_load_seconds": round(fit_seconds, 1)})
             print(rows[-1], flush=True)
-        probe_obs = dataset.observations[probe]
-        probe_t = dataset.timesteps[probe]
-        probe_actions["start target"].append(policy.predict(probe_obs, np.full(PROBE_STATES, target), probe_t))
-        probe_actions["own return-to-go"].append(policy.predict(probe_obs, probe_rtg, probe_t))
+        if probes:
+            probe_actions["start target"].append(policy.predict(probe_obs, np.full(PROBE_STATES, target), probe_t))
+            probe_actions["own return-to-go"].append(policy.predict(probe_obs, probe_rtg, probe_t))
 
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, target=rule, first_env_seed=seed,
                                       block=args.block, eval_episodes=episodes, neighbours=args.neighbours)
@@ -207,7 +209,7 @@ def main(argv=None):
     print(table.drop(columns=["dataset_id", "first_env_seed", "block", "eval_episodes", "neighbours"])
           .to_string(index=False))
     print(table.groupby("conditioning")["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
-    if args.block == "test" or args.no_clock or args.neighbours != K_NEIGHBOURS:
+    if not probes:
         return
 
     bands = pd.cut(probe_distance, [0, REWARD_RADIUS, 1.5, np.inf],
