@@ -1,4 +1,4 @@
-"""The notebooks speak to learners: no words of our process, and (for the lessons rewritten so far) one shape.
+"""The notebooks speak to learners: no words of our process, and every lesson in one shape.
 
 These tests read the stored notebooks; they do not run them (nbval does).
 """
@@ -20,8 +20,8 @@ PROCESS_WORDS = re.compile(
 # Dates of work in prose (a table's "measured at" column is data, not prose).
 WORK_DATE = re.compile(r"\b20\d\d-\d\d-\d\d\b")
 
-# Lessons in the lesson shape (objectives, prerequisites, run time, next, exercises with checks, questions).
-LESSONS = ("00_start_here", "01_cartpole_pendulum", "03_adroit", "04_franka_kitchen", "06_racecar", "07_drone", "10_speed", "11_explainability",
+# Every lesson, in the lesson shape (objectives, prerequisites, run time, next, exercises with checks, questions).
+LESSONS = ("00_start_here", "01_cartpole_pendulum", "02_mujoco_locomotion", "03_adroit", "04_franka_kitchen", "06_racecar", "07_drone", "10_speed", "11_explainability",
            "08_delayed_rewards", "09_return_power_p", "12_return_conditioning", "13_iql_guided", "14_when_trees_work",
            "05_maze2d")
 
