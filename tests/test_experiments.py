@@ -179,6 +179,18 @@ def test_the_fit_summary_gives_each_scale_its_own_spread():
     assert row["score_d4rl"] == 3.0 and np.isclose(row["score_d4rl_std_over_fits"], np.std([1, 2, 6], ddof=1), atol=0.01)
 
 
+def test_unfinished_names_the_cells_a_partial_grid_lacks():
+    with experiments.grid.committed_results():   # its cells follow the committed validation rows
+        rows = pd.DataFrame(experiments.grids.GRIDS["adroit-test"][0]((0, 1, 2)))
+    assert experiments.tables.unfinished("adroit-test", rows) == {}
+    assert experiments.tables.unfinished_note("adroit-test", rows) == ""
+    first = rows.iloc[0]
+    partial = rows.drop(index=0)
+    assert experiments.tables.unfinished("adroit-test", partial) == {(first["dataset_id"], first["algorithm"]): (2, 3)}
+    note = experiments.tables.unfinished_note("adroit-test", partial.assign(block="validation"))
+    assert "(0 of 3)" in note and note.startswith("`adroit-test` is still running")   # validation rows do not count
+
+
 def _cell(score, sd, fits=3):
     return pd.Series({"score": score, "score_std_over_fits": sd, "fits": fits})
 

@@ -95,3 +95,40 @@ def test_lesson_shape(stem):
             assert later and ("check" in later[0] or "assert" in later[0]), f"{stem}: stub in cell {i} has no checked solution"
             assert not any(o.get("output_type") == "error" for o in cells[i + 1 + sources[i + 1:].index(later[0])].get("outputs", [])), \
                 f"{stem}: the solution after cell {i} failed in the stored run"
+
+
+def _stated_minutes(head):
+    """The full-mode run time a lesson's first cell states: "under a minute" (1), "about half a minute", "about a
+    minute", "about 2½ minutes"; None if it states none of these."""
+    text = " ".join(head.split("**Run time:**", 1)[-1].split())
+    if text.startswith("under a minute"):
+        return 1.0
+    match = re.match(r"about (half a|a|\d+(?:\.\d+)?)(½?) minutes?", text)
+    if not match:
+        return None
+    whole = {"half a": 0.5, "a": 1.0}.get(match.group(1))
+    return (whole if whole is not None else float(match.group(1))) + (0.5 if match.group(2) else 0.0)
+
+
+def test_stated_minutes_are_read():
+    assert _stated_minutes("**Run time:** about 2½ minutes in full mode") == 2.5
+    assert _stated_minutes("**Run time:** about half a\nminute in full mode") == 0.5
+    assert _stated_minutes("**Run time:** about a minute") == 1.0
+    assert _stated_minutes("**Run time:** under a minute, full or quick") == 1.0
+    assert _stated_minutes("**Run time:** quick") is None
+
+
+@pytest.mark.parametrize("stem", LESSONS)
+def test_stated_run_time_agrees_with_the_stored_run(stem):
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from notebook_times import notebook_time
+
+    path = next(path for path in NOTEBOOKS if path.stem == stem)
+    stated = _stated_minutes("".join(_cells(path)[0]["source"]))
+    assert stated is not None, f"{stem}: the first cell's run time reads neither 'under a minute' nor 'about N minutes'"
+    minutes = notebook_time(path)[0]
+    assert minutes is not None, f"{stem}: the stored run has no cell timestamps"
+    low = 0.0 if "under a minute" in "".join(_cells(path)[0]["source"]) else stated / 1.6 - 0.3
+    assert low <= minutes <= 1.6 * stated + 0.3, f"{stem}: the first cell says about {stated} min, the stored run took {minutes:.1f}"

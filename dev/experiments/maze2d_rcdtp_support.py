@@ -46,6 +46,9 @@ data (``..._noclock.csv``): is dropping the clock as good as capping it?
 ``--neighbours N`` (default 64) changes how many dataset steps define ``c(x)`` and ``tau(x)``: a check that the
 finding does not hang on that number (``..._kN.csv``).
 
+``--quantile Q`` (default 1, the highest) takes the Q-quantile of the neighbours' return-to-go and timestep as
+``c(x)`` and ``tau(x)``: a cap below the edge of the data, where few steps shape the trees (files end in ``_qQ``).
+
 ``medium`` / ``large`` run the same on that maze (files ``..._medium.csv``, ``..._large.csv``); with ``--kinds stored
 bootstrap --resamples 2`` they play only the test grid's three fits, which the fit cache already holds.
 
@@ -90,10 +93,10 @@ resamples = _sibling("maze2d_rcdtp_resamples")   # the same draws as that experi
 
 class DataReach:
     """What the data reach near position ``x`` (metres): ``c(x)``, the highest return-to-go, and ``tau(x)``, the
-    highest timestep, among the ``k`` nearest dataset steps."""
+    highest timestep, among the ``k`` nearest dataset steps; with ``quantile`` below 1, that quantile of them."""
 
-    def __init__(self, dataset, k=K_NEIGHBOURS):
-        self.k = k
+    def __init__(self, dataset, k=K_NEIGHBOURS, quantile=1.0):
+        self.k, self.quantile = k, quantile
         self.positions = cKDTree(dataset.observations[:, :2])
         self.returns_to_go = returns_to_go(dataset.rewards, dataset.episode_starts)
         self.timesteps = dataset.timesteps
@@ -101,7 +104,10 @@ class DataReach:
     def __call__(self, observations):
         """``(c, tau)``, each of shape (n,), for observations of shape (n, 4)."""
         _, nearest = self.positions.query(np.asarray(observations)[:, :2], k=self.k)
-        return self.returns_to_go[nearest].max(axis=1), self.timesteps[nearest].max(axis=1)
+        if self.quantile == 1.0:
+            return self.returns_to_go[nearest].max(axis=1), self.timesteps[nearest].max(axis=1)
+        return (np.quantile(self.returns_to_go[nearest], self.quantile, axis=1),
+                np.quantile(self.timesteps[nearest], self.quantile, axis=1))
 
 
 class CappedAtData:
@@ -155,6 +161,9 @@ def main(argv=None):
                         help="test: the test grid's three fits on the test block")
     parser.add_argument("--neighbours", type=int, default=K_NEIGHBOURS,
                         help="dataset steps that define c(x) and tau(x); not the default: files end in _kN")
+    parser.add_argument("--quantile", type=float, default=1.0,
+                        help="c(x) and tau(x) as this quantile of the neighbours' values (1: the highest); "
+                             "not 1: files end in _qQ")
     parser.add_argument("--no-clock", action="store_true",
                         help="fit RCDTP without its timestep (held at 0 in fit and play), as the variants experiment")
     args = parser.parse_args(argv)
@@ -174,9 +183,11 @@ def main(argv=None):
     probe_distance = np.linalg.norm(probe_obs[:, :2] - goal, axis=1)
     probe_rtg = returns_to_go(dataset.rewards, dataset.episode_starts)[probe]
     # the agreement probe belongs to the default validation run only; the other runs write scores alone
-    probes = args.block == "validation" and not args.no_clock and args.neighbours == K_NEIGHBOURS
+    probes = (args.block == "validation" and not args.no_clock and args.neighbours == K_NEIGHBOURS
+              and args.quantile == 1.0)
     print(f"{dataset}; RCDTP {settings}, start target {rule}; {args.block} block: {episodes} episodes from env seed "
-          f"{seed}; c(x) over the {args.neighbours} nearest steps of each draw", flush=True)
+          f"{seed}; c(x) the {'highest' if args.quantile == 1 else f'{args.quantile:g}-quantile'} over the "
+          f"{args.neighbours} nearest steps of each draw", flush=True)
 
     rows, probe_actions = [], {"start target": [], "own return-to-go": []}
     for kind, k, data in draws(dataset, args.maze, args.kinds, args.resamples):
@@ -185,7 +196,7 @@ def main(argv=None):
                   fit_or_load(Policy(**settings, verbose=False), data, fit_path(data, "rcdtp", 0, settings)))
         fit_seconds = time.perf_counter() - start
         target = start_target(data, rule)
-        reach = DataReach(data, k=args.neighbours)
+        reach = DataReach(data, k=args.neighbours, quantile=args.quantile)
         for conditioning, cap, cap_clock in CONDITIONINGS[:2] if args.no_clock else CONDITIONINGS:
             player = CappedAtData(policy, reach, cap=cap, cap_clock=cap_clock)
             result = evaluate(player, dataset, episodes=episodes, seed=seed, target_return=target, progress=False)
@@ -201,12 +212,14 @@ def main(argv=None):
             probe_actions["own return-to-go"].append(policy.predict(probe_obs, probe_rtg, probe_t))
 
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, target=rule, first_env_seed=seed,
-                                      block=args.block, eval_episodes=episodes, neighbours=args.neighbours)
+                                      block=args.block, eval_episodes=episodes, neighbours=args.neighbours,
+                                      quantile=args.quantile)
     suffix = (("_test" if args.block == "test" else "") + ("" if args.maze == "umaze" else f"_{args.maze}")
               + ("_noclock" if args.no_clock else "")
-              + ("" if args.neighbours == K_NEIGHBOURS else f"_k{args.neighbours}"))
+              + ("" if args.neighbours == K_NEIGHBOURS else f"_k{args.neighbours}")
+              + ("" if args.quantile == 1.0 else f"_q{args.quantile:g}"))
     table.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support{suffix}.csv", index=False)
-    print(table.drop(columns=["dataset_id", "first_env_seed", "block", "eval_episodes", "neighbours"])
+    print(table.drop(columns=["dataset_id", "first_env_seed", "block", "eval_episodes", "neighbours", "quantile"])
           .to_string(index=False))
     print(table.groupby("conditioning")["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
     if not probes:

@@ -154,7 +154,7 @@ long the run took); the README's table lists every lesson's stored run.
 | 00 | Start here (this one) | — | offline RL, weighting and conditioning |
 | 01 | [CartPole and Pendulum](01_cartpole_pendulum.ipynb) | 00 | returns and weights by hand; RWDTP and RCDTP as plain XGBoost fits |
 | 02 | [MuJoCo locomotion](02_mujoco_locomotion.ipynb) | 01 | D4RL-style datasets, the paper's Table 1 |
-| 03 | [Adroit](03_adroit.ipynb) | 02 | scripted hand demonstrators, expert data |
+| 03 | [Adroit](03_adroit.ipynb) | 01 (02 helps) | scripted hand demonstrators, expert data |
 | 04 | [Franka Kitchen](04_franka_kitchen.ipynb) | 02 | multi-task data: complete, partial, mixed |
 | 05 | [Maze2d](05_maze2d.ipynb) | 02 | sparse rewards; trees against %BC and a Decision Transformer |
 | 06 | [Racecar](06_racecar.ipynb) | 01 | zero-shot transfer to unseen tracks |

@@ -5,8 +5,9 @@ cells = [
 md(r"""
 # 02 · MuJoCo locomotion: the paper's Table 1 on data made here
 
-**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about 3 minutes in full mode
-on a 2-core CPU, with making its one dataset on first use (quick mode about 1); the last cell prints this run's.
+**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about half a minute in full
+mode on a 2-core CPU with its dataset on disk, about 3 minutes with making it on first use (quick mode about 1);
+the last cell prints this run's.
 **Next:** [03 · Adroit](03_adroit.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
 
@@ -44,7 +45,7 @@ from dtp_course import RWDTP, evaluate, load_dataset, plots
 from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import paper, protocol
 from dtp_course.experiments.grid import BLOCKS
-from dtp_course.experiments.tables import beyond_noise, summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished, unfinished_note
 from dtp_course.policies import rwdtp_weights
 
 ROBOTS, KINDS = protocol.ROBOTS, protocol.KINDS
@@ -196,8 +197,9 @@ md(r"""
 ## Section 5 · Table 1: three fits, 50 test episodes each, two scales
 
 `dtp-course reproduce table1-test --seeds 0 1 2` (for this grid `--seeds` lists the fits) fitted each chosen
-setting on three data (fit 0: the dataset as stored; fits 1 and 2: bootstrap resamples of its episodes) and played each fit on 50 episodes of the **test**
-block. DTP-BC ran beside RWDTP at RWDTP's chosen $\gamma$. `score` and `score_d4rl` are means over the fits;
+setting on three data (fit 0: the dataset as stored; fits 1 and 2: bootstrap resamples of its episodes) and played
+each fit on 50 episodes of the **test** block; while it runs, a line under the table names the cells with fewer
+fits so far. DTP-BC ran beside RWDTP at RWDTP's chosen $\gamma$. `score` and `score_d4rl` are means over the fits;
 `sd` is the standard deviation over the fits (data and evaluation together) on our scale, `sd (D4RL)` the same
 on D4RL's; `se` is the mean standard error over a fit's 50 episodes (our scale).
 """),
@@ -215,6 +217,8 @@ shown = table.rename(columns={"score_std_over_fits": "sd", "score_sem": "se",
 for scale, values in (("our scale", ["score", "sd", "se"]), ("D4RL's scale", ["score_d4rl", "sd (D4RL)", "paper (D4RL)"])):
     print(f"Table 1 on {scale}:")
     display(shown.pivot_table(index=["robot", "kind"], columns="algorithm", values=values, sort=False).round(1))
+if unfinished_note("table1-test", test):
+    display(Markdown(unfinished_note("table1-test", test)))
 """),
 code(r"""
 fig, ax = plt.subplots(figsize=(13, 4))
@@ -232,7 +236,8 @@ data_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).re
 ax.hlines(data_rows["data (D4RL)"], x - 0.4, x + 0.4, color="tab:red", zorder=3, label="the data's mean")
 ax.set_xticks(x, [f"{r}\n{k}" for r, k in order], fontsize=7)
 ax.set(ylabel="normalized score, D4RL's scale",
-       title="Table 1: our data (bars: mean of 3 fits; error bars: sd over fits) vs the paper on D4RL's data")
+       title="Table 1: our data (bars: mean over the fits run, 3 per cell when complete; error bars: sd over "
+             "fits) vs the paper on D4RL's data")
 ax.legend(ncol=3, fontsize=7);
 """),
 md(r"""
@@ -259,11 +264,12 @@ def verdict(robot, kind, a, b):
 
 
 needed = [(r, k, a) for r in ROBOTS for k in KINDS for a in ("rwdtp", "rcdtp", "dtp-bc")]
-missing = [c for c in needed if c not in cell.index]
+running = unfinished("table1-test", test)   # cells with fewer fits than planned, absent ones included
+missing = [c for c in needed if c not in cell.index or (f"dtp/{c[0]}/{c[1]}-v1", c[2]) in running]
 
 
 def ready(robot, kind, *algorithms):
-    return all((robot, kind, a) in cell.index for a in algorithms)
+    return all((robot, kind, a) in cell.index and (robot, kind, a) not in missing for a in algorithms)
 
 
 lines = []
@@ -288,7 +294,7 @@ lines.append(f"- **Expert-level play from expert and medium-expert data** (RWDTP
              f"{len(near)} of the {len(experts)} such cells run ({', '.join(near) or 'none'}).")
 display(Markdown(f"Mean of {int(table['fits'].min())} or more fits per cell; D4RL's scale unless a line says "
                  "otherwise:\n\n" + "\n".join(lines)
-                 + ("\n\nNot judged yet, because the test grid has not run these cells: "
+                 + ("\n\nNot judged yet, because the test grid has not finished their fits: "
                     + ", ".join(f"{r} {k} {a}" for r, k, a in missing) + "." if missing else "")))
 """),
 md(r"""
@@ -316,25 +322,35 @@ md(r"""
 
 ### Exercise 1 · A score on D4RL's scale, by hand
 
-Our hopper expert's 20-episode mean return is in `demonstrators`. Put it on D4RL's scale with D4RL's hopper
-references (`paper.D4RL_REFERENCES["hopper"]` = (random, expert)).
+Write `d4rl_scale(robot, episode_return)`: the return on D4RL's scale, from D4RL's references for that robot
+(`paper.D4RL_REFERENCES[robot]` = (random, expert)). The check tries it on each robot's expert return in
+`demonstrators` and on returns it draws itself.
 """),
 code(r"""
-def check_d4rl(score):
-    assert score is not None, "set your_score first"
-    expected = paper.d4rl_score("dtp/hopper/expert-v1", [demonstrators.loc["hopper", "expert return"]])[0]
-    assert np.isclose(score, expected, atol=0.1), "100 (R - R_random) / (R_expert - R_random), D4RL's references"
-    print(f"correct: {score:.1f} on D4RL's scale")
+def check_d4rl(d4rl_scale):
+    assert d4rl_scale is not None, "write d4rl_scale(robot, episode_return) first"
+    draws = np.random.default_rng(7).uniform(-500, 12_000, size=5)
+    for robot in ROBOTS:
+        for episode_return in (demonstrators.loc[robot, "expert return"], *draws):
+            expected = paper.d4rl_score(f"dtp/{robot}/expert-v1", [episode_return])[0]
+            assert np.isclose(d4rl_scale(robot, episode_return), expected, atol=0.05), \
+                f"{robot}, return {episode_return:.0f}: 100 (R - R_random) / (R_expert - R_random), D4RL's references"
+    print("correct: " + ", ".join(f"{robot} expert {d4rl_scale(robot, demonstrators.loc[robot, 'expert return']):.1f}"
+                                  for robot in ROBOTS) + " on D4RL's scale")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-your_score = None  # your code
-check_d4rl(your_score)
+d4rl_scale = None  # your function
+check_d4rl(d4rl_scale)
 """),
 code(r"""
 # Worked solution
-low, high = paper.D4RL_REFERENCES["hopper"]
-check_d4rl(100 * (demonstrators.loc["hopper", "expert return"] - low) / (high - low))
+def d4rl_scale(robot, episode_return):
+    low, high = paper.D4RL_REFERENCES[robot]
+    return 100 * (episode_return - low) / (high - low)
+
+
+check_d4rl(d4rl_scale)
 """, hidden=True),
 md(r"""
 ### Exercise 2 · How much data do the weights keep?

@@ -6,7 +6,7 @@ md(r"""
 # 03 · Adroit hand: scripted demonstrators, and trees that imitate them
 
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb) ([02](02_mujoco_locomotion.ipynb) helps).
-**Run time:** about 2 minutes in full mode on a 2-core CPU with the datasets on disk (one RWDTP fit on the door
+**Run time:** about 1½ minutes in full mode on a 2-core CPU with the datasets on disk (one RWDTP fit on the door
 data, 10 live test episodes and a few rendered frames; the tables of Section 4 are read from
 `results/adroit_validation.csv` and `results/adroit_test.csv`); making the four datasets on first use adds
 about 10 minutes; quick mode about a minute. The last cell prints this run's. **Next:**
@@ -264,7 +264,7 @@ assert len(table) == 3 * len(TASKS) and (table["fits"] == 3).all(), "run `dtp-co
 table["setting"] = [chosen.get((t, a), "p = 0.0") for t, a in zip(table["task"], table["algorithm"])]
 table["paper (D4RL scale)"] = [paper.tree_score(paper.ADROIT.get(t), a) for t, a in zip(table["task"], table["algorithm"])]
 table = table.drop(columns="dataset_id").set_index(["task", "algorithm"])
-table
+table.round(2)
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT

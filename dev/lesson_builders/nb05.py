@@ -17,8 +17,8 @@ the last cell prints this run's. **Next:** [06 · Racecar](06_racecar.ipynb). Te
 - how a continuing stream becomes episodes (D4RL ends one each time the planner reaches its target), and why
   that cut decides returns, returns-to-go and what RCDTP can be asked for;
 - why a discount turns a sparse reward into weights that point at the goal (RWDTP);
-- why a return-conditioned tree cannot be asked for more than its data showed: every target above its highest
-  split on the return-to-go acts the same (RCDTP);
+- why a return-conditioned tree saturates in its return-to-go: at one state and time every target above its
+  highest split acts the same, and a larger start target only stays there for more rewards (RCDTP);
 - whether the trees beat behaviour cloning (trees with $p = 0$, and neural BC on the top 10 % and on all
   episodes) and a Decision Transformer, under the held-out protocol.
 """),
@@ -49,7 +49,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import maze2d
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, start_target
-from dtp_course.experiments.tables import beyond_noise, summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished_note
 from dtp_course.returns import discounted_returns, return_weights, returns_to_go
 
 RESULTS = REPO_ROOT / "results"
@@ -177,18 +177,21 @@ print(f"{np.mean(heavy):.1%} of {len(w):,} samples weigh more than 0.01; episode
       "at p = 8")
 """),
 md(r"""
-## Section 4 · RCDTP: a tree cannot be asked for more than its data showed
+## Section 4 · RCDTP: the return-to-go saturates, the countdown does not
 
 RCDTP fits $\pi(s_t, \hat R_t, t) \approx a_t$ with the undiscounted return-to-go $\hat R_t$ of the episode.
 At run time the target starts at $\hat R_0$ and falls by each reward. A tree splits each feature at thresholds
-it saw in the data, so for **every** $\hat R$ above the highest threshold on the return-to-go it takes the same
-branch: asking for 2× or 5× the best episode gives exactly the same actions, until the target has fallen below
-that threshold. The same holds for the clock: $t$ counts the steps since the planner took its target, at most
+it saw in the data, so for **every** $\hat R$ above the highest threshold $h$ on the return-to-go it takes the
+same branch: at one state and timestep, asking for 2× or 5× the best episode gives exactly the same action
+(Exercise 2 checks it). The ask still matters through the countdown. A start target $\hat R_0$ stays above $h$
+for the first $\hat R_0 - h$ rewards, so a larger one keeps the policy acting as asked for the most for longer,
+before it falls to targets the data hold. The same holds for the clock: $t$ counts the steps since the planner took its target, at most
 the longest episode (Section 2), while an evaluation episode runs to 300; past that, $t$ too lies above every
 split.
 
 **Think first:** even the best umaze episode spends only a few dozen steps at the goal (the print below gives
-how many), far fewer than a 300-step evaluation episode could. What will RCDTP do once its target is used up?
+how many), far fewer than a 300-step evaluation episode could. Should a start target of 5× the best episode earn
+more than one of 2×, if both act the same at the start? What will RCDTP do once its target is used up?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -215,21 +218,35 @@ targets = pd.DataFrame(rows)
 ax = plots.target_vs_achieved(targets.assign(policy="RCDTP"), title="umaze, validation episodes: asked vs achieved")
 ax.axvline(highest_split, color="tab:red", linestyle=":", label="highest split on the return-to-go")
 ax.legend(fontsize=7)
-by_rule = targets.groupby("rule", sort=False)[["target", "achieved"]].mean().round(1)
-by_rule
+by_rule = targets.groupby("rule", sort=False).agg(target=("target", "mean"), achieved=("achieved", "mean"),
+                                                  se=("achieved", "sem")).round(1)
+by_rule   # achieved: mean return over the validation episodes; se: its standard error over those episodes
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 above_split = by_rule[by_rule["target"] > highest_split]
-spread = above_split["achieved"].max() - above_split["achieved"].min() if len(above_split) > 1 else float("nan")
+low_ask, high_ask = above_split.iloc[0], above_split.iloc[-1]
+gap = high_ask["achieved"] - low_ask["achieved"]
+gap_noise = 2 * np.hypot(high_ask["se"], low_ask["se"])
+larger_earned = len(above_split) > 1 and gap > gap_noise
+beat_data = by_rule["achieved"].max() > returns.max()
 display(Markdown(
     f"{len(above_split)} of the {len(by_rule)} targets lie above the highest split ({highest_split:.1f}): asked "
-    f"from {above_split['target'].min():.0f} to {above_split['target'].max():.0f}, they achieved mean returns "
-    f"{spread:.1f} steps apart ({EPISODES} episodes each). Until the countdown brings a target below the split, "
-    "the trees take the same branches for all of them. The best episode of the data earns "
-    f"{returns.max():.0f} steps at the goal, where a {maze2d.EPISODE_STEPS['umaze']}-step evaluation episode could "
-    "earn nearly all of its steps: asked for more than any episode earned, RCDTP can only repeat what the "
-    "highest-return episodes did, and Section 2 printed where those start."))
+    + ", ".join(f"{row['target']:.0f}" for _, row in above_split.iterrows()) + ", they achieved "
+    + ", ".join(f"{row['achieved']:.1f} ± {row['se']:.1f}" for _, row in above_split.iterrows())
+    + f" ({EPISODES} episodes each, ± one standard error). From {low_ask['target']:.0f} to "
+    f"{high_ask['target']:.0f} the achieved return moved by {gap:+.1f}, "
+    + ("beyond" if abs(gap) > gap_noise else "within") + " two standard errors of the difference. "
+    + ("The trees take the same branches at the start for all of them; the larger target earned more because it "
+       "stays above the split for more rewards. " if larger_earned else
+       "At the start the trees take the same branches for all of them, and here the countdown did not separate "
+       "them beyond the noise. ")
+    + f"The best episode of the data earns {returns.max():.0f} steps at the goal, where a "
+    f"{maze2d.EPISODE_STEPS['umaze']}-step evaluation episode could earn nearly all of its steps"
+    + (f"; the best target here achieved {by_rule['achieved'].max():.1f}, more than any episode of the data: an "
+       "evaluation episode does not end when the ball arrives, as the data's episodes do, so staying longer earns "
+       "more. Section 2 printed where the data's best episodes start." if beat_data else
+       "; no target here achieved more than that. Section 2 printed where the data's best episodes start.")))
 """),
 md(r"""
 ### What else separates RCDTP from RWDTP? Four suspects, measured
@@ -329,7 +346,9 @@ md(r"""
 `dtp-course reproduce maze2d-validation` tried RWDTP with $\gamma \in \{0.99, 0.9975\}$ and $p \in \{1, 4, 8\}$,
 and RCDTP started at the best episode's return and at 2×, 3× and 5× it (`q100`, `q100+100`, `q100+200`,
 `q100+400`: the best plus 100 %, 200 % and 400 % of the returns' range; the worst episode earns 0, so the range is
-the best return), 20 validation episodes each, on the `-v2` sets.
+the best return), 20 validation episodes each, on the `-v2` sets. The arrivals rows of Section 4's table of cuts
+come from the same data and the same validation episodes: where a candidate appears in both, its score is the
+same number; `q100+800` appears only there, because the grid does not offer it.
 """),
 code(r"""
 validation = pd.read_csv(RESULTS / "maze2d_validation.csv")
@@ -362,6 +381,8 @@ table = summarize_fits(test, by=("dataset_id", "method"))
 table["maze"] = table["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
 table["paper (D4RL scale)"] = [paper.MAZE2D.get(m, (np.nan,) * 3)[list(maze2d.MAZES).index(z)]
                   for m, z in zip(table["method"], table["maze"])]
+if unfinished_note("maze2d-test", test):
+    display(Markdown(unfinished_note("maze2d-test", test)))
 # mean over fits, sd over fits, mean standard error over a fit's 50 episodes; on our scale and on D4RL's
 table.set_index(["maze", "method"])[["score", "score_std_over_fits", "score_sem", "score_d4rl",
                                       "score_d4rl_std_over_fits", "paper (D4RL scale)", "fits"]].round(1)
@@ -579,8 +600,60 @@ display(Markdown(
       f"{as_grid.max():.1f}) scores {capped_both.loc[best_as_grid]:.1f} with both caps. "
     + ("So extrapolation explains part of the low score, not why one draw of the data plays so differently from "
        "another. Because $c(x_t)$ is a maximum, the capped target sits at the top edge of what nearby data hold, "
-       "where few training steps inform the trees' splits; that may keep the fits apart (not measured here)."
+       "where few training steps inform the trees' splits; that may keep the fits apart (the next table tries "
+       "lower caps)."
        if ratio > 0.75 else "So extrapolation explains much of both the low score and the spread.")))
+"""),
+md(r"""
+**How high a cap?** $c(x_t)$ and $\tau(x_t)$ above are the *highest* return-to-go and timestep among the 64
+nearest dataset steps. The same script (`--neighbours N`, `--quantile Q`) replayed the nine fits of the data as
+stored, bootstrapped and subsampled with 16 or 256 neighbours, and with the 0.9- or 0.5-quantile of the 64
+neighbours' values in place of the highest: a cap below the edge of the data, where more training steps inform
+the trees. Validation episodes, mean over the nine fits, our scale:
+
+**Think first:** a lower cap keeps the trees further inside their data. Should it score better or worse?
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def cap_rule(run):
+    q = run["quantile"].iloc[0] if "quantile" in run else 1.0
+    return int(run["neighbours"].iloc[0]), "highest" if q == 1 else f"{q:g}-quantile"
+
+
+runs = [support[support["data"] != "stream"]] + [pd.read_csv(path) for path in
+                                                  sorted(RESULTS.glob("maze2d_rcdtp_support_[kq]*.csv"))]
+by_rule, both_by_fit = [], {}
+for run in runs:
+    scores = run.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False)
+    both_by_fit[cap_rule(run)] = scores["return and clock capped"]
+    by_rule.append({"neighbours": cap_rule(run)[0], "cap": cap_rule(run)[1], "fits": len(scores),
+                    **scores.mean().to_dict(), "sd over fits, both capped": scores["return and clock capped"].std()})
+rules = pd.DataFrame(by_rule).set_index(["neighbours", "cap"]).sort_index()
+display(rules.round(1))
+
+default, best = (64, "highest"), rules["return and clock capped"].idxmax()
+gap = both_by_fit[best] - both_by_fit[default]
+gap_se = gap.std(ddof=1) / np.sqrt(len(gap)) if len(gap) > 1 else float("nan")
+lower = [rule for rule in rules.index if rule[1] != "highest"]
+display(Markdown(
+    f"The best rule on validation, both capped: **{best[1]} of {best[0]} neighbours** "
+    f"({rules.loc[best, 'return and clock capped']:.1f})"
+    + ("." if best == default else
+       f", {gap.mean():+.1f} ± {gap_se:.1f} over the 64-neighbour maximum paired by fit, "
+       + ("beyond" if abs(gap.mean()) > 2 * gap_se else "within") + " two standard errors.")
+    + " Capping below the edge: "
+    + ", ".join(f"the {cap} of {k} neighbours scores {rules.loc[(k, cap), 'return and clock capped']:.1f} "
+                f"(sd over fits {rules.loc[(k, cap), 'sd over fits, both capped']:.1f})" for k, cap in lower)
+    + f", against {rules.loc[default, 'return and clock capped']:.1f} (sd "
+      f"{rules.loc[default, 'sd over fits, both capped']:.1f}) at the highest"
+    + ("; the spread between fits narrows as the cap goes down, and the mean falls with it. "
+       if all(rules.loc[r, "sd over fits, both capped"] < rules.loc[default, "sd over fits, both capped"] for r in lower)
+       else ". ")
+    + ("A lower cap asks for less than the nearby data reached, and loses score: the gain comes from asking for "
+       "the best the data hold near the ball, not from staying deep inside them."
+       if all(rules.loc[r, "return and clock capped"] < rules.loc[default, "return and clock capped"] for r in lower)
+       else "A lower cap does not lose score everywhere; read the table.")
+    + " The test block below plays the 64-neighbour maximum, fixed before these alternatives were run."))
 """),
 md(r"""
 The caps were designed on validation episodes; the test block was used only for this final check. The test
@@ -653,9 +726,12 @@ display(Markdown("\n".join([
     "of the rest keeps any weight (Section 5).",
     f"- Return weighting beat cloning the data with trees (DTP-BC) beyond the noise on {count('rwdtp', 'dtp-bc')}, "
     f"and %BC on the top 10 % on {count('rwdtp', 'bc-10')} (Section 6).",
-    "- A return-conditioned tree cannot extrapolate in its return-to-go: targets above the highest split all act the "
-    "same (Section 4).",
-    "- How a stream is cut into episodes decides what a return-to-go means. RCDTP's best validation score is "
+    "- A return-conditioned tree saturates in its return-to-go: at one state and time, targets above the highest "
+    "split act the same (Section 4, Exercise 2). "
+    + ("A larger start target still earned more, beyond the noise, because it stays above the split for more "
+       "rewards." if larger_earned else "The larger start targets did not earn more beyond the noise."),
+    "- How a stream is cut into episodes decides what a return-to-go means. RCDTP's best validation score among Section 4's "
+    "candidates (`q100+800` included) is "
     + ", ".join(f"{by_cut[(m, fixed_cut, 'rcdtp')]:.1f} cut at fixed length and "
                 f"{by_cut[(m, arrival_cut, 'rcdtp')]:.1f} cut at the planner's arrivals on {m}" for m in cut_mazes)
     + " (Section 4 says which differences are beyond the noise).",
@@ -759,7 +835,8 @@ md(r"""
 1. Does plain behaviour cloning (`bc-100` in Section 6) reach the goal? Why might it not, when the planner reaches
    every target?
 2. How does filtered BC (top 10 %) compare across the three mazes in Section 6's table, and why?
-3. Why can a return-conditioned tree not be asked for more than its data showed? What would a network do there?
+3. Why does a return-conditioned tree act the same for every target above its highest split, and why can a
+   larger start target still earn more (Section 4)? What would a network do there?
 4. How would you change the data so that RCDTP's best episodes stay at the goal?
 
 **Next:** [06 · Racecar](06_racecar.ipynb).

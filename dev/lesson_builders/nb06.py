@@ -246,7 +246,7 @@ md(r"""
 ## Section 7 · The full comparison: three fits, 50 test episodes per track, and a Decision Transformer
 
 `dtp-course reproduce racecar-validation` chose RWDTP's $p$ and RCDTP's start-target rule on 20 validation
-episodes of the training track, as Section 5 did; `dtp-course reproduce racecar-test --seeds 0 1 2` then fitted
+episodes of the training track (Section 5 chose on fewer, live); `dtp-course reproduce racecar-test --seeds 0 1 2` then fitted
 each policy on three data (fit 0: the dataset as stored; fits 1 and 2: bootstrap resamples of its episodes) and
 drove each fit for 50 test episodes on every track. The Decision Transformer (d3rlpy, at its paper's size)
 trained on the same data until its validation score stopped improving for 5 checks or 20 minutes had passed.
@@ -261,13 +261,13 @@ print("chosen on validation: RWDTP p =", json.loads(chosen["rwdtp"]["settings"])
 summary = grid.groupby(["track", "algorithm"], sort=False).agg(
     laps=("return_mean", "mean"), sd_over_fits=("return_mean", "std"), fits=("fit", "nunique"),
     episodes_per_fit=("episodes", "first"), crash_rate=("early_end_rate", "mean"), score=("score", "mean"))
-summary["se"] = summary["sd_over_fits"] / np.sqrt(summary["fits"])
+summary["laps_se"] = summary["sd_over_fits"] / np.sqrt(summary["fits"])   # in laps, like laps and sd_over_fits
 summary.round(3)
 """),
 md(r"""
 `laps` is the mean over fits of each fit's mean over its test episodes; `sd_over_fits` is the standard deviation
-of those fit means (training variance and evaluation noise together), and `se` is that divided by
-$\sqrt{\text{fits}}$. `score` puts laps on the training track's scale (0 = random policy, 100 = the noise-free
+of those fit means (training variance and evaluation noise together), and `laps_se` is that divided by
+$\sqrt{\text{fits}}$, in laps (not in score points). `score` puts laps on the training track's scale (0 = random policy, 100 = the noise-free
 demonstrator on the kidney), so above 100 means more laps than the demonstrator drove there.
 """),
 code(r"""
@@ -277,7 +277,7 @@ shown = summary.reset_index()
 width = 0.2
 for i, algorithm in enumerate([a for a in order if a in set(shown["algorithm"])]):
     rows = shown[shown["algorithm"] == algorithm].set_index("track").reindex(TRACK_NAMES)
-    ax.bar(np.arange(len(TRACK_NAMES)) + (i - 1.5) * width, rows["laps"], width, yerr=rows["se"], capsize=3,
+    ax.bar(np.arange(len(TRACK_NAMES)) + (i - 1.5) * width, rows["laps"], width, yerr=rows["laps_se"], capsize=3,
            label=algorithm)
 ax.set_xticks(np.arange(len(TRACK_NAMES)), [f"{t}\n({'training' if t == TRAIN_TRACK else 'zero-shot'})" for t in TRACK_NAMES])
 ax.set(ylabel="laps in 25 s (test episodes)",
@@ -306,7 +306,7 @@ ax.legend(fontsize=8);
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 laps = summary["laps"].unstack("algorithm")
-se = summary["se"].unstack("algorithm")
+se = summary["laps_se"].unstack("algorithm")
 unseen = [t for t in TRACK_NAMES if t != TRAIN_TRACK]
 
 

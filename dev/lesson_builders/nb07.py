@@ -262,7 +262,10 @@ md(r"""
   act at this distance from the target". It carries over imperfectly: the table above gives the error at each
   height, the sentence below it the hardest one.
 - The reward is flat near the target, and a discounted return ahead falls with the time left in a flight far more
-  than it differs between flights (Section 4): return weights here mostly say *when*, a little *how well*.
+  than it differs between flights (Section 4): return weights here mostly say *when*, a little *how well*. That
+  still changes what the trees fit: this RWDTP fit and this DTP-BC fit hover differently (the sentence under the
+  table says where RWDTP is ahead beyond the flights' noise); with one fit each, the spread between fits is not
+  measured.
 - Quick mode flies on 30 flights of data and 2 test flights per target: its numbers check that the code runs;
   read the full-mode ones.
 
@@ -335,7 +338,8 @@ check_absolute(absolute_height_hover(data, 0.6))
 md(r"""
 ## Questions
 1. Why does a policy trained only at $z^\ast = 1$ m fly to 0.6 m when the observation holds $z^\ast - z$?
-2. Why does a flat reward make return weighting weak? What would make it stronger?
+2. Why do the weights here mostly say *when* in a flight a step falls (Section 4), and how can such weights
+   still change how well the policy hovers? What would make them say more about *how well*?
 3. Why do all policies and targets fly the same env seeds?
 4. Near the ground, would the goal-conditioned trick still work? What changes there?
 

@@ -249,27 +249,49 @@ md(r"""
 
 ### Exercise 1 · The weight after delaying
 
-With delayed rewards and $\gamma = 1$, every step of an episode has $R_t = G$. Compute RWDTP's weights for
-`delayed` with the chosen $p$ (`return_weights(discounted_returns(...), p)`) and return the number of distinct
-weight values within the episode of Section 1 (from `first` to `end`).
+Write `episode_weights(data, start, stop, p, low, high)`: RWDTP's weights ($\gamma = 1$, power `p`) of the
+steps `start:stop` of one episode of `data`, $w_t = \big((R_t - R_\text{low}) / (R_\text{high} - R_\text{low})\big)^p$,
+with $R_t$ computed from that episode's rewards alone (a loop or `np.cumsum`, not the package) and the
+dataset's lowest and highest return `low` and `high` given. The check compares it with the package on several episodes of `replay` and
+of `delayed`, then prints how many distinct weights one episode holds before and after delaying.
+
+**Think first:** how many distinct weights should an episode of `delayed` hold?
 """),
 code(r"""
-def check_distinct(value):
-    assert value is not None, "set your_count first"
-    weights = return_weights(discounted_returns(delayed.rewards, delayed.episode_starts, gamma=1.0), p=p)
-    expected = len(np.unique(weights[first:end]))
-    assert value == expected, "one weight for the whole episode: R_t = G at every step"
-    print(f"correct: {value} distinct weight in an episode of {end - first} steps")
+def check_distinct(episode_weights):
+    assert episode_weights is not None, "write episode_weights(data, start, stop, p) first"
+    starts = np.flatnonzero(replay.episode_starts)
+    stops = np.append(starts[1:], len(replay.rewards))
+    for data in (replay, delayed):
+        returns = discounted_returns(data.rewards, data.episode_starts, gamma=1.0)
+        low, high = returns.min(), returns.max()
+        for i in (0, episode, len(starts) - 1):
+            ours = np.asarray(episode_weights(data, starts[i], stops[i], p, low, high))
+            package = return_weights(returns, p=p)[starts[i]:stops[i]]
+            assert ours.shape == package.shape, f"one weight per step of the episode ({stops[i] - starts[i]})"
+            assert np.allclose(ours, package), \
+                f"episode {i}: R_t = sum of the rewards from t to the episode's end, then ((R_t - low) / (high - low)) ** p"
+    bounds = {id(d): (lambda r: (r.min(), r.max()))(discounted_returns(d.rewards, d.episode_starts, gamma=1.0))
+              for d in (replay, delayed)}
+    before, after = (len(np.unique(np.round(episode_weights(d, first, end, p, *bounds[id(d)]), 12)))
+                     for d in (replay, delayed))
+    print(f"correct: the episode of Section 1 ({end - first} steps) holds {before} distinct weights, "
+          f"{after} after delaying")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-your_count = None  # your code
-check_distinct(your_count)
+episode_weights = None  # your function
+check_distinct(episode_weights)
 """),
 code(r"""
 # Worked solution
-weights = return_weights(discounted_returns(delayed.rewards, delayed.episode_starts, gamma=1.0), p=p)
-check_distinct(len(np.unique(weights[first:end])))
+def episode_weights(data, start, stop, p, low, high):
+    rewards = data.rewards[start:stop]
+    returns = np.cumsum(rewards[::-1])[::-1]           # R_t: the rewards from t to the episode's end
+    return ((returns - low) / (high - low)) ** p
+
+
+check_distinct(episode_weights)
 """, hidden=True),
 md(r"""
 ### Exercise 2 · Hold the target

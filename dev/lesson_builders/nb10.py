@@ -6,7 +6,7 @@ md(r"""
 # 10 · Speed: fitting and acting, trees against neural offline RL
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) (the hopper data and the two policies).
-**Run time:** about 1.5 minutes in full mode on a 2-core CPU (two fits on hopper's medium-replay set, three small
+**Run time:** about a minute in full mode on a 2-core CPU (two fits on hopper's medium-replay set, three small
 ones in Exercise 3, and timing loops; the table of Section 4 is read from `results/speed.csv`); quick mode about
 a minute. The
 last cell prints this run's. **Next:** [11 · Explainability](11_explainability.ipynb). Terms:
@@ -266,23 +266,33 @@ md(r"""
 
 ### Exercise 1 · Speed-up, from the table
 
-From Section 1's table `timing`, compute how many times faster RCDTP's `act` is than its `XGBRegressor.predict`.
+Write `speedup(table, policy)`: how many times faster `policy`'s `act` is than its `XGBRegressor.predict`, from
+the two time columns of a table shaped like Section 1's `timing` (`"act (us)"`, `"XGBRegressor.predict (us)"`).
+The check tries it on `timing` and on a table of made-up times without the `speed-up` column.
 """),
 code(r"""
-def check_speedup(value):
-    assert value is not None, "set your_speedup first"
-    expected = timing.loc["RCDTP", "XGBRegressor.predict (us)"] / timing.loc["RCDTP", "act (us)"]
-    assert np.isclose(value, expected, rtol=1e-3), "predict time divided by act time, for RCDTP"
-    print(f"correct: {value:.1f}x")
+def check_speedup(speedup):
+    assert speedup is not None, "write speedup(table, policy) first"
+    made_up = pd.DataFrame({"act (us)": [2.0, 40.0], "XGBRegressor.predict (us)": [30.0, 10.0]}, index=["A", "B"])
+    for table in (timing, made_up):
+        for policy in table.index:
+            expected = table.loc[policy, "XGBRegressor.predict (us)"] / table.loc[policy, "act (us)"]
+            assert np.isclose(speedup(table, policy), expected, rtol=1e-3), \
+                f"{policy}: predict time divided by act time (a value below 1 means act is slower)"
+    print(f"correct: RCDTP's act is {speedup(timing, 'RCDTP'):.1f}x faster than its predict")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-your_speedup = None  # your code
-check_speedup(your_speedup)
+speedup = None  # your function
+check_speedup(speedup)
 """),
 code(r"""
 # Worked solution
-check_speedup(timing.loc["RCDTP", "XGBRegressor.predict (us)"] / timing.loc["RCDTP", "act (us)"])
+def speedup(table, policy):
+    return table.loc[policy, "XGBRegressor.predict (us)"] / table.loc[policy, "act (us)"]
+
+
+check_speedup(speedup)
 """, hidden=True),
 md(r"""
 ### Exercise 2 · How many steps does one action take?

@@ -6,7 +6,7 @@ md(r"""
 # 12 · Return conditioning: ask RCDTP for a return, see what it delivers
 
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb) (RCDTP rebuilt from a plain
-`XGBRegressor`) and [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 2 minutes in full
+`XGBRegressor`) and [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 1½ minutes in full
 mode on a 2-core CPU with the datasets on disk (two RCDTP fits and about 70 live episodes; the grid of
 Section 4 is read from `results/return_conditioning.csv`); quick mode about a minute. The last cell prints this
 run's. **Next:** [13 · A critic's help](13_iql_guided.ipynb). Terms: [glossary](glossary.md). Scores and their ±:

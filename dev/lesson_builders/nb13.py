@@ -6,7 +6,7 @@ md(r"""
 # 13 · Trees with a critic: DTP + IQL on non-expert data
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) and [09 · The return power p](09_return_power_p.ipynb).
-**Run time:** about 5 minutes in full mode on a quiet 2-core CPU with the dataset on disk (one RWDTP fit, a
+**Run time:** about 2½ minutes in full mode on a 2-core CPU with the dataset on disk (one RWDTP fit, a
 two-minute IQL critic and about 40 live episodes; the grid of Section 4 is read from `results/iql_test.csv`);
 quick mode about a minute. The last cell prints this run's. **Next:** [14 · When trees work](14_when_trees_work.ipynb).
 Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
@@ -203,8 +203,8 @@ md(r"""
 - Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's favourite.
   The tree keeps the policy near the data; the critic only chooses within a small ball around it.
 - The critic's choice is only as good as its values. A critic trained briefly (Sections 1-3) has seen few
-  updates; the grid of Section 4 gives it the same 20-minute cap as every other baseline and reports the result
-  with the paper's beside it.
+  updates; the grid of Section 4 gives it the same 20-minute cap as every other baseline, and once that grid has
+  run, Section 4 reports its result with the paper's beside it.
 - More candidates help only if the critic ranks them right: with a poor critic, more samples make it likelier to
   find an action it over-values (Exercise 1 lets you look, on a few episodes).
 
@@ -250,34 +250,44 @@ md(r"""
 
 ### Exercise 2 · `CriticGuided` by hand
 
-Reproduce `CriticGuided(rwdtp, iql, n_samples=10, std=0.2, seed=0).reset().act(state)` for the `state` of
-Section 2 without calling it: a fresh `np.random.default_rng(0)`, noise of shape `(1, 10, 3)`, clip to
-$[-1, 1]$, the critic's values, the argmax.
+Write `by_hand(observation, n_samples, std, seed)`: what
+`CriticGuided(rwdtp, iql, n_samples=n_samples, std=std, seed=seed).reset().act(observation[None])[0]` returns,
+without calling it: a fresh `np.random.default_rng(seed)`, noise of shape `(1, n_samples, 3)` times `std` added
+to the tree's action, clipped to $[-1, 1]$, the critic's values, the argmax. The check tries other states, sample
+counts, widths and seeds than Section 2's.
 """),
 code(r"""
-def check_by_hand(action):
-    assert action is not None, "return the chosen action, shape (3,)"
-    expected = CriticGuided(rwdtp, iql, n_samples=10, std=0.2, seed=0).reset().act(state)
-    assert np.allclose(action, expected, atol=1e-6), "same noise draw (shape (1, 10, 3)), same clip, argmax of Q"
-    print("correct:", np.round(action, 3))
+def check_by_hand(by_hand):
+    assert by_hand is not None, "write by_hand(observation, n_samples, std, seed) first"
+    last = len(replay.observations) - 1
+    for row, n_samples, std, seed in ((123, 10, 0.2, 0), (7, 5, 0.1, 1), (last // 2, 20, 0.3, 2), (last, 1, 0.2, 3)):
+        observation = replay.observations[row]
+        expected = CriticGuided(rwdtp, iql, n_samples=n_samples, std=std, seed=seed).reset().act(observation[None])[0]
+        assert np.allclose(by_hand(observation, n_samples, std, seed), expected, atol=1e-6), \
+            f"state {row}, {n_samples} samples, std {std}, seed {seed}: noise (1, n, 3) x std, clip, argmax of Q"
+    print("correct on four states, sample counts, widths and seeds")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-your_action = None  # your code
-check_by_hand(your_action)
+by_hand = None  # your function
+check_by_hand(by_hand)
 """),
 code(r"""
 # Worked solution
-noise = np.random.default_rng(0).normal(size=(1, 10, 3))
-candidates = np.clip(rwdtp.act(state[None])[:, None, :] + 0.2 * noise, -1, 1).astype(np.float32)[0]
-values = iql.algo_.predict_value(np.repeat(state[None], 10, axis=0), candidates)
-check_by_hand(candidates[values.argmax()])
+def by_hand(observation, n_samples, std, seed):
+    noise = np.random.default_rng(seed).normal(size=(1, n_samples, 3))
+    candidates = np.clip(rwdtp.act(observation[None])[:, None, :] + std * noise, -1, 1).astype(np.float32)[0]
+    values = iql.algo_.predict_value(np.repeat(observation[None], n_samples, axis=0), candidates)
+    return candidates[values.argmax()]
+
+
+check_by_hand(by_hand)
 """, hidden=True),
 md(r"""
 ## Questions
 1. Why does sampling actions around the tree's action keep the policy close to the data?
-2. Did the two-minute critic help or hurt RWDTP in Section 2, and the 20-minute critics in Section 4? What would
-   explain a difference?
+2. Did the two-minute critic help or hurt RWDTP in Section 2? Once Section 4's grid has run, did the 20-minute
+   critics? What would explain a difference?
 3. What can a critic add that return weighting cannot, and what must be true of the critic for it to help?
 4. Why compare our averages with the paper's on D4RL's scale, and why is that comparison still loose?
 """),

@@ -34,7 +34,7 @@ from IPython.display import Markdown, display
 from dtp_course.config import REPO_ROOT
 from dtp_course.envs.tracks import TRAIN_TRACK
 from dtp_course.experiments import grids as experiment_grids, paper
-from dtp_course.experiments.tables import beyond_noise, summarize_fits
+from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished_note
 
 lesson_start = time.perf_counter()
 RESULTS = REPO_ROOT / "results"
@@ -61,6 +61,9 @@ names = ("table1_test", "maze2d_test", "adroit_test", "kitchen_test", "kitchen_m
          "p_sweep_test", "racecar_test")
 grids = {name: grid(name) for name in names}
 print({name: len(frame) for name, frame in grids.items()}, "rows")
+still_running = {name: unfinished_note(name.replace("_", "-"), grids[name]) for name in ("table1_test", "maze2d_test")}
+for note in filter(None, still_running.values()):
+    display(Markdown(note + " The sections that read it say so again."))
 """),
 md(r"""
 Every grid here but one is a test-block grid of the held-out protocol: settings chosen on validation episodes,
@@ -150,6 +153,7 @@ waiting = [f"{tree} against {rival}" for (tree, rival), (both, _) in maze_verdic
 rw_over_rc = maze_verdicts[("rwdtp", "rcdtp")][1]
 display(Markdown("\n".join(lines)
                  + (f"\n\nNot run yet: {', '.join(waiting)}." if waiting else "")
+                 + (f"\n\n{still_running['maze2d_test']}" if still_running["maze2d_test"] else "")
                  + (f"\n\nRWDTP is ahead of RCDTP in {len(rw_over_rc)} mazes. Lesson 05, Section 4, tests why RCDTP "
                     "trails: its start target, its features, and how the planner's stream is cut into episodes; "
                     "Section 6 (\"Testing it\") asks it only for returns-to-go and timesteps the data reach from "
@@ -169,8 +173,8 @@ Three failures recur across the course, each a property of the data:
    order, the same state leads to different parts in the data, and the observation does not tell which one is
    due ([lesson 04](04_franka_kitchen.ipynb), Section 6; the sentence under the table below compares a random
    with a fixed order).
-3. **Asking for more than the data delivered.** RCDTP follows its target over the data's returns and falls short
-   near the top of them ([lesson 01](01_cartpole_pendulum.ipynb) on Pendulum,
+3. **Asking for more than the data delivered.** RCDTP follows its target over only part of the data's returns
+   and falls short well below the best of them ([lesson 01](01_cartpole_pendulum.ipynb) on Pendulum,
    [lesson 12](12_return_conditioning.ipynb) on locomotion; the last sentence of this section reads lesson 12's
    grid).
 """),
@@ -277,7 +281,8 @@ ax.barh(y + 0.2, wide["rcdtp"], 0.4, xerr=sd["rcdtp"], capsize=2, color="tab:ora
 ax.scatter(wide["paper rwdtp"], y - 0.2, marker="D", color="navy", label="paper RWDTP (D4RL data)", zorder=3)
 ax.scatter(wide["paper rcdtp"], y + 0.2, marker="D", color="darkred", label="paper RCDTP (D4RL data)", zorder=3)
 ax.set_yticks(y, wide.index)
-ax.set(xlabel="normalized score, D4RL's scale (bars: mean of 3 fits; error bars: sd over fits)",
+ax.set(xlabel="normalized score, D4RL's scale (bars: mean over the fits run, 3 when complete; error bars: sd over "
+              "fits)",
        title="Table 1: ours on our data, the paper's on D4RL's")
 ax.legend(fontsize=8, loc="lower right")
 wide.round(1)
@@ -296,7 +301,8 @@ display(Markdown(
     f"hopper {paper.tree_score(paper.TABLE1.get(('hopper', 'medium-replay')), 'rwdtp'):.1f}; ours read "
     + ", ".join(f"{d.split()[0]} {wide.loc[d, 'rwdtp']:.1f}" for d in replay)
     + f" for RWDTP on D4RL's scale. RWDTP is above DTP-BC beyond the noise on {len(stitched)} of {len(replay)}"
-    + (f" ({', '.join(stitched)})" if stitched else "") + "."))
+    + (f" ({', '.join(stitched)})" if stitched else "") + "."
+    + (f"\n\n{still_running['table1_test']}" if still_running["table1_test"] else "")))
 """),
 md(r"""
 ## Section 6 · When the reward comes only at the end
@@ -408,8 +414,9 @@ race_line = (f"Zero-shot, RCDTP was ahead of the Decision Transformer on {len(ah
 display(Markdown("\n".join([
     f"- Return weighting is a *choice* among the data's actions. Here it beat cloning (DTP-BC) beyond the noise on "
     f"{len(helped)} of {len(weighting_helps)} walker2d sets (Section 1), {len(maze_rw[1])} of {len(maze_rw[0])} "
-    f"mazes (Section 2) and {len(adroit_helped)} of {len(adroit_tasks)} Adroit expert sets (Section 3): it helps "
-    "where the data's episodes differ in how well they went, 'expert' sets included.",
+    f"mazes (Section 2) and {len(adroit_helped)} of {len(adroit_tasks)} Adroit expert sets (Section 3): a gain on "
+    "some sets and none beyond the noise on others, and which is which is measured, not foreseen (Section 1 and "
+    "lesson 09 show walker2d's).",
     "- Conditioning is only as good as the targets the data can back; asking for more than the data's best "
     "gains little (Section 3, last sentence).",
     "- No setting of the trees makes up for a skill or a signal the data lack (Section 3).",

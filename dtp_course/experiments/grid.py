@@ -49,8 +49,24 @@ TREE_ALGORITHMS = ("rwdtp", "rcdtp", "dtp-bc")
 NEURAL_ALGORITHMS = ("bc", "dt", "iql")
 
 
+_COMMITTED_ONLY = False   # set by committed_results()
+
+
 def results_dir():
-    return REPO_ROOT / "results" / ("quick" if quick_mode() else "")
+    """Where grids write and read their CSVs: ``results/``, or ``results/quick/`` in quick mode."""
+    return REPO_ROOT / "results" / ("quick" if quick_mode() and not _COMMITTED_ONLY else "")
+
+
+@contextlib.contextmanager
+def committed_results():
+    """Within the block, :func:`results_dir` is ``results/`` in quick mode too: lessons in quick mode read the
+    committed full-mode CSVs, and a test grid's cells depend on its committed validation rows."""
+    global _COMMITTED_ONLY
+    before, _COMMITTED_ONLY = _COMMITTED_ONLY, True
+    try:
+        yield REPO_ROOT / "results"
+    finally:
+        _COMMITTED_ONLY = before
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,42 @@ def summarize_fits(frame, by=("dataset_id", "algorithm")):
     table = test.groupby(list(by)).agg(score=("score", "mean"), score_std_over_fits=("score", "std"), **extra,
                                        score_sem=("score_sem", "mean"), fits=("fit", "nunique"),
                                        episodes=("episodes", "first"), fit_seconds=("fit_seconds", "mean"))
-    return table.round(2).reset_index()
+    return table.reset_index()   # unrounded: a table rounded twice (here, then for display) can flip a digit
+
+
+def unfinished(grid_name, rows, seeds=(0, 1, 2)):
+    """The cells of grid ``grid_name`` that ``rows`` (a frame read from its CSV) does not yet hold in full.
+
+    Returns ``{(dataset_id, algorithm): (rows found, rows planned)}``, empty once the grid is complete. The
+    planned cells are the full-mode grid's, from the committed validation rows; rows are counted per (dataset,
+    algorithm), not matched by key, so quick mode (other budgets, the same cells) reads the committed CSVs alike.
+    """
+    import pandas as pd
+
+    from .grid import committed_results
+    from .grids import GRIDS
+
+    by = ["dataset_id", "algorithm"]
+    with committed_results():
+        cells = GRIDS[grid_name][0](seeds)
+    planned = pd.DataFrame(cells)[by].value_counts(sort=False)
+    if "block" in rows:
+        rows = rows[rows["block"] == "test"]
+    found = (rows[by].value_counts() if len(rows) else pd.Series(dtype=int)).reindex(planned.index, fill_value=0)
+    return {cell: (int(found[cell]), int(planned[cell])) for cell in planned.index if found[cell] < planned[cell]}
+
+
+def unfinished_note(grid_name, rows, seeds=(0, 1, 2)):
+    """One sentence for a lesson: which cells of ``grid_name`` are still running, and that means above are over
+    the fits run so far; ``""`` once the grid is complete."""
+    missing = unfinished(grid_name, rows, seeds)
+    if not missing:
+        return ""
+    names = [f"{dataset_id.split('/', 1)[1].rsplit('-v', 1)[0].replace('/', ' ')} {algorithm} ({found} of {planned})"
+             for (dataset_id, algorithm), (found, planned) in missing.items()]
+    return (f"`{grid_name}` is still running: {len(missing)} of its cells have fewer rows than planned ("
+            + ", ".join(names) + "). Means above are over the fits run so far; a cell with one fit has no spread over fits, "
+            "so no gap to it counts as beyond the noise.")
 
 
 def beyond_noise(a, b):
