@@ -414,17 +414,18 @@ cell (click the three dots to open it); try first.
 ### Exercise 1 · What does $p$ buy on Pendulum?
 
 Write `return_vs_p(dataset, powers)`: for each $p$, fit `RWDTP(gamma=0.99, p=p, n_estimators=100, max_depth=11,
-seed=0)` and return its mean return on the **validation** block (`**VALIDATION`). The check compares your $p = 4$
-value with a fit it makes itself.
+seed=0)` and return its mean return on the **validation** block (`**VALIDATION`). The check compares your values
+for $p = 0$ and $p = 4$ with fits it makes itself.
 """),
 code(r"""
 def check_return_vs_p(fn):
     powers = [0, 4]
     means = fn(pendulum, powers)
     assert len(means) == len(powers), "one mean return per p"
-    reference = RWDTP(**pendulum_rwdtp_settings, verbose=False).fit(pendulum)
-    expected = evaluate(reference, pendulum, progress=False, **VALIDATION).mean_return
-    assert np.isclose(means[1], expected), f"p = 4 should give {expected:.1f} on the validation block (got {means[1]:.1f})"
+    for mean, p in zip(means, powers):
+        reference = RWDTP(**(pendulum_rwdtp_settings | {"p": p}), verbose=False).fit(pendulum)
+        expected = evaluate(reference, pendulum, progress=False, **VALIDATION).mean_return
+        assert np.isclose(mean, expected), f"p = {p} should give {expected:.1f} on the validation block (got {mean:.1f})"
     print("correct:", dict(zip(powers, np.round(means, 1))))
 """),
 code(r"""

@@ -292,8 +292,8 @@ experts = [(r, k) for r in ROBOTS for k in ("expert", "medium-expert") if ready(
 near = [f"{r} {k}" for r, k in experts if value(r, k, "rwdtp", "score") >= 90]
 lines.append(f"- **Expert-level play from expert and medium-expert data** (RWDTP at 90 or more on our scale): "
              f"{len(near)} of the {len(experts)} such cells run ({', '.join(near) or 'none'}).")
-display(Markdown(f"Mean of {int(table['fits'].min())} or more fits per cell; D4RL's scale unless a line says "
-                 "otherwise:\n\n" + "\n".join(lines)
+display(Markdown("Each line reads cells whose fits have all run (3 per cell), as means over the fits; D4RL's "
+                 "scale unless a line says otherwise:\n\n" + "\n".join(lines)
                  + ("\n\nNot judged yet, because the test grid has not finished their fits: "
                     + ", ".join(f"{r} {k} {a}" for r, k, a in missing) + "." if missing else "")))
 """),

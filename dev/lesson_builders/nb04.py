@@ -54,7 +54,7 @@ from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, start_target
 from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.policies import rwdtp_weights
-from dtp_course.returns import returns_to_go
+from dtp_course.returns import return_weights, returns_to_go
 
 KINDS = ["complete", "partial", "mixed"]
 DATA_IDS = grids.KITCHEN_COURSE_IDS   # complete-v1, partial-v0, mixed-400-v1; Section 5 also tests complete-v0, mixed-v1
@@ -291,6 +291,15 @@ table[["data", "algorithm", "score", "score_std_over_fits", "score_sem", "fits",
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
+rc_validation = validation[validation["algorithm"] == "rcdtp"]
+tied = [d.split("/")[2] for d, rows in rc_validation.groupby("dataset_id") if rows["score"].round(6).nunique() == 1]
+display(Markdown(
+    f"RCDTP's start targets tied on validation on **{len(tied)} of {rc_validation['dataset_id'].nunique()}** sets"
+    + (f" ({', '.join(tied)}): there the rule the grid used is the first candidate, a tie-break, not a choice the "
+       "validation episodes made: the start target did not change RCDTP's score on those episodes." if tied else ".")))
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
 cell = table.set_index(["data", "algorithm"])
 
 def three(data):
@@ -432,24 +441,40 @@ md(r"""
 ### Exercise 2 · The weight of the last subtask, with a tail
 
 `complete-v1`'s episodes go on after their last task (Section 3 counts the steps), so the data hold $R = 0$ and
-$\tilde R = R / 4$. For $p = 2$, what is the weight of a step with one task left, relative to a step with four
-left? Compute it from `rtg` (complete-v1's returns-to-go).
+$\tilde R = R / 4$. Write `weight_ratio(rtg, p, tasks_left, reference_left)`: the weight $\tilde R^{\,p}$ of a
+step with `tasks_left` tasks left, relative to a step with `reference_left` left, from the returns-to-go `rtg`
+(min-max scaled, as RWDTP scales them). The check tries several powers and pairs on complete-v1's `rtg`, and on
+made-up returns-to-go that do not start at 0.
+
+**Think first:** with $p = 2$, how much does a step with one task left weigh against one with four left?
 """),
 code(r"""
-def check_ratio(ratio):
-    assert ratio is not None, "set your_ratio first"
-    assert np.isclose(ratio, ((1 / rtg.max()) ** 2) / ((4 / rtg.max()) ** 2)), "(R / 4) ** 2 at R = 1, over the same at R = 4"
-    print(f"correct: {ratio:.4f}, where complete-v0 gives 0")
+def check_ratio(weight_ratio):
+    assert weight_ratio is not None, "write weight_ratio(rtg, p, tasks_left, reference_left) first"
+    made_up = np.array([2.0, 3.0, 4.0, 5.0, 6.0])            # returns-to-go from 2 to 6: the scale starts at 2
+    for returns, cases in ((rtg, [(2, 1, 4), (1, 2, 4), (3, 1, 3)]), (made_up, [(2, 3, 6), (1, 4, 5)])):
+        weights = return_weights(returns, p=1.0)              # (R - R_min) / (R_max - R_min)
+        for p, left, reference in cases:
+            expected = (weights[returns == left][0] ** p) / (weights[returns == reference][0] ** p)
+            assert np.isclose(weight_ratio(returns, p, left, reference), expected), \
+                f"p = {p}, {left} left against {reference}: scale R to (R - R_min) / (R_max - R_min) first"
+    print(f"correct: with p = 2 a step with one task left weighs {weight_ratio(rtg, 2, 1, 4):.4f} of one with four "
+          "left; on complete-v0, without a tail, it would weigh 0")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-your_ratio = None  # your code
-check_ratio(your_ratio)
+weight_ratio = None  # your function
+check_ratio(weight_ratio)
 """),
 code(r"""
 # Worked solution
-scaled = rtg / rtg.max()                      # R / 4, with R_min = 0
-check_ratio(((scaled[rtg == 1] ** 2).mean()) / ((scaled[rtg == 4] ** 2).mean()))
+def weight_ratio(rtg, p, tasks_left, reference_left):
+    low, high = rtg.min(), rtg.max()
+    scaled = (np.array([tasks_left, reference_left], dtype=float) - low) / (high - low)
+    return scaled[0] ** p / scaled[1] ** p
+
+
+check_ratio(weight_ratio)
 """, hidden=True),
 md(r"""
 ## Further reading

@@ -536,7 +536,8 @@ inside their data should help. `dev/experiments/maze2d_rcdtp_support.py` takes t
 more new stream (13 fits) and plays each of them three ways on the validation episodes:
 
 1. *as the grid*: uncapped, as the test grid plays RCDTP. The trees read the running target $g_t$ (the start
-   target minus the reward so far) and the timestep $t$.
+   target minus the reward so far) and the timestep $t$. For the twelve fits above this replays the table of
+   "One fit or three?": the same scores.
 2. *capped at the data*: the trees read
    $$\hat R_t = \min\big(g_t,\ c(x_t)\big),$$
    where $c(x_t)$ is the highest (undiscounted) return-to-go among the 64 dataset steps nearest the current
