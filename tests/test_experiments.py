@@ -179,16 +179,32 @@ def test_the_fit_summary_gives_each_scale_its_own_spread():
     assert row["score_d4rl"] == 3.0 and np.isclose(row["score_d4rl_std_over_fits"], np.std([1, 2, 6], ddof=1), atol=0.01)
 
 
-def test_unfinished_names_the_cells_a_partial_grid_lacks():
+def _rows_of(grid_name):
+    """A grid's cells as the rows a finished run writes (key, dataset_id, algorithm, block)."""
     with experiments.grid.committed_results():   # its cells follow the committed validation rows
-        rows = pd.DataFrame(experiments.grids.GRIDS["adroit-test"][0]((0, 1, 2)))
+        cells = experiments.grids.GRIDS[grid_name][0]((0, 1, 2))
+    return pd.DataFrame([{"key": grid.row_key(c), "dataset_id": c["dataset_id"], "algorithm": c["algorithm"],
+                          "block": c["block"]} for c in cells])
+
+
+def test_unfinished_names_the_cells_a_partial_grid_lacks():
+    rows = _rows_of("adroit-test")
     assert experiments.tables.unfinished("adroit-test", rows) == {}
     assert experiments.tables.unfinished_note("adroit-test", rows) == ""
     first = rows.iloc[0]
-    partial = rows.drop(index=0)
-    assert experiments.tables.unfinished("adroit-test", partial) == {(first["dataset_id"], first["algorithm"]): (2, 3)}
-    note = experiments.tables.unfinished_note("adroit-test", partial.assign(block="validation"))
-    assert "(0 of 3)" in note and note.startswith("`adroit-test` is still running")   # validation rows do not count
+    assert experiments.tables.unfinished("adroit-test", rows.drop(index=0)) == \
+        {(first["dataset_id"], first["algorithm"]): (2, 3)}
+    note = experiments.tables.unfinished_note("adroit-test", rows.drop(index=0).assign(block="validation"))
+    assert ": 0 of 3" in note and note.startswith("`adroit-test` is still running")   # validation rows do not count
+
+
+def test_unfinished_tells_cells_of_one_algorithm_apart_and_ignores_other_settings():
+    rows = _rows_of("maze2d-test")
+    bc_all = rows.index[rows["algorithm"].eq("bc") & rows["key"].str.contains('"top": 1.0')][0]
+    other = rows.loc[[bc_all]].assign(key=rows.loc[bc_all, "key"].replace('"top": 1.0', '"top": 0.5'))
+    partial = pd.concat([rows.drop(index=bc_all), other])      # one bc-100 fit missing, one stray bc-50 row
+    (dataset_id, label), counts = next(iter(experiments.tables.unfinished("maze2d-test", partial).items()))
+    assert (dataset_id, label, counts) == (rows.loc[bc_all, "dataset_id"], "bc (top 1.0)", (2, 3))
 
 
 def _cell(score, sd, fits=3):

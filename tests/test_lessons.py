@@ -130,5 +130,8 @@ def test_stated_run_time_agrees_with_the_stored_run(stem):
     assert stated is not None, f"{stem}: the first cell's run time reads neither 'under a minute' nor 'about N minutes'"
     minutes = notebook_time(path)[0]
     assert minutes is not None, f"{stem}: the stored run has no cell timestamps"
-    low = 0.0 if "under a minute" in "".join(_cells(path)[0]["source"]) else stated / 1.6 - 0.3
-    assert low <= minutes <= 1.6 * stated + 0.3, f"{stem}: the first cell says about {stated} min, the stored run took {minutes:.1f}"
+    if "**Run time:** under a minute" in " ".join("".join(_cells(path)[0]["source"]).split()):
+        low, high = 0.0, 1.0
+    else:                       # "about": within a third either way, plus a little for a loaded machine
+        low, high = stated / 1.35 - 0.2, 1.35 * stated + 0.2
+    assert low <= minutes <= high, f"{stem}: the first cell says about {stated} min, the stored run took {minutes:.1f}"

@@ -224,14 +224,14 @@ by_rule   # achieved: mean return over the validation episodes; se: its standard
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-above_split = by_rule[by_rule["target"] > highest_split]
+above_split = by_rule[by_rule["target"] >= highest_split]   # a tree sends a value equal to a split up, as above it
 low_ask, high_ask = above_split.iloc[0], above_split.iloc[-1]
 gap = high_ask["achieved"] - low_ask["achieved"]
 gap_noise = 2 * np.hypot(high_ask["se"], low_ask["se"])
 larger_earned = len(above_split) > 1 and gap > gap_noise
 beat_data = by_rule["achieved"].max() > returns.max()
 display(Markdown(
-    f"{len(above_split)} of the {len(by_rule)} targets lie above the highest split ({highest_split:.1f}): asked "
+    f"{len(above_split)} of the {len(by_rule)} targets lie at or above the highest split ({highest_split:.1f}): asked "
     + ", ".join(f"{row['target']:.0f}" for _, row in above_split.iterrows()) + ", they achieved "
     + ", ".join(f"{row['achieved']:.1f} ± {row['se']:.1f}" for _, row in above_split.iterrows())
     + f" ({EPISODES} episodes each, ± one standard error). From {low_ask['target']:.0f} to "

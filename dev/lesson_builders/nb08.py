@@ -259,7 +259,7 @@ of `delayed`, then prints how many distinct weights one episode holds before and
 """),
 code(r"""
 def check_distinct(episode_weights):
-    assert episode_weights is not None, "write episode_weights(data, start, stop, p) first"
+    assert episode_weights is not None, "write episode_weights(data, start, stop, p, low, high) first"
     starts = np.flatnonzero(replay.episode_starts)
     stops = np.append(starts[1:], len(replay.rewards))
     for data in (replay, delayed):

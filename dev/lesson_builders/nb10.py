@@ -6,7 +6,7 @@ md(r"""
 # 10 · Speed: fitting and acting, trees against neural offline RL
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) (the hopper data and the two policies).
-**Run time:** about a minute in full mode on a 2-core CPU (two fits on hopper's medium-replay set, three small
+**Run time:** about 1½ minutes in full mode on a 2-core CPU (two fits on hopper's medium-replay set, three small
 ones in Exercise 3, and timing loops; the table of Section 4 is read from `results/speed.csv`); quick mode about
 a minute. The
 last cell prints this run's. **Next:** [11 · Explainability](11_explainability.ipynb). Terms:

@@ -59,12 +59,13 @@ def results_dir():
 
 @contextlib.contextmanager
 def committed_results():
-    """Within the block, :func:`results_dir` is ``results/`` in quick mode too: lessons in quick mode read the
-    committed full-mode CSVs, and a test grid's cells depend on its committed validation rows."""
+    """Within the block, :func:`results_dir` is ``results/`` in quick mode too, so a test grid's cells can be built
+    from its committed validation rows (:func:`~dtp_course.experiments.tables.unfinished` reads the committed
+    CSVs in either mode). A process-wide switch: build cells inside it, never run a grid (it would write there)."""
     global _COMMITTED_ONLY
     before, _COMMITTED_ONLY = _COMMITTED_ONLY, True
     try:
-        yield REPO_ROOT / "results"
+        yield
     finally:
         _COMMITTED_ONLY = before
 

@@ -58,39 +58,64 @@ def summarize_fits(frame, by=("dataset_id", "algorithm")):
     return table.reset_index()   # unrounded: a table rounded twice (here, then for display) can flip a digit
 
 
+# A cell's training budget (neural baselines, critics): quick mode shrinks it, so it is no part of which cell it is.
+BUDGET_KEYS = frozenset({"seconds", "steps", "patience", "validate_every", "validate_episodes"})
+
+
+def _identity(key):
+    """A row key (JSON, :func:`~dtp_course.experiments.grid.row_key`) without its fit and its training budget."""
+    cell = json.loads(key)
+    return json.dumps({k: v for k, v in cell.items() if k != "fit" and k not in BUDGET_KEYS}, sort_keys=True)
+
+
 def unfinished(grid_name, rows, seeds=(0, 1, 2)):
     """The cells of grid ``grid_name`` that ``rows`` (a frame read from its CSV) does not yet hold in full.
 
-    Returns ``{(dataset_id, algorithm): (rows found, rows planned)}``, empty once the grid is complete. The
-    planned cells are the full-mode grid's, from the committed validation rows; rows are counted per (dataset,
-    algorithm), not matched by key, so quick mode (other budgets, the same cells) reads the committed CSVs alike.
+    Returns ``{(dataset_id, label): (fits found, fits planned)}``, empty once the grid is complete; ``label`` is
+    the algorithm, with the settings that tell its cells apart where one dataset has several (``"bc (top 0.1)"``).
+    The planned cells are the full-mode grid's, built from the committed validation rows. A row counts for a cell
+    when its key matches the cell's but for the fit and the training budget (``BUDGET_KEYS``), so quick mode
+    (smaller budgets, the same cells) reads the committed CSVs alike, and a row of other settings counts for none.
     """
-    import pandas as pd
+    from collections import Counter, defaultdict
 
-    from .grid import committed_results
+    from .grid import committed_results, row_key
     from .grids import GRIDS
 
-    by = ["dataset_id", "algorithm"]
     with committed_results():
         cells = GRIDS[grid_name][0](seeds)
-    planned = pd.DataFrame(cells)[by].value_counts(sort=False)
+    identities = [_identity(row_key(cell)) for cell in cells]
+    planned = Counter(identities)
     if "block" in rows:
         rows = rows[rows["block"] == "test"]
-    found = (rows[by].value_counts() if len(rows) else pd.Series(dtype=int)).reindex(planned.index, fill_value=0)
-    return {cell: (int(found[cell]), int(planned[cell])) for cell in planned.index if found[cell] < planned[cell]}
+    found = Counter(_identity(key) for key in rows["key"]) if len(rows) else Counter()
+    # per (dataset, algorithm), the settings whose values differ between its cells name them apart
+    values = defaultdict(lambda: defaultdict(set))
+    for identity in planned:
+        cell = json.loads(identity)
+        for k, v in cell.items():
+            values[(cell["dataset_id"], cell["algorithm"])][k].add(json.dumps(v))
+    missing = {}
+    for identity, count in planned.items():
+        if found[identity] < count:
+            cell = json.loads(identity)
+            varying = [k for k, v in values[(cell["dataset_id"], cell["algorithm"])].items() if len(v) > 1]
+            label = cell["algorithm"] + (f" ({', '.join(f'{k} {cell[k]}' for k in sorted(varying))})" if varying else "")
+            missing[(cell["dataset_id"], label)] = (min(found[identity], count), count)
+    return missing
 
 
 def unfinished_note(grid_name, rows, seeds=(0, 1, 2)):
-    """One sentence for a lesson: which cells of ``grid_name`` are still running, and that means above are over
-    the fits run so far; ``""`` once the grid is complete."""
+    """One sentence for a lesson: which cells of ``grid_name`` are still running, and that the means shown are
+    over the fits run so far; ``""`` once the grid is complete."""
     missing = unfinished(grid_name, rows, seeds)
     if not missing:
         return ""
-    names = [f"{dataset_id.split('/', 1)[1].rsplit('-v', 1)[0].replace('/', ' ')} {algorithm} ({found} of {planned})"
-             for (dataset_id, algorithm), (found, planned) in missing.items()]
-    return (f"`{grid_name}` is still running: {len(missing)} of its cells have fewer rows than planned ("
-            + ", ".join(names) + "). Means above are over the fits run so far; a cell with one fit has no spread over fits, "
-            "so no gap to it counts as beyond the noise.")
+    names = [f"{dataset_id.split('/', 1)[1].rsplit('-v', 1)[0].replace('/', ' ')} {label}: {found} of {planned}"
+             for (dataset_id, label), (found, planned) in missing.items()]
+    return (f"`{grid_name}` is still running: {len(missing)} of its cells have fewer fits than planned ("
+            + "; ".join(names) + "). Its means in this lesson are over the fits run so far; a cell with one fit has "
+            "no spread over fits, so no gap to it counts as beyond the noise.")
 
 
 def beyond_noise(a, b):
