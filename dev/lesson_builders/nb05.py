@@ -237,8 +237,8 @@ display(Markdown(
     + f" ({EPISODES} episodes each, ± one standard error). From {low_ask['target']:.0f} to "
     f"{high_ask['target']:.0f} the achieved return moved by {gap:+.1f}, "
     + ("beyond" if abs(gap) > gap_noise else "within") + " two standard errors of the difference. "
-    + ("The trees take the same branches at the start for all of them; the larger target earned more because it "
-       "stays above the split for more rewards. " if larger_earned else
+    + ("The trees take the same branches at the start for all of them; that the larger target earned more fits "
+       "the countdown: it stays above the split for more rewards. " if larger_earned else
        "At the start the trees take the same branches for all of them, and here the countdown did not separate "
        "them beyond the noise. ")
     + f"The best episode of the data earns {returns.max():.0f} steps at the goal, where a "
@@ -729,8 +729,8 @@ display(Markdown("\n".join([
     f"and %BC on the top 10 % on {count('rwdtp', 'bc-10')} (Section 6).",
     "- A return-conditioned tree saturates in its return-to-go: at one state and time, targets above the highest "
     "split act the same (Section 4, Exercise 2). "
-    + ("A larger start target still earned more, beyond the noise, because it stays above the split for more "
-       "rewards." if larger_earned else "The larger start targets did not earn more beyond the noise."),
+    + ("A larger start target still earned more, beyond the noise, as the countdown predicts: it stays above the "
+       "split for more rewards." if larger_earned else "The larger start targets did not earn more beyond the noise."),
     "- How a stream is cut into episodes decides what a return-to-go means. RCDTP's best validation score among Section 4's "
     "candidates (`q100+800` included) is "
     + ", ".join(f"{by_cut[(m, fixed_cut, 'rcdtp')]:.1f} cut at fixed length and "
