@@ -297,43 +297,48 @@ check_n_eff(w.sum() ** 2 / (w ** 2).sum() / len(w))
 md(r"""
 ### Exercise 2 · What if the observation kept the absolute height?
 
-Build the same data with the absolute height ($z = 1 - $ `observation[2]`) for `dtp/Hover-v0`, fit RWDTP (the
-settings above, $p = 4$) on it, and fly it in `dtp/Hover-v0` with `z_target=0.6` (seed `TEST_SEED`). Return the
-final height (mean $z$ over the last second). **Think first:** where will it hover, and why?
+Write `absolute_height_data(dataset)`: the same data, but with the absolute height $z = 1 - $ `observation[2]`
+in place of the distance to the target, as an `OfflineDataset` for `dtp/Hover-v0` (`HOVER_ID`). The check tests
+the data, then fits RWDTP on it (the settings above, $p = 4$), flies it in `dtp/Hover-v0` asked for
+`z_target=0.6` (seed `TEST_SEED`) and prints where it hovers. **Think first:** where will it hover, and why?
 """),
 code(r"""
-def check_absolute(final_height):
-    assert final_height is not None, "return the final height"
-    assert 0.0 < final_height < 2.0, "a height in metres"
-    # it never saw 0.6 m: the absolute-height policy flies to where its data hovered
-    assert abs(final_height - 1.0) < 0.15, "an absolute-height policy cannot know about the new target: where " \
-                                           "did its data hover?"
-    print(f"correct: asked for 0.6 m it hovers at {final_height:.2f} m, near the 1 m of its data")
+def check_absolute(absolute_height_data):
+    assert absolute_height_data is not None, "write absolute_height_data(dataset) first"
+    absolute = absolute_height_data(data)
+    assert isinstance(absolute, OfflineDataset), "build an OfflineDataset (OfflineDataset.from_arrays)"
+    assert absolute.env_id == HOVER_ID, f"the data belong to {HOVER_ID}, whose observation holds the height"
+    assert np.allclose(absolute.observations[:, 2], 1.0 - data.observations[:, 2]), "z = 1 - observation[2]"
+    others = [j for j in range(data.observations.shape[1]) if j != 2]
+    assert np.array_equal(absolute.observations[:, others], data.observations[:, others]), "only entry 2 changes"
+    for name in ("actions", "rewards", "episode_starts"):
+        assert np.array_equal(getattr(absolute, name), getattr(data, name)), f"the {name} stay as they were"
+    policy = RWDTP(p=4.0, **settings, verbose=False).fit(absolute)
+    absolute_env = gym.make(HOVER_ID, z_target=0.6)
+    z = np.array([info["z"] for info in record_episode(policy, absolute_env, seed=TEST_SEED)["infos"]])
+    absolute_env.close()
+    final_height = float(z[-CONTROL_HZ:].mean())
+    print(f"correct data. Asked for 0.6 m, the absolute-height policy hovers at {final_height:.2f} m (mean over "
+          "the last second): " + ("near the 1 m of its data, because its observation cannot hold the new target."
+                                   if abs(final_height - 1.0) < 0.15 else "not near the 1 m of its data."))
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-def absolute_height_hover(dataset, z_target):
-    # your code: replace observation[2] by 1 - observation[2], refit, fly dtp/Hover-v0
-    raise NotImplementedError("Exercise 2: fill in absolute_height_hover")
-
-check_absolute(absolute_height_hover(data, 0.6))
+absolute_height_data = None  # your function: replace observation[2] by 1 - observation[2]
+check_absolute(absolute_height_data)
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 # Worked solution: OfflineDataset.from_arrays builds a dataset from arrays; the env id says which env it belongs to.
-def absolute_height_hover(dataset, z_target):
+def absolute_height_data(dataset):
     observations = dataset.observations.copy()
     observations[:, 2] = 1.0 - observations[:, 2]
-    absolute = OfflineDataset.from_arrays(
+    return OfflineDataset.from_arrays(
         observations, dataset.actions, dataset.rewards, dataset.episode_starts, dataset.action_space,
         env_id=HOVER_ID, dataset_id="dtp/drone/hover-absolute-z", observation_names=list(dataset.observation_names))
-    policy = RWDTP(p=4.0, **settings, verbose=False).fit(absolute)
-    absolute_env = gym.make(HOVER_ID, z_target=z_target)
-    z = np.array([info["z"] for info in record_episode(policy, absolute_env, seed=TEST_SEED)["infos"]])
-    absolute_env.close()
-    return float(z[-CONTROL_HZ:].mean())
 
-check_absolute(absolute_height_hover(data, 0.6))
+
+check_absolute(absolute_height_data)
 """, hidden=True),
 md(r"""
 ## Questions

@@ -302,40 +302,46 @@ md(r"""
 
 ### Exercise 1 · Gain importance by hand
 
-From `booster.trees_to_dataframe()` of the shallow CartPole policy, compute each feature's **mean** gain over its
-splits (rows whose `Feature` is not `"Leaf"`), normalised to sum to 1, as an array in the order of
-`shallow.feature_names_` (XGBoost names the features `f0`, `f1`, ...). Then compute the *total* gain share the
-same way and say which feature moves the most between the two.
+Write `gain_shares(policy, how)`: from `policy.model_.get_booster().trees_to_dataframe()`, each feature's
+gain over its splits (rows whose `Feature` is not `"Leaf"`), aggregated by `how` (`"mean"` or `"sum"`),
+normalised to sum to 1, as an array in the order of `policy.feature_names_` (XGBoost names the features `f0`,
+`f1`, ...). The check compares the mean with `feature_importances_` and the sum with the booster's
+`total_gain` scores, on the shallow CartPole policy; then say which feature moves the most between the two.
 """),
 code(r"""
-def check_gain_shares(shares):
-    assert shares is not None, "return an array of one share per feature"
-    shares = np.asarray(shares, dtype=float)
-    assert shares.shape == (len(shallow.feature_names_),), "one share per feature, in feature order"
-    assert np.isclose(shares.sum(), 1.0), "the shares sum to 1"
-    assert np.allclose(shares, shallow.feature_importances_, atol=1e-5), \
-        "mean gain per split on each feature (not the total), divided by the sum over features"
-    print("correct: your shares equal feature_importances_")
+def check_gain_shares(gain_shares):
+    assert gain_shares is not None, "write gain_shares(policy, how) first"
+    total = shallow.model_.get_booster().get_score(importance_type="total_gain")
+    total = np.array([total.get(f"f{j}", 0.0) for j in range(len(shallow.feature_names_))])
+    for how, expected in (("mean", shallow.feature_importances_), ("sum", total / total.sum())):
+        shares = np.asarray(gain_shares(shallow, how), dtype=float)
+        assert shares.shape == (len(shallow.feature_names_),), "one share per feature, in feature order"
+        assert np.isclose(shares.sum(), 1.0), "the shares sum to 1"
+        assert np.allclose(shares, expected, atol=1e-5), \
+            f"{how} of the gains of each feature's splits, divided by the sum over features"
+    moved = np.abs(gain_shares(shallow, "sum") - gain_shares(shallow, "mean"))
+    print(f"correct: the mean equals feature_importances_, the sum the booster's total gain; "
+          f"{shallow.feature_names_[int(moved.argmax())]} moves the most ({moved.max():.2f})")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-def gain_shares(policy):
+def gain_shares(policy, how):
     nodes = policy.model_.get_booster().trees_to_dataframe()
     return None  # your code
 
-check_gain_shares(gain_shares(shallow))
+check_gain_shares(gain_shares)
 """),
 code(r"""
 # Worked solution
-def gain_shares(policy, how="mean"):
+def gain_shares(policy, how):
     nodes = policy.model_.get_booster().trees_to_dataframe()
     splits = nodes[nodes["Feature"] != "Leaf"]
     gain = splits.groupby("Feature")["Gain"].agg(how)
     gain = gain.reindex([f"f{j}" for j in range(len(policy.feature_names_))], fill_value=0.0)
     return (gain / gain.sum()).to_numpy()
 
-check_gain_shares(gain_shares(shallow))
-compare = pd.DataFrame({"mean gain (XGBoost's)": gain_shares(shallow), "total gain": gain_shares(shallow, "sum")},
+check_gain_shares(gain_shares)
+compare = pd.DataFrame({"mean gain (XGBoost's)": gain_shares(shallow, "mean"), "total gain": gain_shares(shallow, "sum")},
                        index=shallow.feature_names_).round(3)
 compare
 """, hidden=True),
