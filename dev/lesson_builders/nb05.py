@@ -49,7 +49,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import maze2d
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, start_target
-from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished_note
+from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished, unfinished_note
 from dtp_course.returns import discounted_returns, return_weights, returns_to_go
 
 RESULTS = REPO_ROOT / "results"
@@ -707,6 +707,50 @@ if other:
                      + ". Three fits per maze, so read the direction, not the decimals."))
 else:
     print("the plays on medium and large are not in results/ yet")
+"""),
+md(r"""
+**Against the baselines.** Section 6 asks whether RCDTP beats the Decision Transformer and %BC on the top 10 %
+on every maze. As the grid plays it, it does not. The capped play of the same three fits on the same test
+block, set against those cells of Section 6's table (D4RL's scale, the same two-standard-error test):
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def capped_cell(maze):
+    # the test grid's three RCDTP fits played with both caps, as one cell: mean and sd over the fits, D4RL's scale
+    path = RESULTS / f"maze2d_rcdtp_support_test{'' if maze == 'umaze' else '_' + maze}.csv"
+    if not path.exists():
+        return None
+    plays = pd.read_csv(path)
+    scores = plays[plays["conditioning"] == "return and clock capped"]["score_d4rl"]
+    return pd.Series({"score": scores.mean(), "score_std_over_fits": scores.std(), "fits": len(scores)})
+
+
+def on_d4rl(row):
+    return pd.Series({"score": row["score_d4rl"], "score_std_over_fits": row["score_d4rl_std_over_fits"],
+                      "fits": row["fits"]})
+
+
+by_method = table.set_index(["maze", "method"])
+lines, running = [], unfinished("maze2d-test", test)       # cells with fewer fits than planned
+grid_label = {"dt": "dt", "bc-10": "bc (top 0.1)"}            # how the grid names the two cells
+for maze in maze2d.MAZES:
+    capped = capped_cell(maze)
+    if capped is None:
+        continue
+    parts = []
+    for rival in ("dt", "bc-10"):
+        if (maze, rival) not in by_method.index or (f"dtp/maze2d/{maze}-v2", grid_label[rival]) in running:
+            parts.append(f"{rival}: its fits have not all run yet")
+            continue
+        other = on_d4rl(by_method.loc[(maze, rival)])
+        verdict = "above, beyond the noise" if beyond_noise(capped, other) else "not above beyond the noise"
+        parts.append(f"{rival} {other['score']:.1f}: {verdict}")
+    grid_rc = by_method.loc[(maze, "rcdtp"), "score_d4rl"] if (maze, "rcdtp") in by_method.index else float("nan")
+    lines.append(f"- **{maze}**: RCDTP as the grid {grid_rc:.1f}, capped **{capped['score']:.1f}** "
+                 f"(sd over fits {capped['score_std_over_fits']:.1f}); " + "; ".join(parts))
+display(Markdown("\n".join(lines) + "\n\nThe capped play is a variant, measured once on the test block after "
+                 "the caps were designed on validation: it shows how much of RCDTP's gap to the baselines "
+                 "extrapolation accounts for, not a score of the paper's method."))
 """),
 md(r"""
 ## Takeaways
