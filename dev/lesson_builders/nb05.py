@@ -17,8 +17,8 @@ the last cell prints this run's. **Next:** [06 · Racecar](06_racecar.ipynb). Te
 - how a continuing stream becomes episodes (D4RL ends one each time the planner reaches its target), and why
   that cut decides returns, returns-to-go and what RCDTP can be asked for;
 - why a discount turns a sparse reward into weights that point at the goal (RWDTP);
-- why a return-conditioned tree saturates in its return-to-go: at one state and time every target above its
-  highest split acts the same, and a larger start target only stays there for more rewards (RCDTP);
+- why a return-conditioned tree saturates in its return-to-go: at one state and time every target at or above
+  its highest split acts the same, and a larger start target only stays there for more rewards (RCDTP);
 - whether the trees beat behaviour cloning (trees with $p = 0$, and neural BC on the top 10 % and on all
   episodes) and a Decision Transformer, under the held-out protocol.
 """),
@@ -181,8 +181,8 @@ md(r"""
 
 RCDTP fits $\pi(s_t, \hat R_t, t) \approx a_t$ with the undiscounted return-to-go $\hat R_t$ of the episode.
 At run time the target starts at $\hat R_0$ and falls by each reward. A tree splits each feature at thresholds
-it saw in the data, so for **every** $\hat R$ above the highest threshold $h$ on the return-to-go it takes the
-same branch: at one state and timestep, asking for 2× or 5× the best episode gives exactly the same action
+it saw in the data (a value below a threshold goes one way, any other the other), so for **every** $\hat R$ at or
+above the highest threshold $h$ on the return-to-go it takes the same branch: at one state and timestep, asking for 2× or 5× the best episode gives exactly the same action
 (Exercise 2 checks it). The ask still matters through the countdown. A start target $\hat R_0$ stays above $h$
 for the first $\hat R_0 - h$ rewards, so a larger one keeps the policy acting as asked for the most for longer,
 before it falls to targets the data hold. The same holds for the clock: $t$ counts the steps since the planner took its target, at most
@@ -771,7 +771,7 @@ display(Markdown("\n".join([
     "of the rest keeps any weight (Section 5).",
     f"- Return weighting beat cloning the data with trees (DTP-BC) beyond the noise on {count('rwdtp', 'dtp-bc')}, "
     f"and %BC on the top 10 % on {count('rwdtp', 'bc-10')} (Section 6).",
-    "- A return-conditioned tree saturates in its return-to-go: at one state and time, targets above the highest "
+    "- A return-conditioned tree saturates in its return-to-go: at one state and time, targets at or above the highest "
     "split act the same (Section 4, Exercise 2). "
     + ("A larger start target still earned more, beyond the noise, as the countdown predicts: it stays above the "
        "split for more rewards." if larger_earned else "The larger start targets did not earn more beyond the noise."),
