@@ -97,10 +97,15 @@ def test_lesson_shape(stem):
                 f"{stem}: the solution after cell {i} failed in the stored run"
 
 
+def _run_time_text(head):
+    """What a lesson's first cell says after "**Run time:**", on one line."""
+    return " ".join(head.split("**Run time:**", 1)[-1].split())
+
+
 def _stated_minutes(head):
     """The full-mode run time a lesson's first cell states: "under a minute" (1), "about half a minute", "about a
     minute", "about 2½ minutes"; None if it states none of these."""
-    text = " ".join(head.split("**Run time:**", 1)[-1].split())
+    text = _run_time_text(head)
     if text.startswith("under a minute"):
         return 1.0
     match = re.match(r"about (half a|a|\d+(?:\.\d+)?)(½?) minutes?", text)
@@ -126,11 +131,12 @@ def test_stated_run_time_agrees_with_the_stored_run(stem):
     from notebook_times import notebook_time
 
     path = next(path for path in NOTEBOOKS if path.stem == stem)
-    stated = _stated_minutes("".join(_cells(path)[0]["source"]))
+    head = "".join(_cells(path)[0]["source"])
+    stated = _stated_minutes(head)
     assert stated is not None, f"{stem}: the first cell's run time reads neither 'under a minute' nor 'about N minutes'"
     minutes = notebook_time(path)[0]
     assert minutes is not None, f"{stem}: the stored run has no cell timestamps"
-    if "**Run time:** under a minute" in " ".join("".join(_cells(path)[0]["source"]).split()):
+    if _run_time_text(head).startswith("under a minute"):
         low, high = 0.0, 1.0
     else:                       # "about": within a third either way, plus a little for a loaded machine
         low, high = stated / 1.35 - 0.2, 1.35 * stated + 0.2

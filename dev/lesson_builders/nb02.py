@@ -217,8 +217,9 @@ shown = table.rename(columns={"score_std_over_fits": "sd", "score_sem": "se",
 for scale, values in (("our scale", ["score", "sd", "se"]), ("D4RL's scale", ["score_d4rl", "sd (D4RL)", "paper (D4RL)"])):
     print(f"Table 1 on {scale}:")
     display(shown.pivot_table(index=["robot", "kind"], columns="algorithm", values=values, sort=False).round(1))
-if unfinished_note("table1-test", test):
-    display(Markdown(unfinished_note("table1-test", test)))
+still_running = unfinished_note("table1-test", test)   # "" once the grid is complete
+if still_running:
+    display(Markdown(still_running))
 """),
 code(r"""
 fig, ax = plt.subplots(figsize=(13, 4))

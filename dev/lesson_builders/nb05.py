@@ -381,8 +381,9 @@ table = summarize_fits(test, by=("dataset_id", "method"))
 table["maze"] = table["dataset_id"].str.split("/").str[2].str.rsplit("-", n=1).str[0]
 table["paper (D4RL scale)"] = [paper.MAZE2D.get(m, (np.nan,) * 3)[list(maze2d.MAZES).index(z)]
                   for m, z in zip(table["method"], table["maze"])]
-if unfinished_note("maze2d-test", test):
-    display(Markdown(unfinished_note("maze2d-test", test)))
+still_running = unfinished_note("maze2d-test", test)   # "" once the grid is complete
+if still_running:
+    display(Markdown(still_running))
 # mean over fits, sd over fits, mean standard error over a fit's 50 episodes; on our scale and on D4RL's
 table.set_index(["maze", "method"])[["score", "score_std_over_fits", "score_sem", "score_d4rl",
                                       "score_d4rl_std_over_fits", "paper (D4RL scale)", "fits"]].round(1)
