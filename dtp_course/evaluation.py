@@ -30,7 +30,8 @@ class EvaluationResult:
     ----------
     env_id : str
     returns : ndarray of shape (episodes,), undiscounted episode returns
-    normalized_scores : ndarray of shape (episodes,), D4RL scale (0 random, 100 expert)
+    normalized_scores : ndarray of shape (episodes,), on the dataset's (or policy's) own references: 0 at its
+        random reference return, 100 at its expert one (our scale; ``experiments.paper.d4rl_score`` gives D4RL's)
     lengths : ndarray of shape (episodes,), steps per episode
     """
 

@@ -82,6 +82,39 @@ def score_curve(table, x, hue=None, y="score", ax=None, title=None, xlabel=None)
     return ax
 
 
+def second_scale(ax, dataset_id, ref_min_score, ref_max_score, left="ours"):
+    """Add a right-hand y axis in the other normalized scale to an Axes whose y is one robot's score.
+
+    Both scales are affine in the episode return R: ours is 100 (R - R_random) / (R_expert - R_random) with the
+    dataset's own references (``ref_min_score``, ``ref_max_score``); D4RL's is the same
+    with D4RL's published references for the task (``experiments.paper.d4rl_references``). A score on one scale
+    therefore fixes it on the other, and the right axis is exact, but only while every line of the plot is on
+    one task's data (one robot). ``left`` is the scale the Axes already shows: ``"ours"`` or ``"d4rl"``.
+    Returns the secondary Axes.
+    """
+    from .experiments.paper import d4rl_references
+
+    if left not in ("ours", "d4rl"):
+        raise ValueError(f"left must be 'ours' or 'd4rl', not {left!r}")
+    references = d4rl_references(dataset_id)
+    if references is None:
+        raise ValueError(f"D4RL has no references for {dataset_id!r}")
+    low, high = references
+
+    def ours_to_d4rl(score):
+        returns = ref_min_score + np.asarray(score) / 100.0 * (ref_max_score - ref_min_score)
+        return 100.0 * (returns - low) / (high - low)
+
+    def d4rl_to_ours(score):
+        returns = low + np.asarray(score) / 100.0 * (high - low)
+        return 100.0 * (returns - ref_min_score) / (ref_max_score - ref_min_score)
+
+    functions = (ours_to_d4rl, d4rl_to_ours) if left == "ours" else (d4rl_to_ours, ours_to_d4rl)
+    secondary = ax.secondary_yaxis("right", functions=functions)
+    secondary.set_ylabel("normalized score, " + ("D4RL's scale" if left == "ours" else "our scale"))
+    return secondary
+
+
 # ----------------------------------------------------------------------------- explainability
 
 def tree(policy, index=0, max_depth=None, ax=None, title=None):

@@ -93,8 +93,12 @@ def test_lesson_shape(stem):
         if cell in stubs:
             later = [s for s, c in zip(sources[i + 1:], cells[i + 1:]) if c["cell_type"] == "code"]
             assert later and ("check" in later[0] or "assert" in later[0]), f"{stem}: stub in cell {i} has no checked solution"
-            assert not any(o.get("output_type") == "error" for o in cells[i + 1 + sources[i + 1:].index(later[0])].get("outputs", [])), \
+            solution = cells[i + 1 + sources[i + 1:].index(later[0])]
+            assert not any(o.get("output_type") == "error" for o in solution.get("outputs", [])), \
                 f"{stem}: the solution after cell {i} failed in the stored run"
+            folded = solution["metadata"].get("jupyter", {})
+            assert folded.get("source_hidden") and folded.get("outputs_hidden"), \
+                f"{stem}: the solution after cell {i} is not folded away (its code and its output)"
 
 
 def _run_time_text(head):

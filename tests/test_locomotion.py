@@ -48,3 +48,29 @@ def test_quick_hopper_datasets_follow_d4rl_definitions(store):
     run = locomotion.load_run("hopper")
     n_iterations = len(range(0, locomotion.checkpoints(run)["medium"], locomotion.QUICK_REPLAY_STRIDE))
     assert replay.n_episodes == 2 * run.config.n_directions * n_iterations
+
+
+def test_quick_v1_hopper_datasets_follow_d4rl_definitions_and_their_seeds(store):
+    """The SAC-made v1 sets, as D4RL defines them: medium-expert is medium then expert, medium-replay is the
+    committed replay prefix with the actions as taken, and the same seed makes the same medium set again."""
+    from dtp_course.demonstrators import sac_datasets
+    from dtp_course.demonstrators.sac_robots import replay_episodes
+    from dtp_course.recipes import recipes
+
+    medium, expert, both, replay = (load_dataset(f"dtp/hopper/{kind}-v1", progress=False)
+                                    for kind in ("medium", "expert", "medium-expert", "medium-replay"))
+    assert len(medium) == len(expert) == len(replay) == sac_datasets.QUICK_DATA_STEPS
+    for name in ("observations", "actions", "rewards"):
+        np.testing.assert_array_equal(getattr(both, name),
+                                      np.concatenate([getattr(medium, name), getattr(expert, name)]))
+    assert medium.episode_returns().mean() < expert.episode_returns().mean()
+    assert (medium.ref_min_score, medium.ref_max_score) == (expert.ref_min_score, expert.ref_max_score)
+
+    prefix = replay_episodes(sac_datasets.required_files("hopper")[2], max_steps=sac_datasets.QUICK_DATA_STEPS)
+    np.testing.assert_array_equal(replay.actions, np.concatenate([actions for _, actions, _, _ in prefix]))
+    np.testing.assert_array_equal(replay.observations, np.concatenate([obs[:-1] for obs, _, _, _ in prefix]))
+    assert replay.n_episodes == len(prefix)
+
+    recipe = recipes()["dtp/hopper/medium-v1"]
+    again = sac_datasets.make_episodes("hopper", recipe.env_id, "medium", recipe.seed, progress=False)
+    np.testing.assert_array_equal(np.concatenate([episode.actions for episode in again]), medium.actions)

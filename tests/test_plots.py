@@ -86,3 +86,24 @@ def test_with_slider_says_in_text_what_a_static_viewer_misses(monkeypatch):
     assert "slider over tree (3 values)" in bundle["text/plain"] and "VBox" not in bundle["text/plain"]
     assert "shows tree = 2" in bundle["text/plain"], "the static figure is drawn at the default value, not the first"
     plt.close("all")
+
+
+def test_second_scale_maps_our_references_onto_d4rls():
+    # walker2d: D4RL's references are (1.63, 4592.3); with ours at (1.63 + 459.067, 4592.3), our 0 and 100 are
+    # D4RL's 10 and 100, and the right axis of a plot from 0 to 100 must read 10 to 100.
+    fig, ax = plt.subplots()
+    ax.set_ylim(0, 100)
+    right = plots.second_scale(ax, "dtp/walker2d/medium-v1", 1.63 + 459.067, 4592.3)
+    fig.canvas.draw()
+    assert np.allclose(right.get_ylim(), (10.0, 100.0), atol=1e-6)
+    assert "D4RL" in right.get_ylabel()
+    ax2 = plt.subplots()[1]
+    ax2.set_ylim(10, 100)
+    back = plots.second_scale(ax2, "dtp/walker2d/medium-v1", 1.63 + 459.067, 4592.3, left="d4rl")
+    ax2.figure.canvas.draw()
+    assert np.allclose(back.get_ylim(), (0.0, 100.0), atol=1e-6)
+    with pytest.raises(ValueError, match="no references"):
+        plots.second_scale(ax, "toy/line-v0", 0.0, 1.0)
+    with pytest.raises(ValueError, match="left must be"):
+        plots.second_scale(ax, "dtp/walker2d/medium-v1", 0.0, 1.0, left="paper")
+    plt.close("all")

@@ -9,7 +9,7 @@ md(r"""
 **Run time:** about 1½ minutes in full mode on a 2-core CPU with the datasets on disk (one RWDTP fit on the door
 data, 10 live test episodes and a few rendered frames; the tables of Section 4 are read from
 `results/adroit_validation.csv` and `results/adroit_test.csv`); making the four datasets on first use adds
-about 10 minutes; quick mode about a minute. The last cell prints this run's. **Next:**
+about a quarter of an hour, once; quick mode about a minute. The last cell prints this run's. **Next:**
 [04 · Franka Kitchen](04_franka_kitchen.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
 

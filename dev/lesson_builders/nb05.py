@@ -711,8 +711,8 @@ else:
 """),
 md(r"""
 **Against the baselines.** Section 6 asks whether RCDTP beats the Decision Transformer and %BC on the top 10 %
-on every maze. As the grid plays it, it does not. The capped play of the same three fits on the same test
-block, set against those cells of Section 6's table (D4RL's scale, the same two-standard-error test):
+on every maze. Below, per maze, the grid's RCDTP and the capped play of the same three fits on the same test
+block, each set against those cells of Section 6's table (D4RL's scale, the same two-standard-error test):
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -744,8 +744,9 @@ for maze in maze2d.MAZES:
             parts.append(f"{rival}: its fits have not all run yet")
             continue
         other = on_d4rl(by_method.loc[(maze, rival)])
-        verdict = "above, beyond the noise" if beyond_noise(capped, other) else "not above beyond the noise"
-        parts.append(f"{rival} {other['score']:.1f}: {verdict}")
+        as_grid = (maze, "rcdtp") in by_method.index and beyond_noise(on_d4rl(by_method.loc[(maze, "rcdtp")]), other)
+        parts.append(f"{rival} {other['score']:.1f}: as the grid {'above' if as_grid else 'not above'}, capped "
+                     f"{'above' if beyond_noise(capped, other) else 'not above'} beyond the noise")
     grid_rc = by_method.loc[(maze, "rcdtp"), "score_d4rl"] if (maze, "rcdtp") in by_method.index else float("nan")
     lines.append(f"- **{maze}**: RCDTP as the grid {grid_rc:.1f}, capped **{capped['score']:.1f}** "
                  f"(sd over fits {capped['score_std_over_fits']:.1f}); " + "; ".join(parts))

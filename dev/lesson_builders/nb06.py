@@ -377,13 +377,15 @@ if "dt" in laps and not laps["dt"].isna().any():
     race += f". The DT trained about {speed_up:.0f} times longer than an RCDTP fit took."
 else:
     race = "The Decision Transformer's comparison waits for the full grid (Section 7)."
+hardest = laps.loc[unseen, "rcdtp"].idxmin()            # the unseen track RCDTP did worst on
 display(Markdown("\n".join([
     "## Takeaways",
     "- A racing environment needs little: a centreline, one wall mesh, a batch of rays and an arc-length "
     "projection.",
     "- The observation is *egocentric* (distances the lidar sees, the car's own speed), so what the trees learned "
     "on the kidney (\"steer away from the nearer wall, towards the open gap\") still applies on shapes they never "
-    "saw. Sharp corners the kidney does not have are where transfer costs the most (the L-shape's row in Section 7).",
+    f"saw. It costs the most on the {hardest} track, where RCDTP drove its fewest laps of the unseen tracks "
+    f"({laps.loc[hardest, 'rcdtp']:.2f}, against {laps.loc[TRAIN_TRACK, 'rcdtp']:.2f} on the kidney; Section 7).",
     "- The start target is a setting like any other: choose it on validation episodes from the data's returns.",
     f"- {race}",
     "- Compare learners at the budgets they need: Section 7's plot shows what each second of training bought, and "

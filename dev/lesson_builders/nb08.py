@@ -142,9 +142,11 @@ for algorithm in ("dtp-bc", "rwdtp", "rcdtp"):
         result = evaluate(policy, replay, episodes=LIVE_EPISODES, seed=TEST_SEED, target_return=target,
                           progress=False)
         rows.append({"algorithm": algorithm, "rewards": label, "score": result.mean_score,
+                     "score (D4RL's)": float(paper.d4rl_score(replay.dataset_id, [result.mean_return])[0]),
                      "score_sem": result.score_sem, "fit seconds": policy.fit_time_})
 live = pd.DataFrame(rows)
-live.pivot(index="algorithm", columns="rewards", values="score").round(1)
+print("one fit per cell; score: our scale, score (D4RL's): the same episodes on D4RL's scale")
+live.pivot(index="algorithm", columns="rewards", values=["score", "score (D4RL's)"]).round(1)
 """),
 md(r"""
 `LIVE_EPISODES` episodes (10 in full mode, 2 in quick mode) and one fit per cell: read these as a
@@ -157,7 +159,9 @@ demonstration, and Section 3 for the result. Here a delayed score may even come 
 original and on the delayed rewards of each hopper set, on three datasets per cell (fit 0: the data as stored; fits
 1-2: bootstrap resamples of the episodes), and plays each fit on the 50 episodes of the test block. `change %` is
 the delayed score against the original one; the paper's delayed scores are on D4RL's data and scale,
-**quoted, not rerun**.
+**quoted, not rerun**. The `original` cells are [lesson 02](02_mujoco_locomotion.ipynb)'s Table 1 hopper cells
+again: the same settings, the same three data draws and the same test episodes give the same fits, so their
+scores agree with that table.
 """),
 code(r"""
 grid = pd.read_csv(REPO_ROOT / "results" / "delayed_test.csv")
@@ -186,8 +190,10 @@ for i, algorithm in enumerate(("dtp-bc", "rwdtp", "rcdtp")):
            yerr=np.hypot(part["sd over fits (original)"], part["sd over fits (delayed)"]), capsize=3,
            label=algorithm.upper())
 ax.axhline(0, color="black", lw=0.8)
+d4rl_low, d4rl_high = paper.d4rl_references(replay.dataset_id)
+d4rl_per_point = (replay.ref_max_score - replay.ref_min_score) / (d4rl_high - d4rl_low)   # both scales: affine in the return
 ax.set(xticks=range(len(kinds)), xticklabels=kinds, xlabel="hopper dataset",
-       ylabel="delayed - original (score points)",
+       ylabel=f"delayed - original\n(score points, our scale;\n1 point = {d4rl_per_point:.2f} on D4RL's)",
        title="Score change when all reward arrives at the episode's end\n(3 fits each; error bars: the two sds over fits, combined)")
 ax.legend()
 fig.tight_layout()

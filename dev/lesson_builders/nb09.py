@@ -41,6 +41,7 @@ from dtp_course import RWDTP, evaluate, load_dataset, plots
 from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import grids
 from dtp_course.experiments.grid import BLOCKS
+from dtp_course.experiments.paper import d4rl_score
 from dtp_course.experiments.settings import LOCOMOTION
 from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.returns import discounted_returns, return_weights
@@ -108,9 +109,12 @@ live = []
 for p in (0.0, 1.0, 4.0):
     policy = RWDTP(**{**SETTINGS, "p": p}, seed=0, verbose=False).fit(replay)
     result = evaluate(policy, replay, episodes=LIVE_EPISODES, seed=TEST_SEED, progress=False)
-    live.append({"p": p, "score": result.mean_score, "score_sem": result.score_sem, "fit seconds": policy.fit_time_})
+    live.append({"p": p, "score": result.mean_score, "score_sem": result.score_sem,
+                 "score (D4RL's)": float(d4rl_score(replay.dataset_id, [result.mean_return])[0]),
+                 "fit seconds": policy.fit_time_})
 live = pd.DataFrame(live)
-print(f"one fit per p; score_sem: standard error over the {LIVE_EPISODES} test episodes (not over fits)")
+print(f"one fit per p; score: our scale, score_sem: its standard error over the {LIVE_EPISODES} test episodes "
+      "(not over fits); score (D4RL's): the same episodes on D4RL's scale")
 live.round(2)
 """),
 md(r"""
@@ -119,7 +123,9 @@ md(r"""
 `dtp-course reproduce p-sweep-test --seeds 0 1 2`: RWDTP ($\gamma = 1$) at $p \in \{0, 1, 2, 4, 5\}$ on each
 walker2d set, three datasets per point (fit 0: the data as stored; fits 1-2: bootstrap resamples of its episodes),
 each played on the 50 episodes of the test block. This sweep chooses nothing: it shows the trend. The band is the
-standard deviation over the three fits.
+standard deviation over the three fits. The $p = 0$ points are [lesson 02](02_mujoco_locomotion.ipynb)'s DTP-BC
+cells of Table 1 (the same settings, data draws and test episodes, so the same fits), and so are its RWDTP cells
+wherever validation chose $p = 4$ there.
 """),
 code(r"""
 sweep = pd.read_csv(REPO_ROOT / "results" / "p_sweep_test.csv")
@@ -130,7 +136,11 @@ print("fixed settings of every point:", fixed)
 points = summarize_fits(sweep, by=("dataset", "p"))
 assert len(points) == 4 * 5 and (points["fits"] == 3).all(), "run `dtp-course reproduce p-sweep-test` to the end first"
 pivot = points.pivot(index="p", columns="dataset", values="score")[[k for k in grids.KINDS if k in set(points["dataset"])]]
-pivot.round(1)
+pivot_d4rl = points.pivot(index="p", columns="dataset", values="score_d4rl")[list(pivot.columns)]
+print("mean over 3 fits, our scale:")
+display(pivot.round(1))
+print("the same cells on D4RL's scale:")
+pivot_d4rl.round(1)
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -140,8 +150,9 @@ for dataset, part in points.groupby("dataset"):
     ax.plot(part["p"], part["score"], "o-", label=dataset)
     ax.fill_between(part["p"], part["score"] - part["score_std_over_fits"], part["score"] + part["score_std_over_fits"],
                     alpha=0.2)
-ax.set(xlabel="return power p (0 = behaviour cloning)", ylabel="normalized score (our scale)",
+ax.set(xlabel="return power p (0 = behaviour cloning)", ylabel="normalized score, our scale",
        title="walker2d, test block: mean over 3 fits; band: sd over fits")
+plots.second_scale(ax, replay.dataset_id, replay.ref_min_score, replay.ref_max_score)   # every line is walker2d
 ax.legend()
 fig.tight_layout()
 """),
@@ -171,7 +182,8 @@ md(r"""
 
 `dtp-course reproduce trees-test --seeds 0 1 2`: on walker2d medium-replay, RWDTP ($\gamma = 1$, $p = 4$) with
 $K$ trees of depth $D$, three fits per cell on the test block. Deeper trees cut the data finer; more trees refine
-the sum. **Think first:** how should fit time grow with $K$, and with $D$?
+the sum. The cell $K = 100$, $D = 11$ is Section 3's $p = 4$ point on medium-replay again (the same fits).
+**Think first:** how should fit time grow with $K$, and with $D$?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -180,8 +192,10 @@ settings = trees["settings"].map(json.loads)
 trees["K"], trees["D"] = settings.map(lambda s: s["n_estimators"]), settings.map(lambda s: s["max_depth"])
 print("fixed settings of every cell:", {k: v for k, v in settings.iloc[0].items()
                                         if k not in ("n_estimators", "max_depth", "seed")})
-print("fit seconds are wall-clock on", ", ".join(trees["machine"].astype(str).unique()),
-      "beside other jobs: read them as rough (they need not grow smoothly with K and D)")
+machines = trees["machine"].astype(str).str.split(", load").str[0].unique()
+loads = trees["machine"].astype(str).str.extract(r"load ([0-9.]+)")[0].astype(float)
+print(f"fit seconds are wall-clock on {', '.join(machines)} beside other jobs (load {loads.min():.1f}-{loads.max():.1f}):",
+      "read them as rough (they need not grow smoothly with K and D)")
 cells = summarize_fits(trees, by=("K", "D"))
 assert len(cells) == 16 and (cells["fits"] == 3).all(), "run `dtp-course reproduce trees-test` to the end first"
 fig, axes = plt.subplots(1, 2, figsize=(12, 3.5))
@@ -198,7 +212,8 @@ fig.tight_layout()
 best = cells.loc[cells["score"].idxmax()]
 default = cells.set_index(["K", "D"]).loc[(SETTINGS["n_estimators"], SETTINGS["max_depth"])]
 display(Markdown(f"Best cell: K = {best['K']:.0f}, D = {best['D']:.0f}, **{best['score']:.1f}** ± "
-                 f"{best['score_std_over_fits']:.1f} (sd over fits), fitted in {best['fit_seconds']:.0f} s; "
+                 f"{best['score_std_over_fits']:.1f} (sd over fits; our scale, {best['score_d4rl']:.1f} on "
+                 f"D4RL's), fitted in {best['fit_seconds']:.0f} s; "
                  f"the course's default K = {SETTINGS['n_estimators']}, D = {SETTINGS['max_depth']} scores "
                  f"{default['score']:.1f} ± {default['score_std_over_fits']:.1f} in {default['fit_seconds']:.0f} s: "
                  + ("the same cell." if (best["K"], best["D"]) == (SETTINGS["n_estimators"], SETTINGS["max_depth"])

@@ -44,7 +44,7 @@ import numpy as np
 import pandas as pd
 from IPython.display import Markdown, display
 
-from dtp_course import RCDTP, RWDTP, load_dataset, speed
+from dtp_course import RCDTP, RWDTP, load_dataset, plots, speed
 from dtp_course.config import REPO_ROOT
 from dtp_course.experiments.settings import LOCOMOTION
 from dtp_course.policies import rcdtp_features
@@ -190,7 +190,9 @@ axes[0].set(yscale="log", ylabel="fit time (s, log scale)", title="Fit time (net
 axes[1].bar(names, latest["act_us"], color="tab:orange")
 axes[1].set(yscale="log", ylabel="per action (us, log scale)", title="One action for one observation")
 axes[2].bar(names, latest["score_d4rl"], yerr=latest["score_d4rl_sem"], color="tab:green", capsize=3)
-axes[2].set(ylabel="D4RL normalized score", title="Test score (50 episodes; bars: standard error)")
+axes[2].set(ylabel="normalized score, D4RL's scale", title="Test score (50 episodes; error bars: standard error)")
+data_refs = pd.read_csv(REPO_ROOT / "results" / "locomotion_datasets.csv").set_index("dataset_id").loc["dtp/hopper/expert-v1"]
+plots.second_scale(axes[2], "dtp/hopper/expert-v1", data_refs["ref_min_score"], data_refs["ref_max_score"], left="d4rl")
 for ax in axes:
     ax.tick_params(axis="x", rotation=30)
 fig.suptitle(f"hopper expert-v1, one run on one machine ({latest['machine'].iloc[0]} at the first row)")

@@ -6,7 +6,7 @@ md(r"""
 # 11 · Explainability: seeing what a tree policy decided
 
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb) and the locomotion data of
-[02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 4 minutes in full mode on a quiet 2-core
+[02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 5 minutes in full mode on a 2-core
 CPU with the datasets on disk (five fits on 1M-step sets; the last cell prints this run's); quick mode about a
 minute. **Next:** [12 · Return conditioning](12_return_conditioning.ipynb). Terms: [glossary](glossary.md).
 Scores and their ±: [how to read our numbers](reading_our_numbers.md).
@@ -348,38 +348,59 @@ compare
 md(r"""
 ### Exercise 2 · One action by hand
 
-Predict Pendulum's torque for the state $\theta = 0.3$ rad, $\dot\theta = -1$ rad/s from the trees alone: the
-leaf each tree sends it to (`pred_leaf=True`), those leaves' values, and the base score $b$. Read $b$ from the
-model's saved configuration, not from this state's margin (that would make any leaf sum look right):
+A tree ensemble's prediction is the base score $b$ plus the value of the one leaf each tree sends the state to,
+$\hat a(s) = b + \sum_k v_k\big(\ell_k(s)\big)$. Write `torque_by_hand(leaf_ids, trees, base_score)` that
+computes it from those parts alone: `leaf_ids` holds the leaf node each of the 100 trees reached (from
+`booster.predict(dmatrix, pred_leaf=True)`, one row per state), `trees` is the booster's
+`trees_to_dataframe()` (a leaf's value is in its `Gain` column), `base_score` is $b$. The function never sees
+the state, so `predict` cannot help: the sum must be yours. The check tries it on five Pendulum states of its
+own, and then on a table whose leaf values it has changed.
+
+The next cell reads $b$ from the model's saved configuration (`pendulum_base`:
 `json.loads(booster.save_config())["learner"]["learner_model_param"]["base_score"]` is a string like
-`"[-1.2E-1]"`. For a regressor the margin *is* the prediction.
+`"[-1.2E-1]"`), not from a state's margin, which would make any leaf sum look right. For a regressor the margin
+*is* the prediction. The check ends with your torque at $\theta = 0.3$ rad, $\dot\theta = -1$ rad/s.
 """),
 code(r"""
 pendulum_state = np.array([[np.cos(0.3), np.sin(0.3), -1.0]], dtype=np.float32)
+pendulum_booster = pendulum_policy.model_.get_booster()
+pendulum_base = float(json.loads(pendulum_booster.save_config())["learner"]["learner_model_param"]["base_score"]
+                      .strip("[]"))
 
 
-def check_torque(torque):
-    assert torque is not None, "compute the torque first"
-    expected = float(pendulum_policy.predict(pendulum_state)[0, 0])
-    assert np.isclose(float(torque), expected, atol=1e-4), "base score + the sum of the 100 leaf values"
-    print(f"correct: {float(torque):.4f} N m, as the policy predicts")
+def check_torque_by_hand(torque_by_hand):
+    angles = np.random.default_rng(11).uniform(-np.pi, np.pi, 5)
+    states = np.column_stack([np.cos(angles), np.sin(angles), np.linspace(-4, 4, 5)]).astype(np.float32)
+    leaves = pendulum_booster.predict(xgb.DMatrix(states), pred_leaf=True)
+    trees = pendulum_booster.trees_to_dataframe()
+    for state, leaf_ids in zip(states, leaves):
+        torque = torque_by_hand(leaf_ids, trees, pendulum_base)
+        assert torque is not None, "return the torque (one number)"
+        expected = float(pendulum_policy.predict(state[None])[0, 0])
+        assert np.isclose(float(torque), expected, atol=1e-4), "base score + the sum of the 100 leaf values"
+    doubled = trees.assign(Gain=np.where(trees["Feature"] == "Leaf", 2 * trees["Gain"], trees["Gain"]))
+    values = doubled.set_index(["Tree", "Node"])["Gain"]
+    expected = 1.0 + sum(values[(k, leaf)] for k, leaf in enumerate(leaves[0]))
+    assert np.isclose(float(torque_by_hand(leaves[0], doubled, 1.0)), expected, atol=1e-4), \
+        "use the table and the base score you are given"
+    mine = torque_by_hand(pendulum_booster.predict(xgb.DMatrix(pendulum_state), pred_leaf=True)[0],
+                          trees, pendulum_base)
+    print(f"correct on 5 states and on a changed table; at theta = 0.3 rad, rate -1 rad/s: {float(mine):.4f} N m")
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION
-your_torque = None  # your code
-check_torque(your_torque)
+def torque_by_hand(leaf_ids, trees, base_score):
+    return None  # your code
+
+check_torque_by_hand(torque_by_hand)
 """),
 code(r"""
 # Worked solution
-pendulum_booster = pendulum_policy.model_.get_booster()
-leaf_ids = pendulum_booster.predict(xgb.DMatrix(pendulum_state), pred_leaf=True)[0]
-nodes = pendulum_booster.trees_to_dataframe().set_index(["Tree", "Node"])["Gain"]
-leaf_sum = sum(nodes[(tree, leaf)] for tree, leaf in enumerate(leaf_ids))
-# the base score b, from the model's configuration (one value: Pendulum has one action)
-config = json.loads(pendulum_booster.save_config())
-base_score = float(config["learner"]["learner_model_param"]["base_score"].strip("[]"))
-check_torque(base_score + leaf_sum)
-print(f"base {base_score:.4f} + leaves {leaf_sum:.4f}")
+def torque_by_hand(leaf_ids, trees, base_score):
+    values = trees.set_index(["Tree", "Node"])["Gain"]   # a leaf's value sits in its Gain column
+    return base_score + sum(values[(tree, leaf)] for tree, leaf in enumerate(leaf_ids))
+
+check_torque_by_hand(torque_by_hand)
 """, hidden=True),
 md(r"""
 ### Exercise 3 · The boundary over the cart's own state

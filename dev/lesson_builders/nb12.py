@@ -163,14 +163,17 @@ episodes) and drove each fit for 50 test episodes at each of the six targets, on
 fits; the table gives their mean). On hopper it also
 trained d3rlpy's Decision Transformer on the same three datasets, with the course's baseline budget: trained until its
 score on the validation block stopped improving, or 20 minutes, whichever came first; it was then asked for four
-of the targets. The table gives the mean over fits and the spread over fits (sd).
+of the targets. The table gives the achieved return's mean over fits and its spread over fits (sd), and the
+mean normalized score on both scales (`score`: our random and expert references; `score_d4rl`: D4RL's). On
+hopper the `x1` row is [lesson 02](02_mujoco_locomotion.ipynb)'s Table 1 RCDTP cell again: validation chose the
+data's best return there, so the fits and asks are the same; on walker2d it chose a little more (`q100+10`).
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 path = REPO_ROOT / "results" / "return_conditioning.csv"
-grid = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=["key", "return_mean", "episodes"])
+grid = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=["key", "return_mean", "score", "score_d4rl", "episodes"])
 expected = pd.DataFrame([{**cell, "key": row_key(cell)} for cell in grids.return_conditioning_cells((0, 1, 2))])
-cells_done = expected.merge(grid[["key", "return_mean", "episodes", "start_target"]], on="key", how="left")
+cells_done = expected.merge(grid[["key", "return_mean", "score", "score_d4rl", "episodes", "start_target"]], on="key", how="left")
 missing = cells_done[cells_done["return_mean"].isna()]
 print(f"{len(expected) - len(missing)} of {len(expected)} cells run" + (
     "; missing: " + ", ".join(sorted({f"{r.dataset_id} {r.algorithm}" for r in missing.itertuples()}))
@@ -188,7 +191,8 @@ def follow_table(rows):
     rows["robot"] = rows["dataset_id"].str.split("/").str[1]
     return (rows.groupby(["robot", "algorithm", "target"])
                 .agg(asked=("start_target", "mean"), achieved=("return_mean", "mean"),
-                     sd_over_fits=("return_mean", "std"), fits=("fit", "nunique"), episodes=("episodes", "sum"))
+                     sd_over_fits=("return_mean", "std"), score=("score", "mean"), score_d4rl=("score_d4rl", "mean"),
+                     fits=("fit", "nunique"), episodes=("episodes", "sum"))
                 .reset_index().sort_values(["robot", "algorithm", "asked"]))
 
 follow = follow_table(cells_done)
@@ -230,7 +234,8 @@ for (robot, algorithm), part in follow.groupby(["robot", "algorithm"]):
                  f"{inside['asked'].max():.0f} its mean return moves by **{moved:.0f}** "
                  f"({inside['achieved'].min():.0f} to {inside['achieved'].max():.0f}); it reaches 80 % of the ask "
                  f"up to **{reach:.0f}** ({reach / best:.0%} of the data's best, {best:.0f}); its highest mean "
-                 f"return is **{part['achieved'].max():.0f}**.")
+                 f"return is **{part['achieved'].max():.0f}** (a normalized score of "
+                 f"**{part['score'].max():.1f}** on our scale, **{part['score_d4rl'].max():.1f}** on D4RL's).")
 dt_rows = grid[grid["key"].isin(expected.loc[expected["algorithm"] == "dt", "key"])]
 if len(dt_rows):
     lines.append(f"- The Decision Transformer trained for {dt_rows['gradient_steps'].min():.0f}-"
@@ -296,13 +301,21 @@ if common:
                + ("here the trees follow a target far more than the network does." if moved_rc > 2 * moved_dt else
                   "the network follows a target about as much as the trees, or more." if moved_dt >= moved_rc else
                   "the trees follow a target more than the network does."))
+rc = follow[follow["algorithm"] == "rcdtp"]
+shortfall = {r: part.set_index("target").eval("asked - achieved") for r, part in rc.groupby("robot")}
+beyond = {r: part.loc[part["target"] == "x1.25", "achieved"].iloc[0] - part.loc[part["target"] == "x1", "achieved"].iloc[0]
+          for r, part in rc.groupby("robot") if {"x1", "x1.25"} <= set(part["target"])}
 display(Markdown(
     "- Return conditioning is one extra feature and one subtraction per step; the trees learn which actions went "
     "with which remaining return in the data.\n"
-    "- The achieved return falls further below the target as the ask grows, well before the data's best, and "
-    "gains little beyond it (Section 4's sentences give, per robot, up to which ask 80 % of it is reached): few "
-    "episodes that good exist to learn from, and a tree cannot extrapolate beyond the return-to-go values it split "
-    "on. Asking for more than the data support is not a free improvement." + dt_line + "\n"
+    "- The shortfall (ask minus achieved return) grows from an ask of half the data's best to the best itself: "
+    + ", ".join(f"{r} **{v['x0.5']:.0f}** → **{v['x1']:.0f}**" for r, v in shortfall.items()
+                if {"x0.5", "x1"} <= set(v.index))
+    + "; asking for 1.25 times the data's best instead of the best itself changes the achieved return by "
+    + ", ".join(f"**{v:+.0f}** ({r})" for r, v in beyond.items()) + " (Section 4's table; its sentences give, per "
+    "robot, up to which ask 80 % of it is reached). Few episodes that good exist to learn from, and a tree cannot "
+    "extrapolate beyond the return-to-go values it split on: asking for more than the data support is not a free "
+    "improvement." + dt_line + "\n"
     "- One target does not pin down one behaviour: look at the spread of the live episodes at each target in "
     "Section 3, and at the bars (sd over fits) in Section 4.\n"
     "- Read Section 4, not Section 3, for the trend: three fits and 50 episodes per target, with the spread over "

@@ -119,8 +119,9 @@ live = {name: evaluate(policy, replay, episodes=episodes, seed=TEST_SEED, progre
 live_table = pd.DataFrame({name: {"score": r.mean_score, "± se": r.score_sem, "D4RL scale": paper.d4rl_score(DATA_ID, r.returns).mean()}
                            for name, r in live.items()}).T
 ax = live_table["score"].plot.bar(yerr=live_table["± se"], capsize=3, color="tab:purple", figsize=(6, 3), rot=0)
-ax.set(ylabel="normalized score (ours; bars: ± 1 se)",
+ax.set(ylabel="normalized score, our scale\n(error bars: ± 1 se over episodes)",
        title=f"hopper medium-replay, live: a {iql.fit_time_:.0f}-second critic, {episodes} test episodes")
+plots.second_scale(ax, DATA_ID, replay.ref_min_score, replay.ref_max_score)   # one robot: the scales map exactly
 live_table.round(1)
 """),
 md(r"""

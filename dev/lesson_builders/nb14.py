@@ -7,7 +7,7 @@ md(r"""
 
 **You need:** the lessons before this one, at least [01](01_cartpole_pendulum.ipynb),
 [02](02_mujoco_locomotion.ipynb) and [05](05_maze2d.ipynb). **Run time:** under a minute (full and quick mode):
-it reads the committed grids in `results/`, it fits nothing. **Next:** the open questions at the end.
+it reads the grids stored in `results/`, it fits nothing. **Next:** the open questions at the end.
 Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
 **What you will learn**
@@ -16,7 +16,7 @@ Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](r
 - which property of the *data* decides each case, more than any setting of the trees;
 - what is still open.
 
-Every number below is computed in this notebook from the committed grid CSVs (`dtp-course reproduce GRID`
+Every number below is computed in this notebook from the grid CSVs stored in `results/` (`dtp-course reproduce GRID`
 writes them), so the sentences stay true when a grid is run again. Tables give the mean over a cell's fits;
 `score_std_over_fits` (or `sd`) is the standard deviation over them, and each grid's own lesson says what the
 fits are.
@@ -93,7 +93,9 @@ md(r"""
 Where the data hold one good behaviour, a policy only has to copy: plain behaviour cloning with trees (DTP-BC,
 $p = 0$) should get most of the way. How close it comes to return weighting is measured, not assumed. The $p$
 sweep of [lesson 09](09_return_power_p.ipynb) measured it on walker2d; below, $p = 4$ (the course's locomotion
-setting, fixed before this sweep) is set against $p = 0$, so no choice is made on these test episodes:
+setting, fixed before this sweep) is set against $p = 0$, so no choice is made on these test episodes. The
+smallest case is [lesson 01](01_cartpole_pendulum.ipynb)'s CartPole and Pendulum: its Results table sets RWDTP
+and RCDTP beside the data's mean return (one fit each, fitted live; its ± are over test episodes only).
 
 **Think first:** on which of the four walker2d datasets should $p$ matter most?
 """),
@@ -151,13 +153,28 @@ lines = [f"- {tree.upper()} above {rival} beyond the noise in **{len(wins)} of {
          for (tree, rival), (both, wins) in maze_verdicts.items() if both]
 waiting = [f"{tree} against {rival}" for (tree, rival), (both, _) in maze_verdicts.items() if not both]
 rw_over_rc = maze_verdicts[("rwdtp", "rcdtp")][1]
+# Lesson 05's test of why (Section 6): the same test fits of RCDTP played as the grid plays them and with the
+# return-to-go and timestep capped at what the data reach near the current state (D4RL's scale, mean over fits)
+capped = {}
+for maze in ("umaze", "medium", "large"):
+    path = REPO_ROOT / "results" / ("maze2d_rcdtp_support_test" + ("" if maze == "umaze" else f"_{maze}") + ".csv")
+    if path.exists():
+        runs = pd.read_csv(path).groupby("conditioning")["score_d4rl"].mean()
+        capped[f"maze2d {maze}"] = (runs["as the grid"], runs["return and clock capped"])
+narrowed = [m for m, (grid_play, cap) in capped.items() if cap > grid_play]
+still_below = [m for m, (_, cap) in capped.items() if (m, "rwdtp") in maze_cells.index
+               and cap < maze_cells.loc[(m, "rwdtp"), "score_d4rl"]]
+support_line = ("; ".join(f"{m.split()[1]} {g:.1f} → {c:.1f} (RWDTP {maze_cells.loc[(m, 'rwdtp'), 'score_d4rl']:.1f})"
+                          for m, (g, c) in capped.items()))
 display(Markdown("\n".join(lines)
                  + (f"\n\nNot run yet: {', '.join(waiting)}." if waiting else "")
                  + (f"\n\n{still_running['maze2d_test']}" if still_running["maze2d_test"] else "")
                  + (f"\n\nRWDTP is ahead of RCDTP in {len(rw_over_rc)} mazes. Lesson 05, Section 4, tests why RCDTP "
                     "trails: its start target, its features, and how the planner's stream is cut into episodes; "
                     "Section 6 (\"Testing it\") asks it only for returns-to-go and timesteps the data reach from "
-                    "where it is, which narrows the gap in every maze without closing it."
+                    f"where it is. That raises RCDTP's mean in {len(narrowed)} of {len(capped)} mazes and leaves it "
+                    f"below RWDTP's in {len(still_below)} of {len(capped)} (D4RL's scale, as the grid → capped: "
+                    f"{support_line})."
                     if rw_over_rc else "")))
 """),
 md(r"""
@@ -231,10 +248,13 @@ display(Markdown(
     + "."))
 """),
 md(r"""
-## Section 4 · Zero-shot on unseen tracks
+## Section 4 · Zero-shot: unseen tracks, unseen goals
 
-The paper found RCDTP ahead of a Decision Transformer when both, trained on one racecar track, drive tracks they
-never saw ([lesson 06](06_racecar.ipynb)). Ours, on the test block of each track:
+A fitted policy can meet what its data never showed in two ways. The goal can move through the observation:
+[lesson 07](07_drone.ipynb)'s drone sees $z^\ast - z$, is fitted on flights to 1 m only and is flown to 0.8 and
+0.6 m without refitting (its Section 5 prints the final error at each target, one fit per policy). Or the world
+itself can change: the paper found RCDTP ahead of a Decision Transformer when both, trained on one racecar
+track, drive tracks they never saw ([lesson 06](06_racecar.ipynb)). Ours, on the test block of each track:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -322,8 +342,9 @@ kept = {a: [d for d in delayed.index.get_level_values("dataset").unique()
         for a in ("rwdtp", "rcdtp")}
 n_sets = delayed.index.get_level_values("dataset").nunique()
 display(Markdown(
-    f"Delaying the reward costs RWDTP nothing beyond the noise on **{len(kept['rwdtp'])} of {n_sets}** hopper "
-    f"sets, RCDTP on **{len(kept['rcdtp'])} of {n_sets}** (the paper, on D4RL's data with delayed rewards, "
+    f"With the reward delayed, RWDTP stays within the noise of its score on the original rewards on "
+    f"**{len(kept['rwdtp'])} of {n_sets}** hopper sets, RCDTP on **{len(kept['rcdtp'])} of {n_sets}**; on the "
+    "others it scores lower beyond the noise (the paper, on D4RL's data with delayed rewards, "
     "RWDTP / RCDTP: " + ", ".join(f"{k} {v[0]:.1f} / {v[1]:.1f}" for k, v in paper.DELAYED.items()) + ")."))
 """),
 md(r"""
@@ -422,8 +443,8 @@ display(Markdown("\n".join([
     "- No setting of the trees makes up for a skill or a signal the data lack (Section 3).",
     f"- {race_line}; on Table 1, {len(stitched)} of {len(replay)} medium-replay sets show RWDTP above cloning "
     "(Section 5).",
-    f"- A reward moved to the episode's end left RWDTP within the noise on {len(kept['rwdtp'])} of {n_sets} sets "
-    f"and RCDTP on {len(kept['rcdtp'])} (Section 6)."])))
+    f"- A reward moved to the episode's end left RWDTP within the noise of its original score on "
+    f"{len(kept['rwdtp'])} of {n_sets} hopper sets and RCDTP on {len(kept['rcdtp'])} (Section 6)."])))
 """),
 md(r"""
 ## Questions

@@ -7,7 +7,7 @@ def code(s, hidden=False):
     if "NBVAL_RAISES_EXCEPTION" in s:
         c.metadata["tags"] = ["raises-exception"]
     if hidden:
-        c.metadata["jupyter"] = {"source_hidden": True}
+        c.metadata["jupyter"] = {"source_hidden": True, "outputs_hidden": True}   # folded: the answer too
         c.metadata["tags"] = ["solution"]
     return c
 def write(path, cells):
