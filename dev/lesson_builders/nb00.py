@@ -75,7 +75,9 @@ return and the policy acts as the data acted when such a return followed. The **
 policy** (RCDTP) is that, with trees; after each step its target is updated,
 $\mathrm{target}_{t+1} = \mathrm{target}_t - r_t$.
 
-Both fit gradient-boosted trees with XGBoost (Koirala & Fleming, CoRL 2024): training takes seconds on a CPU.
+Both fit gradient-boosted trees with XGBoost (Koirala & Fleming, CoRL 2024) on a CPU, with no gradient steps
+to tune: a fit takes a second or two on this lesson's small data and up to several minutes for 1,000 trees on
+a million steps. Every lesson prints its fits' seconds.
 """),
 md(r"""
 ## Section 4 · See it once
@@ -114,6 +116,7 @@ the data's typical episode? And the return-weighted policy with $p = 1$?
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 settings = dict(gamma=1.0, n_estimators=100, max_depth=11, verbose=False)   # the paper's K = 100, D = 11
+print("settings of both fits:", settings)
 scores = {}
 for name, p in (("behaviour cloning (p = 0)", 0.0), ("RWDTP (p = 1)", 1.0)):
     policy = RWDTP(p=p, **settings).fit(data)
@@ -147,26 +150,46 @@ md(r"""
 
 Take the lessons in order; each says what it needs first. Each lesson's first cell gives its run time on this
 course's 2-core CPU, full mode and quick mode (its first code cell prints which mode it runs in, its last one how
-long the run took); the README's table lists every lesson's stored run.
+long the run took); the table below reads each lesson's stored full-mode run from its cell timestamps
+(`benchmarks/notebook_times.py`, as the README's table does).
+"""),
+code(r"""
+# The map, with each lesson's stored full-mode run time (from its cells' timestamps; the datasets were on disk)
+import importlib.util
 
-| # | lesson | you need | you learn |
-|---|---|---|---|
-| 00 | Start here (this one) | — | offline RL, weighting and conditioning |
-| 01 | [CartPole and Pendulum](01_cartpole_pendulum.ipynb) | 00 | returns and weights by hand; RWDTP and RCDTP as plain XGBoost fits |
-| 02 | [MuJoCo locomotion](02_mujoco_locomotion.ipynb) | 01 | D4RL-style datasets, the paper's Table 1 |
-| 03 | [Adroit](03_adroit.ipynb) | 01 (02 helps) | scripted hand demonstrators, expert data |
-| 04 | [Franka Kitchen](04_franka_kitchen.ipynb) | 02 | multi-task data: complete, partial, mixed |
-| 05 | [Maze2d](05_maze2d.ipynb) | 02 | sparse rewards; trees against %BC and a Decision Transformer |
-| 06 | [Racecar](06_racecar.ipynb) | 01 | zero-shot transfer to unseen tracks |
-| 07 | [Drone](07_drone.ipynb) | 01 | changing a goal through the observation |
-| 08 | [Delayed rewards](08_delayed_rewards.ipynb) | 02 | what weighting and conditioning need from rewards |
-| 09 | [The return power p](09_return_power_p.ipynb) | 02 | from behaviour cloning upwards; trees K and depth D |
-| 10 | [Speed](10_speed.ipynb) | 02 | inference per action, against neural baselines |
-| 11 | [Explainability](11_explainability.ipynb) | 01 | reading the trees |
-| 12 | [Return conditioning](12_return_conditioning.ipynb) | 02 | asking RCDTP for different returns |
-| 13 | [A critic's help](13_iql_guided.ipynb) | 09 | an IQL critic choosing among the trees' actions |
-| 14 | [When trees work, and when they fail](14_when_trees_work.ipynb) | 01, 02, 05 | the evidence of the whole course, and open questions |
+from dtp_course.config import REPO_ROOT
 
+spec = importlib.util.spec_from_file_location("notebook_times", REPO_ROOT / "benchmarks" / "notebook_times.py")
+notebook_times = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(notebook_times)
+
+COURSE = [  # (notebook, lesson, you need, you learn)
+    ("00_start_here", "Start here (this one)", "—", "offline RL, weighting and conditioning"),
+    ("01_cartpole_pendulum", "CartPole and Pendulum", "00", "returns and weights by hand; RWDTP and RCDTP as plain XGBoost fits"),
+    ("02_mujoco_locomotion", "MuJoCo locomotion", "01", "D4RL-style datasets, the paper's Table 1"),
+    ("03_adroit", "Adroit", "01 (02 helps)", "scripted hand demonstrators, expert data"),
+    ("04_franka_kitchen", "Franka Kitchen", "02", "multi-task data: complete, partial, mixed"),
+    ("05_maze2d", "Maze2d", "02", "sparse rewards; trees against %BC and a Decision Transformer"),
+    ("06_racecar", "Racecar", "01", "zero-shot transfer to unseen tracks"),
+    ("07_drone", "Drone", "01", "changing a goal through the observation"),
+    ("08_delayed_rewards", "Delayed rewards", "02", "what weighting and conditioning need from rewards"),
+    ("09_return_power_p", "The return power p", "02", "from behaviour cloning upwards; trees K and depth D"),
+    ("10_speed", "Speed", "02", "inference per action, against neural baselines"),
+    ("11_explainability", "Explainability", "01, 02", "reading the trees"),
+    ("12_return_conditioning", "Return conditioning", "01, 02", "asking RCDTP for different returns"),
+    ("13_iql_guided", "A critic's help", "02, 09", "an IQL critic choosing among the trees' actions"),
+    ("14_when_trees_work", "When trees work, and when they fail", "01, 02, 05", "the evidence of the whole course, and open questions"),
+]
+rows, total = [], 0.0
+for stem, lesson, needs, learns in COURSE:
+    minutes = notebook_times.notebook_time(REPO_ROOT / "notebooks" / f"{stem}.ipynb")[0]
+    total += minutes or 0.0
+    shown = "this run" if stem.startswith("00") else ("not run yet" if minutes is None else f"{minutes:.1f}")
+    rows.append(f"| {stem[:2]} | [{lesson}]({stem}.ipynb) | {needs} | {learns} | {shown} |")
+display(Markdown("| # | lesson | you need | you learn | stored run (min) |\n|---|---|---|---|---|\n"
+                 + "\n".join(rows) + f"\n| | all lessons after this one | | | **{total:.1f}** |"))
+"""),
+md(r"""
 **How to run it.** `python -m pip install -r environment.txt`, then `jupyter lab notebooks/`. Set
 `DTP_QUICK=1` in the environment for small datasets and short evaluations (what the tests use);
 `pytest` runs every lesson that way.
@@ -238,7 +261,7 @@ md(r"""
   where it gets hard (distribution shift).
 - Behaviour cloning copies the data's average. Weighting (RWDTP) chooses which actions to copy; conditioning
   (RCDTP) lets you ask for the return you want.
-- Both are supervised fits of boosted trees, done in seconds.
+- Both are supervised fits of boosted trees: no gradient steps, seconds to minutes on a CPU.
 
 ## Questions
 1. Why can an offline method not simply try an action to see whether it is good?

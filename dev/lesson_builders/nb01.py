@@ -426,7 +426,7 @@ def check_return_vs_p(fn):
         reference = RWDTP(**(pendulum_rwdtp_settings | {"p": p}), verbose=False).fit(pendulum)
         expected = evaluate(reference, pendulum, progress=False, **VALIDATION).mean_return
         assert np.isclose(mean, expected), f"p = {p} should give {expected:.1f} on the validation block (got {mean:.1f})"
-    print("correct:", dict(zip(powers, np.round(means, 1))))
+    print("correct:", {p: round(float(m), 1) for p, m in zip(powers, means)})
 """),
 code(r"""
 # NBVAL_RAISES_EXCEPTION

@@ -77,8 +77,8 @@ the servo law and adds the gravity forces (`mujoco.mj_rne` at zero velocity) as 
 """),
 code(r"""
 kin = adroit.HandKinematics("AdroitHandRelocate-v1", adroit.RelocateDemonstrator.arm_joints)
-print("rest position per unit of control, q / u = -g / b:", dict(zip(["arm (ARTx..ARRz)", "wrist", "fingers"],
-                                                                  (1 / kin.ctrl_per_rad[[0, 6, 8]]).round(2))))
+print("rest position per unit of control, q / u = -g / b:",
+      {part: round(float(v), 2) for part, v in zip(["arm (ARTx..ARRz)", "wrist", "fingers"], 1 / kin.ctrl_per_rad[[0, 6, 8]])})
 q = np.zeros(kin.n_actuators)
 gravity = kin.gravity(q)
 print("gravity on ARTx, ARTy (vertical), ARTz:", gravity[:3].round(1), "N")
@@ -109,7 +109,7 @@ J = jac_pos[:, kin.arm]                               # 3 x 8: palm position aga
 error = np.clip(ball + [0, 0, 0.08] - palm, -0.05, 0.05)   # go above the ball, at most 5 cm per axis per step
 dq = J.T @ np.linalg.solve(J @ J.T + 0.05**2 * np.eye(3), error)
 print("palm", palm.round(3), "ball", ball.round(3))
-print("joint step dq:", dict(zip(adroit.RelocateDemonstrator.arm_joints, dq.round(3))))
+print("joint step dq:", {joint: round(float(v), 3) for joint, v in zip(adroit.RelocateDemonstrator.arm_joints, dq)})
 """),
 md(r"""
 Each task's demonstrator is a small state machine over these two tools:
@@ -199,6 +199,9 @@ assert set(validation["task"]) == set(TASKS), "run `dtp-course reproduce adroit-
 display(validation.pivot_table(index=["algorithm", "candidate"], columns="task", values="score").round(1))
 best = validation.loc[validation.groupby(["dataset_id", "algorithm"])["score"].idxmax()]
 chosen = {(row.task, row.algorithm): row.candidate for row in best.itertuples()}
+for algorithm in ("rwdtp", "rcdtp"):   # the settings every candidate of a policy shares (K, D, ...)
+    shared = json.loads(validation[validation["algorithm"] == algorithm]["settings"].iloc[0])
+    print(f"{algorithm.upper()} settings besides the candidates:", {k: v for k, v in shared.items() if k != "p"})
 chosen
 """),
 md(r"""

@@ -212,6 +212,8 @@ for data in (complete_v0, datasets["complete"]):
     rtg = returns_to_go(data.rewards, data.episode_starts)
     for p in (1.0, 4.0):
         w = rwdtp_weights(data.rewards, data.episode_starts, gamma=1.0, p=p)
+        # the key step in plain numpy: with gamma = 1 the return is the return-to-go, min-max scaled, to the power p
+        assert np.allclose(((rtg - rtg.min()) / (rtg.max() - rtg.min())) ** p, w), "the package's weights are these"
         rows.append({"data": data.dataset_id, "R_min": rtg.min(), "p": p, "weight, 1 task left": w[rtg == 1].mean(),
                      "weight, 4 left": w[rtg == 4].mean(), "share of 1-left steps at weight 0": (w[rtg == 1] == 0).mean(),
                      "steps with 0 left per episode": (rtg == 0).sum() / data.n_episodes})
@@ -249,6 +251,8 @@ print(f"chosen on validation for complete: RWDTP p = {rw_p}, RCDTP start target 
 policies = {"RWDTP": RWDTP(gamma=1.0, p=rw_p, n_estimators=pick(100, 20), max_depth=11, max_bin=64, seed=0,
                            verbose=False),
             "RCDTP": RCDTP(n_estimators=pick(1000, 20), max_depth=6, max_bin=64, seed=0, verbose=False)}
+for name, policy in policies.items():
+    print(f"{name} settings:", {k: v for k, v in policy.get_params().items() if k != "verbose"})
 data = datasets["complete"]
 live = []
 for name, policy in policies.items():

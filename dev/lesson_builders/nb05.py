@@ -744,8 +744,8 @@ for maze in maze2d.MAZES:
             parts.append(f"{rival}: its fits have not all run yet")
             continue
         other = on_d4rl(by_method.loc[(maze, rival)])
-        as_grid = (maze, "rcdtp") in by_method.index and beyond_noise(on_d4rl(by_method.loc[(maze, "rcdtp")]), other)
-        parts.append(f"{rival} {other['score']:.1f}: as the grid {'above' if as_grid else 'not above'}, capped "
+        grid_above = (maze, "rcdtp") in by_method.index and beyond_noise(on_d4rl(by_method.loc[(maze, "rcdtp")]), other)
+        parts.append(f"{rival} {other['score']:.1f}: as the grid {'above' if grid_above else 'not above'}, capped "
                      f"{'above' if beyond_noise(capped, other) else 'not above'} beyond the noise")
     grid_rc = by_method.loc[(maze, "rcdtp"), "score_d4rl"] if (maze, "rcdtp") in by_method.index else float("nan")
     lines.append(f"- **{maze}**: RCDTP as the grid {grid_rc:.1f}, capped **{capped['score']:.1f}** "

@@ -176,6 +176,11 @@ code(r"""
 rtg = returns_to_go(data.rewards, data.episode_starts)
 timesteps = episode_timesteps(data.episode_starts)
 features = rcdtp_features(data.observations, rtg, timesteps)
+# the same in plain numpy: the first episode's return-to-go is its rewards summed from the end, and the features
+# are the observation with the return-to-go and the timestep appended as two more columns
+length = int(np.flatnonzero(np.append(data.episode_starts[1:], True))[0]) + 1
+assert np.allclose(np.cumsum(data.rewards[:length][::-1])[::-1], rtg[:length])
+assert np.array_equal(np.column_stack([data.observations, rtg, timesteps]).astype(np.float32), features)
 print("features", features.shape, "= 100 lidar + speed + return-to-go + timestep")
 print("first episode: return-to-go", rtg[:3].round(3), "... timesteps", timesteps[:3])
 """),

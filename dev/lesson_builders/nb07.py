@@ -41,9 +41,9 @@ from dtp_course.demonstrators.drone import HoverPD
 from dtp_course.envs import HOVER_GOAL_ID, HOVER_ID
 from dtp_course.envs.drone import CONTROL_HZ, HOVER_RPM, KF, MASS
 from dtp_course.envs.rollouts import record_episode
-from dtp_course.policies import rwdtp_weights
-
 from dtp_course.experiments.grid import BLOCKS
+from dtp_course.policies import rwdtp_weights
+from dtp_course.returns import discounted_returns
 
 TEST_SEED, TEST_FLIGHTS = BLOCKS["test"][0], pick(50, 2)   # the test block: env seeds TEST_SEED, TEST_SEED + 1, ...
 """),
@@ -154,8 +154,10 @@ returns of two flights at the same moment, or the returns of one flight early an
 code(r"""
 settings = dict(gamma=0.99, n_estimators=100, max_depth=8, seed=0)
 print("settings:", settings, "| RWDTP p = 4, DTP-BC p = 0")
+R = discounted_returns(data.rewards, data.episode_starts, gamma=settings["gamma"])   # reward ahead, discounted
 for p in (0.0, 4.0):
     weights = rwdtp_weights(data.rewards, data.episode_starts, gamma=settings["gamma"], p=p)
+    assert np.allclose(((R - R.min()) / (R.max() - R.min())) ** p, weights), "the key step, in plain numpy"
     n_eff = weights.sum() ** 2 / (weights ** 2).sum()
     print(f"p = {p:.0f}: weights median {np.median(weights):.3f}, effective sample size {n_eff:,.0f} of {len(weights):,}")
 """),
