@@ -5,7 +5,7 @@ cells = [
 md(r"""
 # 04 · Franka Kitchen: scripted subtask controllers, D4RL-style datasets, trees that chain tasks
 
-**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 1½ minutes in full mode on
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 2 minutes in full mode on
 a 2-core CPU with the datasets on disk; making them first takes about 45 minutes once (the data card gives each set's time)
 (`dtp-course datasets make dtp/kitchen/complete-v1`, `complete-v0`, `partial-v0`, `mixed-400-v1`); quick mode
 under 2. The last cell

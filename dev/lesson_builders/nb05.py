@@ -5,7 +5,7 @@ cells = [
 md(r"""
 # 05 · Maze2d: sparse rewards, and are tree policies only as good as behaviour cloning?
 
-**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 1½ minutes in full mode on
+**You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb). **Run time:** about 2 minutes in full mode on
 a 2-core CPU with the umaze dataset on disk, and a few more to make it on first use (quick mode under a minute);
 the last cell prints this run's. **Next:** [06 · Racecar](06_racecar.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
@@ -786,11 +786,12 @@ display(Markdown("\n".join([
     f"episodes scored from {others['score'].min():.1f} to {others['score'].max():.1f} on the validation episodes, "
     f"the data as stored {stored['score']:.1f} (Section 6, \"One fit or three?\"). Quote the mean over fits.",
     f"- Asked for a return the data never reach where it is (and often a late timestep), RCDTP extrapolates, and "
-    f"its fits disagree most on the action for such returns; capping both at the data's reach raised its mean from "
+    f"its fits disagree most on the action for such returns; on umaze, capping both at the data's reach raised its "
+    f"mean (our scale) from "
     f"{as_grid.mean():.1f} to "
     f"{capped_both.mean():.1f} over {len(paired)} validation fits, and from "
     f"{held_out_means.loc['as the grid', 'score']:.1f} to {held_out_means.loc['return and clock capped', 'score']:.1f} "
-    "over the test grid's three (Section 6, \"Testing it\").",
+    "over the test grid's three (Section 6, \"Testing it\", gives all three mazes on D4RL's scale).",
     "- Compare at honest budgets: the plot of Section 6 puts every method at its own training time, on one axis.",
 ])))
 """),

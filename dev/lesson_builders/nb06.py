@@ -5,7 +5,7 @@ cells = [
 md(r"""
 # 06 · A pybullet racecar: one training track, zero-shot on three others
 
-**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about 2½ minutes in full mode
+**You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about 3 minutes in full mode
 on a 2-core CPU with its dataset on disk, and about a minute more to make the dataset on first use (quick mode
 under a minute); the last cell prints this run's.
 **Next:** [07 · Drone](07_drone.ipynb). Terms: [glossary](glossary.md). Scores and their ±:

@@ -1,8 +1,8 @@
 """The cells of each experiment grid (``dtp-course reproduce GRID``), and where each grid's CSV lives.
 
 The first eight are the earlier grids, superseded by the held-out protocol below and kept so their CSVs can be
-rerun (no lesson reads them for a result): one fit per cell, its "seeds" other blocks of episodes, settings chosen
-on reported episodes; the locomotion ones on the v0 sets of the linear ARS demonstrators.
+rerun (no lesson reads them for a result): a tree cell's "seeds" re-evaluate one fit on other blocks of episodes,
+settings were chosen on reported episodes, and the locomotion ones play the v0 sets of the linear ARS demonstrators.
 
     table1   both policies on the twelve locomotion datasets       -> results/table1.csv
     delayed  hopper with all reward at the episode's last step     -> results/delayed_rewards.csv
