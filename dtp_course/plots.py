@@ -92,22 +92,23 @@ def second_scale(ax, dataset_id, ref_min_score, ref_max_score, left="ours"):
     one task's data (one robot). ``left`` is the scale the Axes already shows: ``"ours"`` or ``"d4rl"``.
     Returns the secondary Axes.
     """
-    from .experiments.paper import d4rl_references
+    from .dataset import normalized_score
+    from .experiments.paper import d4rl_references, d4rl_score
 
     if left not in ("ours", "d4rl"):
         raise ValueError(f"left must be 'ours' or 'd4rl', not {left!r}")
     references = d4rl_references(dataset_id)
     if references is None:
         raise ValueError(f"D4RL has no references for {dataset_id!r}")
-    low, high = references
+
+    def to_return(score, low, high):      # the inverse of a normalisation: a score back to an episode return
+        return low + np.asarray(score) / 100.0 * (high - low)
 
     def ours_to_d4rl(score):
-        returns = ref_min_score + np.asarray(score) / 100.0 * (ref_max_score - ref_min_score)
-        return 100.0 * (returns - low) / (high - low)
+        return d4rl_score(dataset_id, to_return(score, ref_min_score, ref_max_score))
 
     def d4rl_to_ours(score):
-        returns = low + np.asarray(score) / 100.0 * (high - low)
-        return 100.0 * (returns - ref_min_score) / (ref_max_score - ref_min_score)
+        return normalized_score(to_return(score, *references), ref_min_score, ref_max_score)
 
     functions = (ours_to_d4rl, d4rl_to_ours) if left == "ours" else (d4rl_to_ours, ours_to_d4rl)
     secondary = ax.secondary_yaxis("right", functions=functions)
