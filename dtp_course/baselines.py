@@ -6,7 +6,10 @@
 Every baseline trains under two explicit budgets, gradient ``steps`` and
 wall-clock ``seconds``, whichever runs out first; the policy records what it
 actually used (``steps_``, ``fit_time_``). d3rlpy is slow on a CPU, so the
-budget is part of every result that quotes a baseline.
+budget is part of every result that quotes a baseline. Time the process spent
+stopped (``kill -STOP``, a sleeping laptop: a gap of more than
+``SUSPENDED_SECONDS`` between two gradient steps) is not training and does not
+count against ``seconds`` (``suspended_seconds_`` says how much there was).
 
 The returned policy follows the protocol :func:`dtp_course.evaluation` uses:
 ``reset(target_return)``, ``act(observation or batch)``, ``observe(reward or
@@ -28,6 +31,10 @@ ALGORITHMS = ("bc", "cql", "iql", "td3+bc", "dt")
 # (1.05 s against 0.34 s, racecar, batch 64) and 2x per action. The paper's 10,000-step learning-rate warm-up is
 # left out: our budgets allow a few thousand steps, which would all be spent warming up.
 DT_ARCHITECTURE = "embed 128, 3 blocks x 1 head, AdamW wd 1e-4, clip 0.25"
+# One gradient step takes well under a second here (DT's, the slowest, about 0.3 s; 1 s with d3rlpy's default
+# embeddings). A longer gap between two steps is the process being stopped, not trained: it is left out of the budget.
+SUSPENDED_SECONDS = 60.0
+_clock = time.perf_counter  # one name for the clock, so a test can stop it
 
 
 class _OutOfTime(Exception):
@@ -114,7 +121,8 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
     steps : int
         Gradient-step budget.
     seconds : float
-        Wall-clock budget; training stops at the first check after it.
+        Wall-clock budget; training stops at the first check after it. Validations and suspensions (gaps of
+        more than ``SUSPENDED_SECONDS`` between two gradient steps) do not count.
     seed : int
     batch_size : int, optional
         Transitions (DT: context windows) per gradient step. Default 256, and 64
@@ -145,9 +153,9 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
         batch_size = 64 if name == "dt" else 256
     algo = _config(name, dataset.is_discrete, batch_size).create(device="cpu:0")
     mdp = to_mdp_dataset(dataset)
-    done = {"steps": 0, "validation_seconds": 0.0, "best": -np.inf, "since_best": 0}
+    done = {"steps": 0, "validation_seconds": 0.0, "suspended_seconds": 0.0, "best": -np.inf, "since_best": 0}
     curve, best_path = [], None
-    start = time.perf_counter()
+    start, done["last_step"] = _clock(), None  # the first step also builds the networks: never a suspension
     if validate is not None:
         if validate_every <= 0:
             raise InvalidInputError("validate_every must be a positive number of gradient steps")
@@ -159,12 +167,15 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
         best_path = Path(workdir.name) / "best.pt"
 
     def train_seconds():
-        return time.perf_counter() - start - done["validation_seconds"]
+        return _clock() - start - done["validation_seconds"] - done["suspended_seconds"]
 
     def check_budget(algo, epoch, total_step):
         done["steps"] = total_step
+        gap = 0.0 if done["last_step"] is None else _clock() - done["last_step"]
+        if gap > SUSPENDED_SECONDS:
+            done["suspended_seconds"] += gap
         if validate is not None and total_step % validate_every == 0:
-            began, trained = time.perf_counter(), train_seconds()
+            began, trained = _clock(), train_seconds()
             score = float(validate(D3RLPolicy(name, algo, dataset, fit_time=trained, steps=total_step,
                                               budget={"steps": steps, "seconds": seconds})))
             curve.append({"step": total_step, "train_seconds": round(trained, 2), "score": score})
@@ -173,9 +184,10 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
                 algo.save_model(str(best_path))
             else:
                 done["since_best"] += 1
-            done["validation_seconds"] += time.perf_counter() - began
+            done["validation_seconds"] += _clock() - began
             if patience is not None and done["since_best"] >= patience:
                 raise _Plateau
+        done["last_step"] = _clock()
         if train_seconds() > seconds:
             raise _OutOfTime
 
@@ -195,7 +207,7 @@ def train_baseline(name, dataset, steps=10_000, seconds=600, seed=0, batch_size=
         workdir.cleanup()
     policy = D3RLPolicy(name, algo, dataset, fit_time=fit_time, steps=done["steps"],
                         budget={"steps": steps, "seconds": seconds})
-    policy.curve_, policy.stopped_ = curve, stopped
+    policy.curve_, policy.stopped_, policy.suspended_seconds_ = curve, stopped, done["suspended_seconds"]
     policy.best_step_ = max(curve, key=lambda row: row["score"])["step"] if curve else done["steps"]
     return policy
 
@@ -214,6 +226,7 @@ class D3RLPolicy:
     curve_ : list of dict (``step``, ``train_seconds``, ``score``), the validations of the run (empty without)
     stopped_ : "steps", "seconds" or "plateau": which budget ended the run
     best_step_ : int, the gradient step whose parameters the policy holds
+    suspended_seconds_ : float, time the run spent stopped (not counted in ``fit_time_``)
     """
 
     def __init__(self, name, algo, dataset, fit_time, steps, budget):
@@ -224,7 +237,7 @@ class D3RLPolicy:
         self.action_space_ = dataset.action_space
         self.max_return_ = float(dataset.episode_returns().max())
         self._wrappers = None
-        self.curve_, self.stopped_, self.best_step_ = [], None, steps
+        self.curve_, self.stopped_, self.best_step_, self.suspended_seconds_ = [], None, steps, 0.0
 
     def __repr__(self):
         return f"D3RLPolicy({self.name_!r}, {self.steps_} steps in {self.fit_time_:.0f} s, {self.dataset_id_!r})"
@@ -268,7 +281,8 @@ class D3RLPolicy:
             self.algo_.save(str(tmp))
         record = {"name": self.name_, "fit_time": self.fit_time_, "steps": self.steps_, "budget": self.budget_,
                   "curve": self.curve_, "stopped": self.stopped_, "best_step": self.best_step_,
-                  "env_id": self.env_id_, "dataset_id": self.dataset_id_, "max_return": self.max_return_}
+                  "suspended_seconds": self.suspended_seconds_, "env_id": self.env_id_,
+                  "dataset_id": self.dataset_id_, "max_return": self.max_return_}
         with atomic_target(path.with_name(path.name + ".json")) as tmp:
             tmp.write_text(json.dumps(record, indent=1) + "\n")
         return path
@@ -298,4 +312,5 @@ def load_baseline(path, dataset):
     policy = D3RLPolicy(record["name"], d3rlpy.load_learnable(str(path), device="cpu:0"), dataset,
                         fit_time=record["fit_time"], steps=record["steps"], budget=record["budget"])
     policy.curve_, policy.stopped_, policy.best_step_ = record["curve"], record["stopped"], record["best_step"]
+    policy.suspended_seconds_ = record.get("suspended_seconds", 0.0)  # records from before it was kept: none measured
     return policy

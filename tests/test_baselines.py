@@ -37,6 +37,22 @@ def test_wall_clock_budget_stops_training(pendulum):
     assert 0 < policy.steps_ < 10**6 and policy.fit_time_ < 30
 
 
+def test_a_suspended_process_keeps_its_training_budget(pendulum, monkeypatch):
+    # part-way through the run the clock jumps by 20 minutes, as it does for a process stopped with kill -STOP
+    from dtp_course import baselines
+
+    real, calls = baselines._clock, {"n": 0}
+
+    def clock():
+        calls["n"] += 1
+        return real() + (1200.0 if calls["n"] > 12 else 0.0)
+
+    monkeypatch.setattr(baselines, "_clock", clock)
+    policy = train_baseline("bc", pendulum, steps=20, seconds=300, batch_size=32, progress=False)
+    assert policy.stopped_ == "steps" and policy.steps_ == 20, "the jump is a suspension, not training"
+    assert 1200 <= policy.suspended_seconds_ < 1260 and policy.fit_time_ < 60
+
+
 def test_unknown_baseline_is_refused(pendulum):
     with pytest.raises(InvalidInputError, match="unknown baseline"):
         train_baseline("ppo", pendulum)
