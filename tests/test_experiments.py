@@ -219,6 +219,21 @@ def test_a_difference_counts_only_beyond_two_standard_errors():
     assert experiments.tables.beyond_noise(_cell(15.0, 3, fits=12), _cell(10.0, 4, fits=12))
 
 
+def test_the_maze_support_plays_are_named_in_one_place_and_read_from_the_committed_results():
+    from dtp_course.experiments.tables import maze2d_support_path, maze2d_support_plays
+
+    assert maze2d_support_path("umaze").name == "maze2d_rcdtp_support.csv"
+    assert maze2d_support_path("large", "test").name == "maze2d_rcdtp_support_test_large.csv"
+    assert maze2d_support_path("umaze", "validation", "_k16").name == "maze2d_rcdtp_support_k16.csv"
+    with pytest.raises(InvalidInputError, match="mazes"):
+        maze2d_support_path("open")
+    with pytest.raises(InvalidInputError, match="blocks"):
+        maze2d_support_path("umaze", "train")
+    plays = maze2d_support_plays("medium", "test")   # committed: lessons 05 and 14 read it in either mode
+    assert set(plays["conditioning"]) == {"as the grid", "capped at the data", "return and clock capped"}
+    assert set(plays["block"]) == {"test"} and plays["dataset_id"].str.contains("medium").all()
+
+
 def test_a_bootstrap_resample_keeps_whole_episodes_and_is_seeded(store):
     data = load_dataset(PENDULUM, progress=False)
     a, b = grid.bootstrap_episodes(data, 1), grid.bootstrap_episodes(data, 1)

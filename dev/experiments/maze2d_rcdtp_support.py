@@ -66,9 +66,8 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from dtp_course import RCDTP, evaluate, load_dataset
-from dtp_course.config import REPO_ROOT
 from dtp_course.demonstrators import maze2d
-from dtp_course.experiments import grids, paper
+from dtp_course.experiments import grids, paper, tables
 from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, cell_settings, start_target
 from dtp_course.fit_cache import fit_or_load, fit_path
 from dtp_course.returns import returns_to_go
@@ -214,11 +213,11 @@ def main(argv=None):
     table = pd.DataFrame(rows).assign(dataset_id=dataset.dataset_id, target=rule, first_env_seed=seed,
                                       block=args.block, eval_episodes=episodes, neighbours=args.neighbours,
                                       quantile=args.quantile)
-    suffix = (("_test" if args.block == "test" else "") + ("" if args.maze == "umaze" else f"_{args.maze}")
-              + ("_noclock" if args.no_clock else "")
-              + ("" if args.neighbours == K_NEIGHBOURS else f"_k{args.neighbours}")
-              + ("" if args.quantile == 1.0 else f"_q{args.quantile:g}"))
-    table.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support{suffix}.csv", index=False)
+    variant = (("_noclock" if args.no_clock else "")
+               + ("" if args.neighbours == K_NEIGHBOURS else f"_k{args.neighbours}")
+               + ("" if args.quantile == 1.0 else f"_q{args.quantile:g}"))
+    path = tables.maze2d_support_path(args.maze, args.block, variant)
+    table.to_csv(path, index=False)
     print(table.drop(columns=["dataset_id", "first_env_seed", "block", "eval_episodes", "neighbours", "quantile"])
           .to_string(index=False))
     print(table.groupby("conditioning")["score"].agg(["mean", "std", "min", "max"]).round(1).to_string())
@@ -234,7 +233,7 @@ def main(argv=None):
             agreement.append({"return_to_go_asked": asked, "distance_to_goal": band, "states": int((bands == band).sum()),
                               "action_spread": round(float(spread[bands == band].mean()), 3)})
     agreement = pd.DataFrame(agreement).assign(draws=len(probe_actions["start target"]), start_target=rule)
-    agreement.to_csv(REPO_ROOT / f"results/maze2d_rcdtp_support_agreement{suffix}.csv", index=False)
+    agreement.to_csv(path.with_name(path.name.replace("_support", "_support_agreement")), index=False)
     print(agreement.to_string(index=False))
 
 

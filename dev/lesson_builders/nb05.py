@@ -49,7 +49,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import maze2d
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, start_target
-from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished, unfinished_note
+from dtp_course.experiments.tables import beyond_noise, maze2d_support_plays, summarize_fits, unfinished, unfinished_note
 from dtp_course.returns import discounted_returns, return_weights, returns_to_go
 
 RESULTS = REPO_ROOT / "results"
@@ -559,7 +559,7 @@ spread between fits?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-support = pd.read_csv(RESULTS / "maze2d_rcdtp_support.csv")
+support = maze2d_support_plays("umaze", "validation")   # results/maze2d_rcdtp_support.csv
 paired = support.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False)
 display(paired.round(1))
 agreement = pd.read_csv(RESULTS / "maze2d_rcdtp_support_agreement.csv").pivot_table(
@@ -664,7 +664,7 @@ all three ways on the test block:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-held_out = pd.read_csv(RESULTS / "maze2d_rcdtp_support_test.csv")
+held_out = maze2d_support_plays("umaze", "test")   # results/maze2d_rcdtp_support_test.csv
 display(held_out.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False).round(1))
 held_out_means = held_out.groupby("conditioning", sort=False)[["score", "score_d4rl"]].mean()
 d4rl_grid, d4rl_capped = held_out_means.loc[["as the grid", "return and clock capped"], "score_d4rl"]
@@ -684,10 +684,9 @@ block and then the test block, D4RL's scale, mean over the fits:
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 def support_means(maze, block):
-    path = RESULTS / f"maze2d_rcdtp_support{'_test' if block == 'test' else ''}_{maze}.csv"
-    if not path.exists():
+    plays = maze2d_support_plays(maze, block)
+    if plays is None:
         return None
-    plays = pd.read_csv(path)
     means = plays.groupby("conditioning", sort=False)["score_d4rl"].mean()
     return pd.concat([means, pd.Series({"episodes per fit": plays["eval_episodes"].iloc[0]})]).rename((maze, block))
 
@@ -718,10 +717,9 @@ code(r"""
 # NBVAL_IGNORE_OUTPUT
 def capped_cell(maze):
     # the test grid's three RCDTP fits played with both caps, as one cell: mean and sd over the fits, D4RL's scale
-    path = RESULTS / f"maze2d_rcdtp_support_test{'' if maze == 'umaze' else '_' + maze}.csv"
-    if not path.exists():
+    plays = maze2d_support_plays(maze, "test")
+    if plays is None:
         return None
-    plays = pd.read_csv(path)
     scores = plays[plays["conditioning"] == "return and clock capped"]["score_d4rl"]
     return pd.Series({"score": scores.mean(), "score_std_over_fits": scores.std(), "fits": len(scores)})
 

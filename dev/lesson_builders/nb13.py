@@ -155,7 +155,7 @@ them with our **D4RL-scale** column, and remember the data differ.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 path = REPO_ROOT / "results" / "iql_test.csv"
-columns = ["dataset_id", "algorithm", "fit", "score", "score_d4rl", "score_sem"]
+columns = ["dataset_id", "algorithm", "fit", "score", "score_d4rl", "score_sem", "gradient_steps", "fit_seconds"]
 grid = pd.read_csv(path)[columns] if path.exists() else pd.DataFrame(columns=columns)
 try:
     expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
@@ -165,6 +165,11 @@ except DTPError as error:   # the cells follow the validation choice: no choice,
 done = expected.merge(grid, on=["dataset_id", "algorithm", "fit"], how="left")
 complete = len(expected) > 0 and done["score"].notna().all()
 print(f"{done['score'].notna().sum()} of {len(expected)} cells run")
+critics = done[(done["algorithm"] == "iql") & done["score"].notna()]   # each guided cell uses its fit's critic
+if len(critics):
+    print(f"the {len(critics)} critics trained so far: {critics['gradient_steps'].min():,.0f} to "
+          f"{critics['gradient_steps'].max():,.0f} gradient steps in {critics['fit_seconds'].max():.0f} s or less "
+          f"(IQL's authors train for {paper.IQL_GRADIENT_STEPS:,})")
 summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
                .agg(score=("score", "mean"), sd=("score", "std"), se=("score_sem", "mean"),
                     score_d4rl=("score_d4rl", "mean"), sd_d4rl=("score_d4rl", "std"), fits=("fit", "nunique"))
@@ -204,8 +209,9 @@ md(r"""
 - Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's favourite.
   The tree keeps the policy near the data; the critic only chooses within a small ball around it.
 - The critic's choice is only as good as its values. A critic trained briefly (Sections 1-3) has seen few
-  updates; the grid of Section 4 gives it the same 20-minute cap as every other baseline, and once that grid has
-  run, Section 4 reports its result with the paper's beside it.
+  updates. The grid of Section 4 gives it the same 20-minute cap as every other baseline, which on this CPU is a
+  small fraction of the gradient steps IQL's authors train for (Section 4 prints both counts): read its result as
+  trees guided by a critic trained on a CPU's budget, not by IQL as published.
 - More candidates help only if the critic ranks them right: with a poor critic, more samples make it likelier to
   find an action it over-values (Exercise 1 lets you look, on a few episodes).
 

@@ -34,7 +34,7 @@ from IPython.display import Markdown, display
 from dtp_course.config import REPO_ROOT
 from dtp_course.envs.tracks import TRAIN_TRACK
 from dtp_course.experiments import grids as experiment_grids, paper
-from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished_note
+from dtp_course.experiments.tables import beyond_noise, maze2d_support_plays, summarize_fits, unfinished_note
 
 lesson_start = time.perf_counter()
 RESULTS = REPO_ROOT / "results"
@@ -157,9 +157,9 @@ rw_over_rc = maze_verdicts[("rwdtp", "rcdtp")][1]
 # return-to-go and timestep capped at what the data reach near the current state (D4RL's scale, mean over fits)
 capped = {}
 for maze in ("umaze", "medium", "large"):
-    path = REPO_ROOT / "results" / ("maze2d_rcdtp_support_test" + ("" if maze == "umaze" else f"_{maze}") + ".csv")
-    if path.exists():
-        runs = pd.read_csv(path).groupby("conditioning")["score_d4rl"].mean()
+    plays = maze2d_support_plays(maze, "test")
+    if plays is not None:
+        runs = plays.groupby("conditioning")["score_d4rl"].mean()
         capped[f"maze2d {maze}"] = (runs["as the grid"], runs["return and clock capped"])
 narrowed = [m for m, (grid_play, cap) in capped.items() if cap > grid_play]
 still_below = [m for m, (_, cap) in capped.items() if (m, "rwdtp") in maze_cells.index

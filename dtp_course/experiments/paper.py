@@ -28,6 +28,8 @@ ADROIT = {"pen": (120.65, 112.21), "door": (105.00, 106.42), "hammer": (126.00, 
 KITCHEN = {"complete": (50.0, 60.0), "partial": (45.0, 40.0), "mixed": (50.0, 45.0)}
 # Averages over the six non-expert locomotion datasets with an IQL critic choosing among N sampled actions.
 IQL_AVERAGES = {"rwdtp": 60.28, "rcdtp": 63.59, "rwdtp+iql": 72.99, "rcdtp+iql": 73.37, "iql": 67.47}
+# The gradient steps IQL's authors train for on Gym-MuJoCo (Kostrikov et al. 2022; their code's max_steps = 1e6).
+IQL_GRADIENT_STEPS = 1_000_000
 # D4RL's reference returns (random, expert), to put our scores on D4RL's scale.
 D4RL_REFERENCES = {  # as the method sheet gives them (D4RL's infos, rounded)
     "hopper": (-20.27, 3234.3), "halfcheetah": (-280.18, 12135.0), "walker2d": (1.63, 4592.3),

@@ -207,3 +207,28 @@ def adroit_with_paper(frame):
     table = with_paper(table, lambda row: paper.tree_score(paper.ADROIT.get(row["task"]), row["algorithm"]),
                        order=lambda row: (_index(ADROIT_TASKS, row["task"]), row["algorithm"] != "rwdtp"))
     return table[["task", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
+
+
+def maze2d_support_path(maze, block="validation", suffix=""):
+    """Where lesson 05's support experiment (``dev/experiments/maze2d_rcdtp_support.py``) keeps its plays of
+    RCDTP on ``maze`` ("umaze", "medium", "large") and ``block`` ("validation", "test"); ``suffix`` names a
+    variant (``"_noclock"``, ``"_k16"``, ...). The committed ``results/`` in quick mode too: the experiment runs
+    only in full. One place for the names the script writes and the lessons read."""
+    from ..config import REPO_ROOT
+    from ..errors import InvalidInputError
+
+    if maze not in MAZES or block not in ("validation", "test"):
+        raise InvalidInputError(f"no support plays for maze {maze!r} and block {block!r}: mazes {MAZES}, "
+                                "blocks 'validation' and 'test'")
+    return REPO_ROOT / "results" / (f"maze2d_rcdtp_support{'_test' if block == 'test' else ''}"
+                            f"{'' if maze == 'umaze' else '_' + maze}{suffix}.csv")
+
+
+def maze2d_support_plays(maze, block="test"):
+    """The support experiment's plays on ``maze`` and ``block``: one row per fit and conditioning ("as the
+    grid", "capped at the data", "return and clock capped"), with ``score`` (our scale) and ``score_d4rl``;
+    None until the experiment has run there."""
+    import pandas as pd
+
+    path = maze2d_support_path(maze, block)
+    return pd.read_csv(path) if path.exists() else None
