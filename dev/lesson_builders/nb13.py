@@ -176,6 +176,25 @@ summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
                .round(1))
 summary   # mean and sd over fits (our scale, D4RL's); se: mean standard error over a fit's 50 test episodes
 """),
+md(r"""
+The same cells as a picture, on D4RL's scale (three robots share the plot, so it has one scale; the table gives
+both). Within each set, compare each tree with its guided version beside it.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+order = [a for a in ("rwdtp", "rwdtp+iql", "rcdtp", "rcdtp+iql", "iql") if a in summary.index.get_level_values(1)]
+if order:
+    means = summary["score_d4rl"].unstack("algorithm")[order]
+    spread = summary["sd_d4rl"].unstack("algorithm")[order].fillna(0)   # one fit: no spread yet
+    names = [i.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ") for i in means.index]
+    colours = {"rwdtp": "tab:blue", "rwdtp+iql": "lightsteelblue", "rcdtp": "tab:orange", "rcdtp+iql": "navajowhite",
+               "iql": "tab:gray"}
+    ax = means.set_axis(names).plot.bar(yerr=spread.set_axis(names), capsize=2, figsize=(8, 3.5), rot=20,
+                                        color=[colours[a] for a in order])
+    ax.set(ylabel="normalized score, D4RL's scale\n(mean over fits; lines ± sd over fits)", xlabel="",
+           title="Trees alone and guided by an IQL critic, test block")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1, 0.5))
+"""),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 if complete:
