@@ -37,6 +37,16 @@ def test_wall_clock_budget_stops_training(pendulum):
     assert 0 < policy.steps_ < 10**6 and policy.fit_time_ < 30
 
 
+def test_the_same_seed_and_step_budget_give_the_same_critic(pendulum):
+    # iql-test's critics train to a step budget for this (a wall-clock budget gives other steps on a busy machine)
+    first, second = (train_baseline("iql", pendulum, steps=30, seconds=600, batch_size=32, seed=3, progress=False)
+                     for _ in range(2))
+    other = train_baseline("iql", pendulum, steps=30, seconds=600, batch_size=32, seed=4, progress=False)
+    states, actions = pendulum.observations[:64], pendulum.actions[:64]
+    values = [policy.algo_.predict_value(states, actions) for policy in (first, second, other)]
+    assert np.array_equal(values[0], values[1]) and not np.allclose(values[0], values[2])
+
+
 def test_a_suspended_process_keeps_its_training_budget(pendulum, monkeypatch):
     # part-way through the run the clock jumps by 20 minutes, as it does for a process stopped with kill -STOP
     from dtp_course import baselines

@@ -502,7 +502,7 @@ def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp
             won = winner[(c["dataset_id"], tree)]
             assert all(c[k] == won[k] for k in ("gamma", "p", "target") if k in won)   # the validated setting
     budget = experiments.settings.IQL_TEST_BUDGET
-    assert budget.seconds >= 1_200   # the 20 minutes the other baselines get
+    assert budget.steps * 0.025 * 4 <= budget.seconds   # the steps bind (40 steps/s here), even at a quarter speed
     critics = [c for c in cells if "iql" in c["algorithm"]]
     assert critics and all((c["steps"], c["seconds"]) == (budget.steps, budget.seconds) for c in critics)
 

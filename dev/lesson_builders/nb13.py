@@ -6,8 +6,8 @@ md(r"""
 # 13 · Trees with a critic: DTP + IQL on non-expert data
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) and [09 · The return power p](09_return_power_p.ipynb).
-**Run time:** about 2½ minutes in full mode on a 2-core CPU with the dataset on disk (one RWDTP fit, a
-two-minute IQL critic and about 40 live episodes; the grid of Section 4 is read from `results/iql_test.csv`);
+**Run time:** about 2½ minutes in full mode on a 2-core CPU with the dataset on disk (one RWDTP fit, an
+IQL critic of 5,000 gradient steps and about 40 live episodes; the grid of Section 4 is read from `results/iql_test.csv`);
 quick mode about a minute. The last cell prints this run's. **Next:** [14 · When trees work](14_when_trees_work.ipynb).
 Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
@@ -15,7 +15,7 @@ Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](r
 - the paper's appendix idea: let an offline critic (IQL, trained by d3rlpy) choose among a few actions sampled
   around the tree policy's action, so the policy stays near the data but leans towards higher value;
 - how to build it in a few lines (`dtp_course.guided.CriticGuided`) and check one guided step by hand;
-- what a critic needs before its choices help, read from a grid that gives the critic 20 minutes of this machine;
+- what a critic needs before its choices help, read from a grid whose critics train for 50,000 gradient steps;
 - how far the chosen actions move from the data's actions.
 """),
 code(r"""
@@ -58,7 +58,9 @@ chosen = protocol.choose(read_rows(REPO_ROOT / "results" / "table1_validation.cs
 RWDTP_SETTINGS = {**LOCOMOTION.tree("rwdtp"), **chosen[(DATA_ID, "rwdtp")]}
 print("RWDTP, chosen on validation episodes:", RWDTP_SETTINGS)
 print("guided sampling (the paper's):", GUIDED)
-print("the grid's critic budget in this mode:", iql_test_budget())
+budget = iql_test_budget()
+print(f"the grid's critic budget in this mode: {budget.steps:,} gradient steps (a cap of {budget.seconds:,} s "
+      "only stops a starved run)")
 replay
 """),
 md(r"""
@@ -73,13 +75,14 @@ L_Q = \mathbb E\bigl[(r + \gamma (1 - d)\, V(s') - Q(s,a))^2\bigr],$$
 with $d = 1$ where the episode terminated at $s'$. IQL's own actor (the third bar below) is an advantage-weighted
 regression on the data's actions, $\max_\pi \mathbb E\bigl[e^{\beta (Q(s,a) - V(s))} \log \pi(a \mid s)\bigr]$.
 We use only its critic, which d3rlpy exposes as `predict_value(observations, actions)`. Here the critic trains
-for **two minutes** (quick mode 30 seconds), enough to show the mechanism. The grid of Section 4 gives each
-critic the 20-minute cap the course gives every neural baseline (printed in the Setup cell).
+for **5,000 gradient steps** (quick mode 1,000; the cell prints the seconds), enough to show the mechanism. The
+grid of Section 4 gives each critic ten times as many (printed in the Setup cell). Both budgets count steps, not
+seconds, so the same seed gives the same critic on a busy machine too.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 rwdtp = RWDTP(**RWDTP_SETTINGS, seed=0, verbose=False).fit(replay)
-iql = train_baseline("iql", replay, seed=0, progress=False, steps=1_000_000, seconds=pick(120, 30))
+iql = train_baseline("iql", replay, seed=0, progress=False, steps=pick(5_000, 1_000), seconds=600)
 print(f"RWDTP fit {rwdtp.fit_time_:.1f} s; IQL {iql.steps_} gradient steps in {iql.fit_time_:.0f} s")
 """),
 md(r"""
@@ -120,7 +123,7 @@ live_table = pd.DataFrame({name: {"score": r.mean_score, "± se": r.score_sem, "
                            for name, r in live.items()}).T
 ax = live_table["score"].plot.bar(yerr=live_table["± se"], capsize=3, color="tab:purple", figsize=(6, 3), rot=0)
 ax.set(ylabel="normalized score, our scale\n(error bars: ± 1 se over episodes)",
-       title=f"hopper medium-replay, live: a {iql.fit_time_:.0f}-second critic, {episodes} test episodes")
+       title=f"hopper medium-replay, live: a {iql.steps_:,}-step critic, {episodes} test episodes")
 plots.second_scale(ax, DATA_ID, replay.ref_min_score, replay.ref_max_score)   # one robot: the scales map exactly
 live_table.round(1)
 """),
@@ -149,7 +152,7 @@ md(r"""
 `dtp-course reproduce iql-test --seeds 0 1 2` runs RWDTP and RCDTP (the settings chosen on validation episodes),
 each alone and guided by an IQL critic, and IQL alone, on the medium and medium-replay sets of all three robots:
 three data per cell (fit 0: as stored; fits 1-2: bootstrap resamples of the episodes), 50 test episodes each,
-each critic trained for 20 minutes. The paper's averages over its six D4RL datasets are on D4RL's scale: compare
+each critic trained for 50,000 gradient steps. The paper's averages over its six D4RL datasets are on D4RL's scale: compare
 them with our **D4RL-scale** column, and remember the data differ.
 """),
 code(r"""
@@ -168,8 +171,8 @@ print(f"{done['score'].notna().sum()} of {len(expected)} cells run")
 critics = done[(done["algorithm"] == "iql") & done["score"].notna()]   # each guided cell uses its fit's critic
 if len(critics):
     print(f"the {len(critics)} critics trained so far: {critics['gradient_steps'].min():,.0f} to "
-          f"{critics['gradient_steps'].max():,.0f} gradient steps in {critics['fit_seconds'].max():.0f} s or less "
-          f"(IQL's authors train for {paper.IQL_GRADIENT_STEPS:,})")
+          f"{critics['gradient_steps'].max():,.0f} gradient steps, {critics['fit_seconds'].min():.0f} to "
+          f"{critics['fit_seconds'].max():.0f} s each (IQL's authors train for {paper.IQL_GRADIENT_STEPS:,})")
 summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
                .agg(score=("score", "mean"), sd=("score", "std"), se=("score_sem", "mean"),
                     score_d4rl=("score_d4rl", "mean"), sd_d4rl=("score_d4rl", "std"), fits=("fit", "nunique"))
@@ -228,9 +231,9 @@ md(r"""
 - Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's favourite.
   The tree keeps the policy near the data; the critic only chooses within a small ball around it.
 - The critic's choice is only as good as its values. A critic trained briefly (Sections 1-3) has seen few
-  updates. The grid of Section 4 gives it the same 20-minute cap as every other baseline, which on this CPU is a
-  small fraction of the gradient steps IQL's authors train for (Section 4 prints both counts): read its result as
-  trees guided by a critic trained on a CPU's budget, not by IQL as published.
+  updates. The grid of Section 4 gives each critic 50,000 gradient steps (about 20 minutes on one core here), a
+  twentieth of the million IQL's authors train for (Section 4 prints both counts): read its result as trees
+  guided by a critic trained on a CPU's budget, not by IQL as published.
 - More candidates help only if the critic ranks them right: with a poor critic, more samples make it likelier to
   find an action it over-values (Exercise 1 lets you look, on a few episodes).
 
@@ -312,8 +315,8 @@ check_by_hand(by_hand)
 md(r"""
 ## Questions
 1. Why does sampling actions around the tree's action keep the policy close to the data?
-2. Did the two-minute critic help or hurt RWDTP in Section 2? Once Section 4's grid has run, did the 20-minute
-   critics? What would explain a difference?
+2. Did the 5,000-step critic help or hurt RWDTP in Section 2? Once Section 4's grid has run, did the
+   50,000-step critics? What would explain a difference?
 3. What can a critic add that return weighting cannot, and what must be true of the critic for it to help?
 4. Why compare our averages with the paper's on D4RL's scale, and why is that comparison still loose?
 """),

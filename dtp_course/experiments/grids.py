@@ -167,7 +167,7 @@ def iql_test_cells(seeds=(0, 1, 2)):
     """The appendix's critic-guided trees under the protocol, on the six non-expert v1 sets: RWDTP and RCDTP
     with the settings chosen on ``table1-validation``, each alone and with an IQL critic choosing among actions
     sampled around its own (``S.GUIDED``, the paper's), and IQL alone; the critic trains for
-    ``S.IQL_TEST_BUDGET`` (20 minutes); ``seeds`` are the fits, on the test block."""
+    ``S.IQL_TEST_BUDGET`` (50,000 gradient steps); ``seeds`` are the fits, on the test block."""
     from .protocol import locomotion_ids
 
     chosen = _chosen_on_table1_validation()

@@ -95,8 +95,11 @@ def neural_budget(name):
 # best of N actions sampled around the tree's action. The step cap binds (about 10 steps/s here).
 IQL_BUDGET = BaselineBudget(steps=5_000, seconds=3_600)          # the v0 grid `iql` (a small critic)
 QUICK_IQL_BUDGET = BaselineBudget(steps=200, seconds=60)
-# The critic of `iql-test`: 20 minutes of this machine (or 1M gradient steps), the budget the other baselines get.
-IQL_TEST_BUDGET = BaselineBudget(steps=1_000_000, seconds=1_200)
+# The critic of `iql-test`: 50,000 gradient steps, about 21 minutes on one quiet core of this machine (40 steps/s:
+# 47,976 and 48,212 steps in 20 minutes on hopper and halfcheetah medium). A step budget, so the same seed gives
+# the same critic on a busy machine too: 20 minutes beside other jobs (load 3-5) gave 12,012 and 13,254 steps.
+# The two hours only stop a starved run; the rows say which budget ended each critic.
+IQL_TEST_BUDGET = BaselineBudget(steps=50_000, seconds=7_200)
 GUIDED = dict(n_samples=10, std=0.2)
 
 
