@@ -1,12 +1,14 @@
 """Fit time, per-action inference and score: the trees against d3rlpy's neural baselines.
 
-    python benchmarks/speed.py                            # hopper expert-v1, 20 minutes per neural baseline
-    python benchmarks/speed.py --seconds 60 --only rwdtp rcdtp bc
+    python benchmarks/speed.py                            # hopper expert-v1, 3 fits each, 20 minutes per network
+    python benchmarks/speed.py --seconds 60 --only rwdtp rcdtp bc --fits 0
 
 For each of RWDTP (K=100, D=11), RCDTP (K=1000, D=6), BC, CQL, IQL and the Decision Transformer on the same
-dataset, in one run on one machine:
+dataset, in one run on one machine, and for each of ``--fits`` (0: the data as stored; 1, 2, ...: bootstrap
+resamples of its episodes, as the protocol grids make them):
 
-- the wall-clock fit time. The neural baselines train until their validation score (5 episodes of the
+- the wall-clock fit time. The trees use the paper's K and D and the setting ``table1-validation`` chose
+  for the dataset (RWDTP's gamma and p, RCDTP's start-target rule). The neural baselines train until their validation score (5 episodes of the
   validation block) stops improving for ``--patience`` checks in a row, or their step or wall-clock budget runs
   out, and keep their best validated parameters; the row says which ended it and after how many gradient steps;
 - seconds per action for one observation (``act``; for the trees also ``XGBRegressor.predict`` on one row);
@@ -15,7 +17,7 @@ dataset, in one run on one machine:
 - for the trees, how long ``evaluate`` takes against the simulator alone replaying the same actions.
 
 Prints a table, adds the rows to ``results/speed.csv`` (with the machine and its load average) and prints the
-ratios against RWDTP, measured in this one run.
+means over fits with their ratios against RWDTP, measured in this one run.
 """
 
 import argparse
@@ -27,22 +29,34 @@ import pandas as pd
 
 from dtp_course import evaluate, experiments, load_dataset, speed
 from dtp_course.baselines import train_baseline
-from dtp_course.experiments import paper
-from dtp_course.experiments.grid import BLOCKS
+from dtp_course.config import REPO_ROOT
+from dtp_course.experiments import grids, paper, protocol
+from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, read_rows, start_target
 from dtp_course.policies import RCDTP, RWDTP, rcdtp_features
 
 ALL = ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt")
 VALIDATION_SEED, TEST_SEED = BLOCKS["validation"][0], BLOCKS["test"][0]
 
 
-def fit(name, data, args):
-    """(policy, budget text, gradient steps or None, what ended training)."""
+def chosen_tree_settings(dataset_id):
+    """``{"rwdtp": overrides, "rcdtp": overrides}``: what ``table1-validation`` chose for ``dataset_id``."""
+    rows = read_rows(REPO_ROOT / "results" / "table1_validation.csv")
+    cells = [c for c in grids.table1_validation_cells() if c["dataset_id"] == dataset_id]
+    chosen = protocol.choose(rows, cells)
+    return {tree: chosen[(dataset_id, tree)] for tree in ("rwdtp", "rcdtp")}
+
+
+def fit(name, data, args, chosen):
+    """(policy, budget text, gradient steps or None, what ended training, RCDTP's start-target rule or None)."""
     if name in ("rwdtp", "rcdtp"):
         from dtp_course.experiments.settings import LOCOMOTION
 
         Policy = RCDTP if name == "rcdtp" else RWDTP
-        policy = Policy(**LOCOMOTION.tree(name), seed=0, verbose=False).fit(data)
-        return policy, f"K={policy.n_estimators} D={policy.max_depth}", None, "fit"
+        overrides = dict(chosen[name])
+        rule = overrides.pop("target", None)
+        policy = Policy(**{**LOCOMOTION.tree(name), **overrides}, seed=0, verbose=False).fit(data)
+        chosen_text = "".join(f" {k}={v}" for k, v in overrides.items())
+        return policy, f"K={policy.n_estimators} D={policy.max_depth}{chosen_text}", None, "fit", rule
     steps = args.dt_steps if name == "dt" else args.steps
     every = args.dt_validate_every if name == "dt" else args.validate_every
     validate = lambda policy: evaluate(policy, data, episodes=5, seed=VALIDATION_SEED,  # noqa: E731
@@ -50,7 +64,7 @@ def fit(name, data, args):
     policy = train_baseline(name, data, steps=steps, seconds=args.seconds, seed=0, progress=False,
                             validate=validate, validate_every=every, patience=args.patience)
     budget = f"{steps} steps or {args.seconds:.0f} s, patience {args.patience} x {every} steps"
-    return policy, budget, policy.steps_, policy.stopped_
+    return policy, budget, policy.steps_, policy.stopped_, None
 
 
 def predict_one_row_seconds(policy, observation):
@@ -73,24 +87,31 @@ def main():
     parser.add_argument("--dt-validate-every", type=int, default=250)
     parser.add_argument("--patience", type=int, default=5, help="validations without gain before stopping")
     parser.add_argument("--episodes", type=int, default=BLOCKS["test"][1][0], help="test-block episodes")
+    parser.add_argument("--fits", type=int, nargs="+", default=[0, 1, 2],
+                        help="0: the data as stored; N > 0: bootstrap resample N of its episodes")
     parser.add_argument("--out", default=str(experiments.results_dir() / "speed.csv"))
     args = parser.parse_args()
 
-    data = load_dataset(args.dataset)
-    observation = data.observations[0].astype(np.float32)
+    stored = load_dataset(args.dataset)
+    chosen = chosen_tree_settings(stored.dataset_id)
+    observation = stored.observations[0].astype(np.float32)
     out, rows = Path(args.out), []
-    for name in args.only:
-        policy, budget, steps, stopped = fit(name, data, args)
-        row = {"algorithm": name, "dataset_id": data.dataset_id, "budget": budget, "stopped": stopped,
-               "gradient_steps": steps, "fit_seconds": round(policy.fit_time_, 2)}
+    for name, fit_number in ((name, f) for name in args.only for f in args.fits):
+        data = bootstrap_episodes(stored, fit_number)
+        policy, budget, steps, stopped, rule = fit(name, data, args, chosen)
+        target = start_target(data, rule)
+        row = {"algorithm": name, "dataset_id": stored.dataset_id, "fit": fit_number, "budget": budget,
+               "stopped": stopped, "gradient_steps": steps, "fit_seconds": round(policy.fit_time_, 2),
+               **({"target": rule, "start_target": round(target, 1)} if rule else {})}
         repeats = 200 if name == "dt" else 2000
         row["act_us"] = round(1e6 * speed.per_action_seconds(policy, observation, repeats=repeats), 1)
         if name in ("rwdtp", "rcdtp"):
             row["predict_one_row_us"] = round(1e6 * predict_one_row_seconds(policy, observation), 1)
             overhead = speed.evaluation_overhead(policy, data, episodes=10, seed=TEST_SEED)
             row["evaluate_over_simulator"] = round(overhead["ratio"], 2)
-        result = evaluate(policy, data, episodes=args.episodes, seed=TEST_SEED, progress=False)
-        d4rl = paper.d4rl_score(data.dataset_id, result.returns)
+        result = evaluate(policy, stored, episodes=args.episodes, seed=TEST_SEED, target_return=target,
+                          progress=False)
+        d4rl = paper.d4rl_score(stored.dataset_id, result.returns)
         row.update(block="test", episodes=args.episodes, score=round(result.mean_score, 1),
                    score_sem=round(result.score_sem, 1), score_d4rl=round(float(d4rl.mean()), 1),
                    score_d4rl_sem=round(float(d4rl.std(ddof=1) / np.sqrt(len(d4rl))), 1),
@@ -99,11 +120,15 @@ def main():
         rows.append(row)
         old = pd.read_csv(out) if out.exists() else pd.DataFrame()
         pd.concat([old, pd.DataFrame([row])], ignore_index=True).to_csv(out, index=False)
-    table = pd.DataFrame(rows).set_index("algorithm")
+    numbers = ["fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator", "score", "score_d4rl"]
+    frame = pd.DataFrame(rows)
+    table = frame.groupby("algorithm", sort=False)[[c for c in numbers if c in frame]].mean().round(2)
+    table["score_d4rl sd over fits"] = frame.groupby("algorithm", sort=False)["score_d4rl"].std().round(1)
+    table["fits"] = frame.groupby("algorithm", sort=False)["fit"].nunique()
     if "rwdtp" in table.index:
         table["fit / RWDTP"] = (table["fit_seconds"] / table.loc["rwdtp", "fit_seconds"]).round(1)
         table["act / RWDTP"] = (table["act_us"] / table.loc["rwdtp", "act_us"]).round(1)
-    print(table.drop(columns=["machine", "date", "dataset_id"]).to_string())
+    print(table.to_string())
     print(f"rows added to {args.out}")
 
 
