@@ -48,6 +48,7 @@ from dtp_course.errors import DTPError
 from dtp_course.experiments import grids, paper, protocol
 from dtp_course.experiments.grid import BLOCKS, read_rows, row_key
 from dtp_course.experiments.settings import GUIDED, LOCOMOTION, iql_test_budget
+from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.guided import CriticGuided
 
 DATA_ID = "dtp/hopper/medium-replay-v1"
@@ -158,7 +159,8 @@ them with our **D4RL-scale** column, and remember the data differ.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 path = REPO_ROOT / "results" / "iql_test.csv"
-columns = ["dataset_id", "algorithm", "fit", "score", "score_d4rl", "score_sem", "gradient_steps", "fit_seconds"]
+columns = ["dataset_id", "algorithm", "fit", "block", "episodes", "score", "score_d4rl", "score_sem", "gradient_steps",
+           "fit_seconds"]
 grid = pd.read_csv(path)[columns] if path.exists() else pd.DataFrame(columns=columns)
 try:
     expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
@@ -223,6 +225,17 @@ if complete:
         f"{paper.IQL_AVERAGES['rcdtp']:.1f} → {paper.IQL_AVERAGES['rcdtp+iql']:.1f}. Beyond twice the standard "
         f"error of the difference (sd over fits / √fits): RWDTP's change {'yes' if real['rwdtp'] else 'no'}, "
         f"RCDTP's {'yes' if real['rcdtp'] else 'no'}."))
+    # per set: does the critic move each tree beyond the noise (two standard errors of the difference of fit means)?
+    cells = summarize_fits(done).set_index(["dataset_id", "algorithm"])
+    for tree in ("rwdtp", "rcdtp"):
+        sets = sorted({d for d, a in cells.index if a == tree and (d, f"{tree}+iql") in cells.index})
+        up = [d for d in sets if beyond_noise(cells.loc[(d, f"{tree}+iql")], cells.loc[(d, tree)])]
+        down = [d for d in sets if beyond_noise(cells.loc[(d, tree)], cells.loc[(d, f"{tree}+iql")])]
+        name = lambda d: d.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ")  # noqa: E731
+        display(Markdown(f"Per set, the critic raises {tree.upper()} beyond the noise on **{len(up)} of {len(sets)}**"
+                         + (f" ({', '.join(map(name, up))})" if up else "")
+                         + f" and lowers it on **{len(down)}**" + (f" ({', '.join(map(name, down))})" if down else "")
+                         + "."))
 else:
     display(Markdown("The grid is not complete yet; the table above lists the cells that have run."))
 """),
