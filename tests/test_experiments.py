@@ -505,6 +505,16 @@ def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp
     assert budget.steps * 0.025 * 4 <= budget.seconds   # the steps bind (40 steps/s here), even at a quarter speed
     critics = [c for c in cells if "iql" in c["algorithm"]]
     assert critics and all((c["steps"], c["seconds"]) == (budget.steps, budget.seconds) for c in critics)
+    # the control: every guided cell once more with one sample; nothing else differs, so it reads back the same
+    # tree and the same critic (whose key is the data, the seed and the budget)
+    guided = {(c["dataset_id"], c["algorithm"], c["fit"]): cell_settings(c) for c in cells if "+iql" in c["algorithm"]}
+    noise = grids.iql_noise_test_cells([0, 1, 2])
+    assert len(noise) == len(guided) == 6 * 3 * 2 and len({row_key(c) for c in noise}) == len(noise)
+    for c in noise:
+        settings, twin = cell_settings(c), guided[(c["dataset_id"], c["algorithm"], c["fit"])]
+        assert settings["n_samples"] == 1 < twin["n_samples"]
+        without = [{k: v for k, v in both.items() if k != "n_samples"} for both in (settings, twin)]
+        assert without[0] == without[1]
 
 
 def test_v1_sweep_and_delayed_grids_are_on_the_test_block_with_three_fits(tmp_path, monkeypatch):

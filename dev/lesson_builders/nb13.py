@@ -240,6 +240,37 @@ else:
     display(Markdown("The grid is not complete yet; the table above lists the cells that have run."))
 """),
 md(r"""
+**A control: the noise without the choice.** With one sample ($N = 1$) the critic has nothing to choose, and the
+policy is its tree plus the same Gaussian noise ($\sigma = 0.2$). `dtp-course reproduce iql-noise-test` plays that
+control with the same trees and the same critics, on the same test episodes. A guided policy above its control
+means the critic's pick beats a random one; a control that falls as far as the guided policy means the noise,
+not the critic, does the harm.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+control_path = REPO_ROOT / "results" / "iql_noise_test.csv"
+control = pd.read_csv(control_path)[columns] if control_path.exists() else pd.DataFrame(columns=columns)
+if len(control):
+    noisy = lambda tree: f"{tree} + noise (N = 1)"  # noqa: E731
+    control["algorithm"] = control["algorithm"].str.replace("+iql", "").map(noisy)
+    cells = summarize_fits(pd.concat([done.dropna(subset=["score"]), control])).set_index(["dataset_id", "algorithm"])
+    order = [name for tree in ("rwdtp", "rcdtp") for name in (tree, noisy(tree), f"{tree}+iql")]
+    display(cells["score_d4rl"].unstack("algorithm").reindex(columns=order).round(1))   # D4RL's scale, mean over fits
+    lines = []
+    for tree in ("rwdtp", "rcdtp"):
+        sets = [d for d, a in cells.index if a == noisy(tree) and (d, f"{tree}+iql") in cells.index]
+        pick = [d for d in sets if beyond_noise(cells.loc[(d, f"{tree}+iql")], cells.loc[(d, noisy(tree))])]
+        worse = [d for d in sets if beyond_noise(cells.loc[(d, noisy(tree))], cells.loc[(d, f"{tree}+iql")])]
+        hurt = [d for d in sets
+                if (d, tree) in cells.index and beyond_noise(cells.loc[(d, tree)], cells.loc[(d, noisy(tree))])]
+        lines.append(f"- {tree.upper()}: the critic's pick of {GUIDED['n_samples']} beats one random sample beyond "
+                     f"the noise on **{len(pick)} of {len(sets)}** sets and loses to it on **{len(worse)}**; the "
+                     f"noise alone lowers the tree beyond the noise on **{len(hurt)} of {len(sets)}**.")
+    display(Markdown("\n".join(lines)))
+else:
+    print("the control grid has not run yet: dtp-course reproduce iql-noise-test --seeds 0 1 2")
+"""),
+md(r"""
 ## Takeaways
 - Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's favourite.
   The tree keeps the policy near the data; the critic only chooses within a small ball around it.

@@ -18,6 +18,7 @@ The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
     table1-validation  candidates of both policies, validation block  -> results/table1_validation.csv
     table1-test        the chosen settings, 3 fits, test block         -> results/table1_test.csv
     iql-test           those settings with and without an IQL critic   -> results/iql_test.csv
+    iql-noise-test     its control: one sample, nothing to choose       -> results/iql_noise_test.csv
     delayed-test       those settings on hopper, rewards delayed or not -> results/delayed_test.csv
     p-sweep-test       RWDTP's p on walker2d, 3 fits, test block        -> results/p_sweep_test.csv
     trees-test         RWDTP's K x D on walker2d medium-replay          -> results/trees_test.csv
@@ -182,6 +183,14 @@ def iql_test_cells(seeds=(0, 1, 2)):
                           {**cell, "algorithm": f"{tree}+iql", **chosen[(dataset_id, tree)], **critic}]
             cells.append({**cell, "algorithm": "iql", **critic})
     return cells
+
+
+def iql_noise_test_cells(seeds=(0, 1, 2)):
+    """The control of ``iql-test``: each of its guided cells with one sampled action (N = 1), so the critic has
+    nothing to choose and the policy is its tree plus Gaussian noise of the same std. It reads back the tree and
+    the critic ``iql-test`` fitted for that data and budget, so a cell costs its test episodes only. A guided cell
+    above its control means the critic's pick beats a random one."""
+    return [{**cell, "n_samples": 1} for cell in iql_test_cells(seeds) if cell["algorithm"].endswith("+iql")]
 
 
 def _chosen_on_validation(name, validation_cells):
@@ -369,6 +378,7 @@ GRIDS = {
     "table1-validation": (table1_validation_cells, "table1_validation.csv"),
     "table1-test": (table1_test_cells, "table1_test.csv"),
     "iql-test": (iql_test_cells, "iql_test.csv"),
+    "iql-noise-test": (iql_noise_test_cells, "iql_noise_test.csv"),
     "delayed-test": (delayed_test_cells, "delayed_test.csv"),
     "p-sweep-test": (p_sweep_test_cells, "p_sweep_test.csv"),
     "trees-test": (trees_test_cells, "trees_test.csv"),
