@@ -7,8 +7,8 @@ md(r"""
 
 **You need:** [02 · MuJoCo locomotion](02_mujoco_locomotion.ipynb) and [09 · The return power p](09_return_power_p.ipynb).
 **Run time:** about 2½ minutes in full mode on a 2-core CPU with the dataset on disk (one RWDTP fit, an
-IQL critic of 5,000 gradient steps and about 40 live episodes; the grid of Section 4 is read from `results/iql_test.csv`);
-quick mode about a minute. The last cell prints this run's. **Next:** [14 · When trees work](14_when_trees_work.ipynb).
+IQL critic of 5,000 gradient steps and about 40 live episodes; the grid of Section 4 is read from
+`results/iql_test.csv`); quick mode about a minute. The last cell prints this run's. **Next:** [14 · When trees work](14_when_trees_work.ipynb).
 Terms: [glossary](glossary.md). Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
 **What you will learn**
@@ -25,7 +25,7 @@ import time
 from dtp_course.config import quick_mode
 
 lesson_start = time.perf_counter()
-print("mode:", "quick (DTP_QUICK=1: small dataset, a 30-second critic, 1 episode per policy)" if quick_mode()
+print("mode:", "quick (DTP_QUICK=1: small dataset, a 1,000-step critic, 1 episode per policy)" if quick_mode()
       else "full")
 """),
 md(r"""
@@ -153,8 +153,8 @@ md(r"""
 `dtp-course reproduce iql-test --seeds 0 1 2` runs RWDTP and RCDTP (the settings chosen on validation episodes),
 each alone and guided by an IQL critic, and IQL alone, on the medium and medium-replay sets of all three robots:
 three data per cell (fit 0: as stored; fits 1-2: bootstrap resamples of the episodes), 50 test episodes each,
-each critic trained for 50,000 gradient steps. The paper's averages over its six D4RL datasets are on D4RL's scale: compare
-them with our **D4RL-scale** column, and remember the data differ.
+each critic trained for 50,000 gradient steps. The paper's averages over its six D4RL datasets are on D4RL's
+scale: compare them with our **D4RL-scale** column, and remember the data differ.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
