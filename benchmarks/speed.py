@@ -8,9 +8,10 @@ dataset, in one run on one machine, and for each of ``--fits`` (0: the data as s
 resamples of its episodes, as the protocol grids make them):
 
 - the wall-clock fit time. The trees use the paper's K and D and the setting ``table1-validation`` chose
-  for the dataset (RWDTP's gamma and p, RCDTP's start-target rule). The neural baselines train until their validation score (5 episodes of the
-  validation block) stops improving for ``--patience`` checks in a row, or their step or wall-clock budget runs
-  out, and keep their best validated parameters; the row says which ended it and after how many gradient steps;
+  for the dataset (RWDTP's gamma and p, RCDTP's start-target rule). The neural baselines train until their
+  validation score (5 episodes of the validation block) stops improving for ``--patience`` checks in a row, or
+  their step or wall-clock budget runs out, and keep their best validated parameters; the row says which ended
+  it and after how many gradient steps;
 - seconds per action for one observation (``act``; for the trees also ``XGBRegressor.predict`` on one row);
 - the score over ``--episodes`` episodes of the test block (never used to choose anything), on our references
   and on D4RL's, with its standard error over episodes;
