@@ -225,6 +225,7 @@ def test_the_maze_support_plays_are_named_in_one_place_and_read_from_the_committ
     assert maze2d_support_path("umaze").name == "maze2d_rcdtp_support.csv"
     assert maze2d_support_path("large", "test").name == "maze2d_rcdtp_support_test_large.csv"
     assert maze2d_support_path("umaze", "validation", "_k16").name == "maze2d_rcdtp_support_k16.csv"
+    assert maze2d_support_path("large", agreement=True).name == "maze2d_rcdtp_support_agreement_large.csv"
     with pytest.raises(InvalidInputError, match="mazes"):
         maze2d_support_path("open")
     with pytest.raises(InvalidInputError, match="blocks"):

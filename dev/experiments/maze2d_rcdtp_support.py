@@ -233,7 +233,7 @@ def main(argv=None):
             agreement.append({"return_to_go_asked": asked, "distance_to_goal": band, "states": int((bands == band).sum()),
                               "action_spread": round(float(spread[bands == band].mean()), 3)})
     agreement = pd.DataFrame(agreement).assign(draws=len(probe_actions["start target"]), start_target=rule)
-    agreement.to_csv(path.with_name(path.name.replace("_support", "_support_agreement")), index=False)
+    agreement.to_csv(tables.maze2d_support_path(args.maze, args.block, variant, agreement=True), index=False)
     print(agreement.to_string(index=False))
 
 

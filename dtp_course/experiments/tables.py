@@ -209,10 +209,10 @@ def adroit_with_paper(frame):
     return table[["task", "algorithm", "score", "score_std", "paper", "fit_seconds", "seeds"]]
 
 
-def maze2d_support_path(maze, block="validation", suffix=""):
+def maze2d_support_path(maze, block="validation", suffix="", agreement=False):
     """Where lesson 05's support experiment (``dev/experiments/maze2d_rcdtp_support.py``) keeps its plays of
-    RCDTP on ``maze`` ("umaze", "medium", "large") and ``block`` ("validation", "test"); ``suffix`` names a
-    variant (``"_noclock"``, ``"_k16"``, ...). The committed ``results/`` in quick mode too: the experiment runs
+    RCDTP on ``maze`` ("umaze", "medium", "large") and ``block`` ("validation", "test"), or with ``agreement``
+    its probe of how far the fits agree; ``suffix`` names a variant (``"_noclock"``, ``"_k16"``, ...). The committed ``results/`` in quick mode too: the experiment runs
     only in full. One place for the names the script writes and the lessons read."""
     from ..config import REPO_ROOT
     from ..errors import InvalidInputError
@@ -220,8 +220,9 @@ def maze2d_support_path(maze, block="validation", suffix=""):
     if maze not in MAZES or block not in ("validation", "test"):
         raise InvalidInputError(f"no support plays for maze {maze!r} and block {block!r}: mazes {MAZES}, "
                                 "blocks 'validation' and 'test'")
-    return REPO_ROOT / "results" / (f"maze2d_rcdtp_support{'_test' if block == 'test' else ''}"
-                            f"{'' if maze == 'umaze' else '_' + maze}{suffix}.csv")
+    return REPO_ROOT / "results" / (f"maze2d_rcdtp_support{'_agreement' if agreement else ''}"
+                                    f"{'_test' if block == 'test' else ''}"
+                                    f"{'' if maze == 'umaze' else '_' + maze}{suffix}.csv")
 
 
 def maze2d_support_plays(maze, block="test"):
