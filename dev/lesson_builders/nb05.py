@@ -49,7 +49,8 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.demonstrators import maze2d
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, start_target
-from dtp_course.experiments.tables import beyond_noise, maze2d_support_plays, summarize_fits, unfinished, unfinished_note
+from dtp_course.experiments.tables import (beyond_noise, maze2d_support_path, maze2d_support_plays, summarize_fits,
+                                           unfinished, unfinished_note)
 from dtp_course.returns import discounted_returns, return_weights, returns_to_go
 
 RESULTS = REPO_ROOT / "results"
@@ -562,7 +563,7 @@ code(r"""
 support = maze2d_support_plays("umaze", "validation")   # results/maze2d_rcdtp_support.csv
 paired = support.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False)
 display(paired.round(1))
-agreement = pd.read_csv(RESULTS / "maze2d_rcdtp_support_agreement.csv").pivot_table(
+agreement = pd.read_csv(maze2d_support_path("umaze", agreement=True)).pivot_table(
     index="distance_to_goal", columns="return_to_go_asked", values="action_spread", sort=False)
 display(agreement)
 
@@ -622,8 +623,9 @@ def cap_rule(run):
     return int(run["neighbours"].iloc[0]), "highest" if q == 1 else f"{q:g}-quantile"
 
 
-runs = [support[support["data"] != "stream"]] + [pd.read_csv(path) for path in
-                                                  sorted(RESULTS.glob("maze2d_rcdtp_support_[kq]*.csv"))]
+cap_variants = ("_k16", "_k256", "_q0.5", "_q0.9")   # other neighbourhoods, then lower quantiles of theirs
+runs = [support[support["data"] != "stream"]] + [pd.read_csv(maze2d_support_path("umaze", suffix=variant))
+                                                 for variant in cap_variants]
 by_rule, both_by_fit = [], {}
 for run in runs:
     scores = run.pivot_table(index=["data", "k"], columns="conditioning", values="score", sort=False)
