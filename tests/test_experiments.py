@@ -256,6 +256,19 @@ def test_scores_on_d4rls_scale_use_d4rls_references():
     assert round(float(paper.d4rl_score("dtp/walker2d/expert-v0", [688.3])[0]), 1) == 15.0
 
 
+def test_a_score_difference_converts_to_d4rls_scale_by_one_factor():
+    from dtp_course.dataset import normalized_score
+    from dtp_course.experiments import paper
+
+    low, high = -20.0, 3300.0                                  # our references for a hopper set
+    factor = paper.d4rl_points_per_point("dtp/hopper/medium-v1", low, high)
+    a, b = np.array([500.0, 1200.0]), np.array([900.0, 3100.0])   # two policies' returns
+    ours = normalized_score(b, low, high) - normalized_score(a, low, high)
+    d4rl = paper.d4rl_score("dtp/hopper/medium-v1", b) - paper.d4rl_score("dtp/hopper/medium-v1", a)
+    np.testing.assert_allclose(d4rl, factor * ours)
+    assert factor != 1.0 and np.isnan(paper.d4rl_points_per_point("dtp/cartpole/medium-v0", low, high))
+
+
 def test_dtp_bc_is_p_0_whatever_settings_its_cell_carries():
     from dtp_course.experiments import maze2d_cells
 

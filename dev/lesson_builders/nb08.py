@@ -190,8 +190,7 @@ for i, algorithm in enumerate(("dtp-bc", "rwdtp", "rcdtp")):
            yerr=np.hypot(part["sd over fits (original)"], part["sd over fits (delayed)"]), capsize=3,
            label=algorithm.upper())
 ax.axhline(0, color="black", lw=0.8)
-d4rl_low, d4rl_high = paper.d4rl_references(replay.dataset_id)
-d4rl_per_point = (replay.ref_max_score - replay.ref_min_score) / (d4rl_high - d4rl_low)   # both scales: affine in the return
+d4rl_per_point = paper.d4rl_points_per_point(replay.dataset_id, replay.ref_min_score, replay.ref_max_score)
 ax.set(xticks=range(len(kinds)), xticklabels=kinds, xlabel="hopper dataset",
        ylabel=f"delayed - original\n(score points, our scale;\n1 point = {d4rl_per_point:.2f} on D4RL's)",
        title="Score change when all reward arrives at the episode's end\n(3 fits each; error bars: the two sds over fits, combined)")

@@ -57,6 +57,20 @@ def d4rl_references(dataset_id):
     return D4RL_REFERENCES.get(key)
 
 
+def d4rl_points_per_point(dataset_id, ref_min_score, ref_max_score):
+    """How many points of D4RL's scale one point of ours is worth on this dataset's task.
+
+    Both scales are affine in the episode return, so a score *difference* converts by this one factor:
+    (our expert - our random) / (D4RL's expert - D4RL's random). ``ref_min_score``, ``ref_max_score``: our
+    references (the dataset's). NaN where D4RL has no such task.
+    """
+    references = d4rl_references(dataset_id)
+    if references is None:
+        return float("nan")
+    low, high = references
+    return (ref_max_score - ref_min_score) / (high - low)
+
+
 def d4rl_score(dataset_id, returns):
     """``returns`` on D4RL's normalized scale for this dataset's task (NaN where D4RL has no such task)."""
     import numpy as np
