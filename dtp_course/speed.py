@@ -86,8 +86,11 @@ def evaluation_overhead(policy, dataset, episodes=10, seed=0):
     Returns
     -------
     dict with ``evaluate_seconds``, ``simulator_seconds``, ``ratio`` (evaluate / simulator),
-    ``vector_steps`` (steps of the side-by-side envs) and ``score`` (mean normalized score).
+    ``vector_steps`` (steps of the side-by-side envs), ``score`` (mean normalized score, our scale) and
+    ``score_d4rl`` (the same episodes on D4RL's scale; NaN where D4RL has no such task).
     """
+    from .experiments.paper import d4rl_score
+
     recorder = _Recorder(policy)
     start = time.perf_counter()
     result = evaluate(recorder, dataset, episodes=episodes, seed=seed, progress=False)
@@ -95,7 +98,7 @@ def evaluation_overhead(policy, dataset, episodes=10, seed=0):
     simulator = replay_seconds(dataset.env_id, recorder.actions, seed)
     return {"evaluate_seconds": evaluate_seconds, "simulator_seconds": simulator,
             "ratio": evaluate_seconds / simulator, "vector_steps": len(recorder.actions),
-            "score": result.mean_score}
+            "score": result.mean_score, "score_d4rl": float(d4rl_score(dataset.dataset_id, result.returns).mean())}
 
 
 def one_row(values):

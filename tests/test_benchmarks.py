@@ -21,3 +21,25 @@ def test_generation_speed_prints_three_positive_rates_for_a_maze(capsys):
     rates = [float(value.replace(",", "")) for value in re.findall(r"\s([\d,]+)\s", row[0])[:3]]
     assert len(rates) == 3 and all(rate > 0 for rate in rates), row[0]
     assert rates[0] > rates[2], "the stream (env + planner) cannot outrun the physics alone"
+
+
+def test_evaluation_overhead_scores_the_episodes_it_times_on_both_scales():
+    import numpy as np
+    from gymnasium import spaces
+
+    from dtp_course import RWDTP, OfflineDataset, evaluate, speed
+    from dtp_course.experiments import paper
+
+    rng = np.random.default_rng(0)
+    n = 400
+    data = OfflineDataset.from_arrays(
+        rng.normal(size=(n, 11)).astype(np.float32), rng.uniform(-1, 1, (n, 3)).astype(np.float32),
+        np.ones(n), np.arange(n) % 50 == 0, spaces.Box(-1.0, 1.0, (3,), np.float32),
+        env_id="Hopper-v5", dataset_id="dtp/hopper/toy-v1", ref_min_score=-20.0, ref_max_score=3300.0)
+    policy = RWDTP(n_estimators=2, max_depth=2, seed=0, verbose=False).fit(data)
+    overhead = speed.evaluation_overhead(policy, data, episodes=2, seed=5)
+    result = evaluate(policy, data, episodes=2, seed=5, progress=False)
+    assert overhead["ratio"] > 0 and overhead["vector_steps"] > 0
+    assert np.isclose(overhead["score"], result.mean_score)
+    assert np.isclose(overhead["score_d4rl"], paper.d4rl_score(data.dataset_id, result.returns).mean())
+    assert not np.isclose(overhead["score_d4rl"], overhead["score"])

@@ -6,8 +6,8 @@ md(r"""
 # 02 · MuJoCo locomotion: the paper's Table 1 on data made here
 
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about half a minute in full
-mode on a 2-core CPU with its dataset on disk, about 3 minutes with making it on first use (quick mode about 1);
-the last cell prints this run's.
+mode on a 2-core CPU with its dataset on disk, about 3 minutes when the first use makes it; quick mode, which
+makes a small replay set, about 1 minute. The last cell prints this run's.
 **Next:** [03 · Adroit](03_adroit.ipynb). Terms: [glossary](glossary.md). Scores and their ±:
 [how to read our numbers](reading_our_numbers.md).
 
@@ -59,7 +59,7 @@ D4RL's locomotion data come from one Soft Actor-Critic (SAC) run per robot, trai
 them, so each robot has a SAC run of its own, trained on this machine (`dtp-course demonstrators train ROBOT`,
 seeded and resumable; `data/cards/locomotion.md` tells the whole story). From the run we take what D4RL took:
 
-- **expert**: the best checkpoint (re-scored on 20 noise-free episodes);
+- **expert**: the best checkpoint, re-scored on noise-free episodes (the table gives how many);
 - **medium**: the checkpoint at about a third of the expert's return;
 - **medium-replay**: every transition the run stored in its replay buffer up to the medium checkpoint, with the
   actions as taken: the exploration of a learner, from falling at once to medium play;
@@ -72,7 +72,7 @@ rows = []
 for robot in ROBOTS:
     run = json.loads((REPO_ROOT / "data" / "demonstrators" / f"{robot}-sac.json").read_text())
     low, high = paper.D4RL_REFERENCES[robot]
-    rows.append({"robot": robot, "expert step": run["expert"]["step"],
+    rows.append({"robot": robot, "expert step": run["expert"]["step"], "episodes scored": run["evaluation"]["episodes"],
                  "expert return": run["expert"]["return_mean"], "expert return sd": run["expert"]["return_std"],
                  "expert, D4RL's scale": 100 * (run["expert"]["return_mean"] - low) / (high - low),
                  "medium step": run["medium"]["step"], "medium return": run["medium"]["return_mean"],
@@ -160,8 +160,9 @@ live = {}
 for label, policy in (("RWDTP (p = 4)", rwdtp), ("DTP-BC (p = 0)", RWDTP(**(settings | {"p": 0.0}), seed=0,
                                                                               verbose=False).fit(data))):
     live[label] = evaluate(policy, data, episodes=TEST_EPISODES, seed=TEST_SEED, progress=False)
-    print(f"{label:15s}", live[label])
-print(f"the data: mean score {data.normalized_score(data.episode_returns().mean()):.1f}")
+    print(f"{label:15s}", live[label], f"| D4RL's scale {paper.d4rl_score(data.dataset_id, live[label].returns).mean():.1f}")
+print(f"the data: mean score {data.normalized_score(data.episode_returns().mean()):.1f} on our scale, "
+      f"{paper.d4rl_score(data.dataset_id, data.episode_returns()).mean():.1f} on D4RL's")
 """),
 md(r"""
 ## Section 4 · Choosing the settings on validation episodes
@@ -169,8 +170,8 @@ md(r"""
 For every dataset, `dtp-course reproduce table1-validation` fitted RWDTP with $\gamma \in \{1, 0.99\}$ and
 $p \in \{1, 4\}$, and RCDTP once (K = 1000, D = 6), started at four targets that come from the data alone:
 the median, the 90 % quantile and the best of its episode returns, and the best plus 10 % of their range.
-Each candidate played 20 episodes of the **validation** block of env seeds; the best per dataset and policy was
-kept. The reported block (Section 5) was not looked at.
+Each candidate played episodes of the **validation** block of env seeds (the cell prints how many); the best
+per dataset and policy was kept. The reported block (Section 5) was not looked at.
 """),
 code(r"""
 validation = pd.read_csv(RESULTS / "table1_validation.csv")
@@ -179,6 +180,7 @@ chosen = protocol.choose(validation.to_dict("records"), cells)
 fixed = {a: {k: v for k, v in json.loads(validation.loc[validation["algorithm"] == a, "settings"].iloc[0]).items()
              if k in ("n_estimators", "max_depth", "max_bin")} for a in ("rwdtp", "rcdtp")}
 print("fixed for every dataset:", fixed)
+print("validation episodes per candidate:", *validation["episodes"].unique())
 choices = pd.DataFrame([{"dataset": d.split("/", 1)[1], "algorithm": a, **o} for (d, a), o in chosen.items()])
 choices.pivot_table(index="dataset", columns="algorithm", values=["gamma", "p", "target"], aggfunc="first",
                     sort=False)
@@ -198,8 +200,8 @@ md(r"""
 
 `dtp-course reproduce table1-test --seeds 0 1 2` (for this grid `--seeds` lists the fits) fitted each chosen
 setting on three data (fit 0: the dataset as stored; fits 1 and 2: bootstrap resamples of its episodes) and played
-each fit on 50 episodes of the **test** block; while it runs, a line under the table names the cells with fewer
-fits so far. DTP-BC ran beside RWDTP at RWDTP's chosen $\gamma$. `score` and `score_d4rl` are means over the fits;
+each fit on 50 episodes of the **test** block (the cell prints the counts). DTP-BC ran beside RWDTP at RWDTP's
+chosen $\gamma$, which changes nothing at $p = 0$: every weight is 1. `score` and `score_d4rl` are means over the fits;
 `sd` is the standard deviation over the fits (data and evaluation together) on our scale, `sd (D4RL)` the same
 on D4RL's; `se` is the mean standard error over a fit's 50 episodes (our scale).
 """),
@@ -217,6 +219,8 @@ shown = table.rename(columns={"score_std_over_fits": "sd", "score_sem": "se",
 for scale, values in (("our scale", ["score", "sd", "se"]), ("D4RL's scale", ["score_d4rl", "sd (D4RL)", "paper (D4RL)"])):
     print(f"Table 1 on {scale}:")
     display(shown.pivot_table(index=["robot", "kind"], columns="algorithm", values=values, sort=False).round(1))
+print(f"test episodes per fit: {', '.join(map(str, test['episodes'].unique()))}; fits per cell: "
+      f"{', '.join(map(str, sorted(table['fits'].unique())))}")
 still_running = unfinished_note("table1-test", test)   # "" once the grid is complete
 if still_running:
     display(Markdown(still_running))
@@ -237,8 +241,7 @@ data_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).re
 ax.hlines(data_rows["data (D4RL)"], x - 0.4, x + 0.4, color="tab:red", zorder=3, label="the data's mean")
 ax.set_xticks(x, [f"{r}\n{k}" for r, k in order], fontsize=7)
 ax.set(ylabel="normalized score, D4RL's scale",
-       title="Table 1: our data (bars: mean over the fits run, 3 per cell when complete; error bars: sd over "
-             "fits) vs the paper on D4RL's data")
+       title="Table 1: our data (bars: mean over the fits; error bars: sd over fits) vs the paper on D4RL's data")
 ax.legend(ncol=3, fontsize=7);
 """),
 md(r"""
@@ -278,7 +281,8 @@ for robot in ROBOTS:
     if not ready(robot, "medium-replay", "rwdtp", "rcdtp", "dtp-bc"):
         continue
     data_score = datasets.loc[f"dtp/{robot}/medium-replay-v1", "score_d4rl"]
-    lines.append(f"- **{robot} medium-replay**: data {data_score:.1f}, DTP-BC {value(robot, 'medium-replay', 'dtp-bc'):.1f}, "
+    lines.append(f"- **{robot} medium-replay** (the paper: weighting finds a replay buffer's better episodes, and "
+                 f"RWDTP scores far above the data): data {data_score:.1f}, DTP-BC {value(robot, 'medium-replay', 'dtp-bc'):.1f}, "
                  f"RWDTP {value(robot, 'medium-replay', 'rwdtp'):.1f}, RCDTP {value(robot, 'medium-replay', 'rcdtp'):.1f} "
                  f"(paper {paper.TABLE1[(robot, 'medium-replay')][0]:.1f} / {paper.TABLE1[(robot, 'medium-replay')][1]:.1f}); "
                  f"RWDTP above DTP-BC by more than twice the standard error of the difference of the fit means: "
@@ -291,11 +295,31 @@ if ready(*wme, "rwdtp", "rcdtp"):
                  f"RWDTP ahead by more than twice the standard error of the difference: {verdict(*wme, 'rwdtp', 'rcdtp')}.")
 experts = [(r, k) for r in ROBOTS for k in ("expert", "medium-expert") if ready(r, k, "rwdtp")]
 near = [f"{r} {k}" for r, k in experts if value(r, k, "rwdtp", "score") >= 90]
-lines.append(f"- **Expert-level play from expert and medium-expert data** (RWDTP at 90 or more on our scale): "
-             f"{len(near)} of the {len(experts)} such cells run ({', '.join(near) or 'none'}).")
-display(Markdown("Each line reads cells whose fits have all run (3 per cell), as means over the fits; D4RL's "
-                 "scale unless a line says otherwise:\n\n" + "\n".join(lines)
-                 + ("\n\nNot judged yet, because the test grid has not finished their fits: "
+lines.append(f"- **Close to the demonstrator on expert and medium-expert data** (the paper: RWDTP near 100 on "
+             f"D4RL's scale; here: RWDTP at 90 or more on our scale, 100 being our expert): {len(near)} of the "
+             f"{len(experts)} cells" + (" (" + ", ".join(f"{name}: {value(*name.split(), 'rwdtp', 'score'):.1f} ours, "
+                                                          f"{value(*name.split(), 'rwdtp'):.1f} D4RL's" for name in near)
+                                        + ")" if near else "") + ".")
+our_expert = demonstrators["expert, D4RL's scale"]
+gaps = {robot: np.mean([value(robot, k, "rwdtp") - paper.TABLE1[(robot, k)][0] for k in KINDS if ready(robot, k, "rwdtp")])
+        for robot in ROBOTS}
+lines.append("- **Against the paper's numbers** (RWDTP, D4RL's scale, ours minus the paper's, mean over the four sets): "
+             + ", ".join(f"{robot} {gap:+.1f} (our expert {our_expert[robot]:.1f})"
+                         for robot, gap in gaps.items())
+             + ".")
+weak = [robot for robot in ROBOTS if our_expert[robot] < 95]
+for robot in ROBOTS:
+    if robot in weak:
+        continue
+    kind = min((k for k in KINDS if ready(robot, k, "rwdtp")),
+               key=lambda k: value(robot, k, "rwdtp") - paper.TABLE1[(robot, k)][0])
+    lines[-1] += (f" {robot.capitalize()}'s expert is as strong as D4RL's, so its gap comes from the sets: most "
+                  f"of all {kind} ({value(robot, kind, 'rwdtp'):.1f} against {paper.TABLE1[(robot, kind)][0]:.1f}).")
+if weak:
+    lines[-1] += (f" The experts of {' and '.join(weak)} fall short of D4RL's, and every set built on them with them.")
+display(Markdown("Each line reads means over the fits of each cell; D4RL's scale unless a line says otherwise:\n\n"
+                 + "\n".join(lines)
+                 + ("\n\nNot judged: cells with fewer fits in `results/table1_test.csv` than the grid plans: "
                     + ", ".join(f"{r} {k} {a}" for r, k, a in missing) + "." if missing else "")))
 """),
 md(r"""
@@ -316,6 +340,8 @@ md(r"""
 - RWDTP is a weighted regression: on a replay buffer the weights $\tilde R^{\,p}$ pick out the better episodes'
   actions, which is how a tree policy can score above the data it was fitted on (Section 6 says, per robot, whether
   it did here).
+- Below the paper's numbers, look at the data first: a set can only be as strong as the demonstrator behind it,
+  and Section 6 puts each robot's gap to the paper beside its expert's strength on D4RL's scale.
 - A score means little without its protocol: settings chosen on validation episodes, several fits that differ by
   their data, a test block nobody looked at.
 

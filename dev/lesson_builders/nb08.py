@@ -157,8 +157,9 @@ demonstration, and Section 3 for the result. Here a delayed score may even come 
 
 `dtp-course reproduce delayed-test --seeds 0 1 2` fits DTP-BC, RWDTP and RCDTP with the chosen settings on the
 original and on the delayed rewards of each hopper set, on three datasets per cell (fit 0: the data as stored; fits
-1-2: bootstrap resamples of the episodes), and plays each fit on the 50 episodes of the test block. `change %` is
-the delayed score against the original one; the paper's delayed scores are on D4RL's data and scale,
+1-2: bootstrap resamples of the episodes), and plays each fit on the 50 episodes of the test block (the cell
+prints the counts). `change %` is the delayed score against the original one, on each scale: the two differ,
+since a scale's zero sits at its own random return. The paper's delayed scores are on D4RL's data and scale,
 **quoted, not rerun**. The `original` cells are [lesson 02](02_mujoco_locomotion.ipynb)'s Table 1 hopper cells
 again: the same settings, the same three data draws and the same test episodes give the same fits, so their
 scores agree with that table.
@@ -175,9 +176,13 @@ table = pd.DataFrame({
     "sd over fits (delayed)": wide[("score_std_over_fits", "delayed")],
     "original, D4RL scale": wide[("score_d4rl", "original")], "delayed, D4RL scale": wide[("score_d4rl", "delayed")]})
 table["change %"] = 100 * (table["delayed"] - table["original"]) / table["original"].abs()
+table["change %, D4RL scale"] = (100 * (table["delayed, D4RL scale"] - table["original, D4RL scale"])
+                                 / table["original, D4RL scale"].abs())
 table["paper, delayed (D4RL scale)"] = [paper.tree_score(paper.DELAYED.get(kind), algorithm)
                                         for kind, algorithm in table.index]
 table = table.reindex([(k, a) for k in grids.KINDS for a in ("dtp-bc", "rwdtp", "rcdtp") if (k, a) in table.index])
+print(f"test episodes per fit: {', '.join(map(str, grid['episodes'].unique()))}; fits per cell: "
+      f"{', '.join(map(str, sorted(summary['fits'].unique())))}")
 table.round(1)
 """),
 code(r"""
@@ -199,10 +204,10 @@ fig.tight_layout()
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-def line(algorithm):
+def line(algorithm):   # D4RL's scale, to read beside the paper's changes
     part = table.xs(algorithm, level="algorithm")
-    return ", ".join(f"{kind} {row['original']:.1f} → {row['delayed']:.1f} ({row['change %']:+.0f}%)"
-                     for kind, row in part.iterrows())
+    return ", ".join(f"{kind} {row['original, D4RL scale']:.1f} → {row['delayed, D4RL scale']:.1f} "
+                     f"({row['change %, D4RL scale']:+.0f}%)" for kind, row in part.iterrows())
 
 def paper_change(algorithm):
     # The paper's own change on D4RL's hopper sets (quoted, not rerun): Table 1 against its delayed-reward table.
@@ -214,6 +219,8 @@ def paper_change(algorithm):
     return ", ".join(changes)
 
 display(Markdown("\n".join([
+    "Ours, D4RL's scale, original → delayed:",
+    "",
     f"- **DTP-BC** (ignores rewards): {line('dtp-bc')}.",
     f"- **RWDTP**: {line('rwdtp')}.",
     f"- **RCDTP**: {line('rcdtp')}.",
@@ -236,6 +243,10 @@ def costs(algorithm):
     return [k for k in kinds if beyond_noise(cells.loc[(k, algorithm, "original")], cells.loc[(k, algorithm, "delayed")])]
 
 
+def mean_change(algorithm):
+    return table.xs(algorithm, level="algorithm")["change %, D4RL scale"].mean()
+
+
 display(Markdown(
     "- Delaying rewards keeps *which* episodes were good and removes *when*. DTP-BC ignores rewards: the same "
     "data, weights all 1 and the same fit seed and resample give the same trees, so its two columns must be equal, "
@@ -246,6 +257,15 @@ display(Markdown(
     "- RCDTP's return-to-go becomes an episode label, and at run time it counts down by rewards it was never "
     f"trained to count down by. Beyond the noise that cost it score on **{len(costs('rcdtp'))} of {len(kinds)}** "
     "sets" + (f" ({', '.join(costs('rcdtp'))})" if costs("rcdtp") else "") + ".\n"
+    f"- The paper's claim, RWDTP robust to delayed rewards and RCDTP not (its changes: RWDTP {paper_change('rwdtp')}; "
+    f"RCDTP {paper_change('rcdtp')}): on our data "
+    + ("it holds" if not costs("rwdtp") and costs("rcdtp") else
+       "RWDTP is not robust either" if costs("rwdtp") and costs("rcdtp") else
+       "RCDTP is not hurt either" if not costs("rcdtp") and not costs("rwdtp") else
+       "it turns round: RWDTP loses and RCDTP does not")
+    + f", with RWDTP below its original beyond the noise on {len(costs('rwdtp'))} of {len(kinds)} sets and RCDTP on "
+    f"{len(costs('rcdtp'))}; mean change on D4RL's scale RWDTP {mean_change('rwdtp'):+.0f}%, RCDTP "
+    f"{mean_change('rcdtp'):+.0f}% (each set's, beside the paper's, in Section 3's list).\n"
     "- \"Beyond the noise\": the drop exceeds two standard errors of the difference of the two means over 3 fits."))
 """),
 md(r"""

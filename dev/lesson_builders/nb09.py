@@ -122,7 +122,7 @@ md(r"""
 
 `dtp-course reproduce p-sweep-test --seeds 0 1 2`: RWDTP ($\gamma = 1$) at $p \in \{0, 1, 2, 4, 5\}$ on each
 walker2d set, three datasets per point (fit 0: the data as stored; fits 1-2: bootstrap resamples of its episodes),
-each played on the 50 episodes of the test block. This sweep chooses nothing: it shows the trend. The band is the
+each played on the 50 episodes of the test block (the cell prints the counts). This sweep chooses nothing: it shows the trend. The band is the
 standard deviation over the three fits. The $p = 0$ points are [lesson 02](02_mujoco_locomotion.ipynb)'s DTP-BC
 cells of Table 1 (the same settings, data draws and test episodes, so the same fits), and so are its RWDTP cells
 wherever validation chose $p = 4$ there.
@@ -134,6 +134,8 @@ sweep["dataset"] = sweep["dataset_id"].str.extract(r"walker2d/([a-z-]+)-v1")[0]
 fixed = {k: v for k, v in json.loads(sweep["settings"].iloc[0]).items() if k not in ("p", "seed")}
 print("fixed settings of every point:", fixed)
 points = summarize_fits(sweep, by=("dataset", "p"))
+print(f"test episodes per fit: {', '.join(map(str, sweep['episodes'].unique()))}; fits per point: "
+      f"{', '.join(map(str, sorted(points['fits'].unique())))}")
 assert len(points) == 4 * 5 and (points["fits"] == 3).all(), "run `dtp-course reproduce p-sweep-test` to the end first"
 pivot = points.pivot(index="p", columns="dataset", values="score")[[k for k in grids.KINDS if k in set(points["dataset"])]]
 pivot_d4rl = points.pivot(index="p", columns="dataset", values="score_d4rl")[list(pivot.columns)]
@@ -162,17 +164,20 @@ cell = points.set_index(["dataset", "p"])
 
 def gain(dataset):
     column = pivot[dataset].round(1)          # the numbers of the printed table
+    d4rl = pivot_d4rl[dataset].round(1)
     best = column.idxmax()
     if best == 0.0:
-        return f"- **{dataset}**: $p = 0$ scores highest ({column.loc[0.0]:.1f}); no $p > 0$ beats behaviour cloning"
+        return (f"- **{dataset}**: $p = 0$ scores highest ({column.loc[0.0]:.1f}, {d4rl.loc[0.0]:.1f}); no $p > 0$ "
+                "beats behaviour cloning")
     verdict = ("beyond the noise" if beyond_noise(cell.loc[(dataset, best)], cell.loc[(dataset, 0.0)])
                else "within the noise: two standard errors of the difference cover it")
     fixed = ("beyond the noise" if beyond_noise(cell.loc[(dataset, 4.0)], cell.loc[(dataset, 0.0)])
              else "within the noise")
-    return (f"- **{dataset}**: {column.loc[0.0]:.1f} at $p = 0$, {column.max():.1f} at the best $p = {best:g}$, "
-            f"{verdict}; at the course's fixed $p = 4$ ({column.loc[4.0]:.1f}): {fixed}")
+    return (f"- **{dataset}**: {column.loc[0.0]:.1f} ({d4rl.loc[0.0]:.1f}) at $p = 0$, {column.max():.1f} "
+            f"({d4rl.loc[best]:.1f}) at the best $p = {best:g}$, {verdict}; at the course's fixed $p = 4$ "
+            f"({column.loc[4.0]:.1f}, {d4rl.loc[4.0]:.1f}): {fixed}")
 
-display(Markdown("From behaviour cloning to the best $p$ (the best of five means on these same episodes, so read "
+display(Markdown("Our scale, D4RL's in brackets. From behaviour cloning to the best $p$ (the best of five means on these same episodes, so read "
                  "it as an upper estimate), and to the $p = 4$ fixed before this sweep (no choice made here):\n"
                  + "\n".join(gain(d) for d in pivot.columns)))
 helps_at_4 = [d for d in pivot.columns if beyond_noise(cell.loc[(d, 4.0)], cell.loc[(d, 0.0)])]
@@ -199,7 +204,8 @@ print(f"fit seconds are wall-clock on {', '.join(machines)} beside other jobs (l
 cells = summarize_fits(trees, by=("K", "D"))
 assert len(cells) == 16 and (cells["fits"] == 3).all(), "run `dtp-course reproduce trees-test` to the end first"
 fig, axes = plt.subplots(1, 2, figsize=(12, 3.5))
-for ax, value, label in ((axes[0], "score", "test score, mean of 3 fits"), (axes[1], "fit_seconds", "fit time (s)")):
+for ax, value, label in ((axes[0], "score", "test score (our scale),\nmean of 3 fits"),
+                         (axes[1], "fit_seconds", "fit time (s)")):
     grid = cells.pivot(index="D", columns="K", values=value)
     im = ax.imshow(grid.values, cmap="viridis", aspect="auto", origin="lower")
     ax.set_xticks(range(len(grid.columns)), grid.columns)
@@ -209,6 +215,9 @@ for ax, value, label in ((axes[0], "score", "test score, mean of 3 fits"), (axes
     ax.set(xlabel="trees K", ylabel="max depth D", title=f"walker2d medium-replay: {label}")
     fig.colorbar(im, ax=ax)
 fig.tight_layout()
+plt.show()
+print("the same scores on D4RL's scale (rows: depth D, columns: trees K):")
+display(cells.pivot(index="D", columns="K", values="score_d4rl").round(1))
 best = cells.loc[cells["score"].idxmax()]
 default = cells.set_index(["K", "D"]).loc[(SETTINGS["n_estimators"], SETTINGS["max_depth"])]
 display(Markdown(f"Best cell: K = {best['K']:.0f}, D = {best['D']:.0f}, **{best['score']:.1f}** ± "
@@ -293,15 +302,18 @@ md(r"""
 ### Exercise 3 · Depth, live
 
 Fit RWDTP with $p = 4$ at depths 3, 6 and 11 on `replay` and score each on `LIVE_EPISODES` test episodes.
-Return a DataFrame with columns `depth`, `score` and `fit seconds`.
+Return a DataFrame with columns `depth`, `score` (our scale), `score (D4RL's)` and `fit seconds`.
 """),
 code(r"""
 def check_depths(table):
     assert table is not None, "return the DataFrame"
     assert list(table["depth"]) == [3, 6, 11], "one row per depth, in order"
-    assert {"score", "fit seconds"} <= set(table.columns), "columns depth, score and fit seconds"
+    assert {"score", "score (D4RL's)", "fit seconds"} <= set(table.columns), \
+        "columns depth, score, score (D4RL's) and fit seconds"
     assert np.isclose(table.set_index("depth").loc[11, "score"], live.set_index("p").loc[4.0, "score"]), \
         "depth 11 with p = 4 is Section 2's p = 4 fit: the same settings, seed and episodes"
+    assert np.isclose(table.set_index("depth").loc[11, "score (D4RL's)"],
+                      live.set_index("p").loc[4.0, "score (D4RL's)"]), "d4rl_score of the episodes' returns, averaged"
     assert (table["fit seconds"] > 0).all(), "fit seconds: policy.fit_time_"
     print("correct:")
     display(table.round(2))
@@ -318,7 +330,9 @@ def depth_table(dataset, depths):
     for depth in depths:
         policy = RWDTP(**{**SETTINGS, "p": 4.0, "max_depth": depth}, seed=0, verbose=False).fit(dataset)
         result = evaluate(policy, dataset, episodes=LIVE_EPISODES, seed=TEST_SEED, progress=False)
-        rows.append({"depth": depth, "score": result.mean_score, "fit seconds": policy.fit_time_})
+        rows.append({"depth": depth, "score": result.mean_score,
+                     "score (D4RL's)": float(d4rl_score(dataset.dataset_id, [result.mean_return])[0]),
+                     "fit seconds": policy.fit_time_})
     return pd.DataFrame(rows)
 
 check_depths(depth_table(replay, [3, 6, 11]))

@@ -179,7 +179,7 @@ latest["fit / RWDTP"] = latest["fit_seconds"] / latest.loc["rwdtp", "fit_seconds
 latest["act / RWDTP"] = latest["act_us"] / latest.loc["rwdtp", "act_us"]
 latest[["budget", "stopped", "gradient_steps", "fit_seconds", "act_us", "predict_one_row_us",
         "evaluate_over_simulator", "score", "score_sem", "score_d4rl", "score_d4rl_sem", "fit / RWDTP",
-        "act / RWDTP", "machine", "date"]].round(2)
+        "act / RWDTP", "machine"]].round(2)
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -361,7 +361,8 @@ check_k_table(act_time_vs_trees(data, [10, 50, 150]))
 md(r"""
 What to look for in your table: a fixed cost per call (checking the observation, clipping the action), then a
 time that grows with the number of trees, since each tree is one walk of `depth` memory reads. Is the growth
-linear in $K$?
+linear in $K$? On a busy machine one timing can hide the trend (another process takes the core for a moment): if
+your table is not monotone, time each policy again and keep the fastest of a few runs, the least disturbed.
 
 ## Questions
 1. Why is one action at a time the case that matters in control?

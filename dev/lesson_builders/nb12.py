@@ -46,7 +46,7 @@ from IPython.display import Markdown, display
 
 from dtp_course import RCDTP, evaluate, load_dataset, plots
 from dtp_course.config import REPO_ROOT, pick
-from dtp_course.experiments import grids
+from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, row_key, start_target
 from dtp_course.experiments.settings import LOCOMOTION
 
@@ -175,9 +175,9 @@ grid = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=["key", "ret
 expected = pd.DataFrame([{**cell, "key": row_key(cell)} for cell in grids.return_conditioning_cells((0, 1, 2))])
 cells_done = expected.merge(grid[["key", "return_mean", "score", "score_d4rl", "episodes", "start_target"]], on="key", how="left")
 missing = cells_done[cells_done["return_mean"].isna()]
-print(f"{len(expected) - len(missing)} of {len(expected)} cells run" + (
-    "; missing: " + ", ".join(sorted({f"{r.dataset_id} {r.algorithm}" for r in missing.itertuples()}))
-    if len(missing) else ""))
+if len(missing):   # only when the CSV lacks cells of the grid (a grid of your own, run part-way)
+    print(f"{len(expected) - len(missing)} of {len(expected)} cells run; missing: "
+          + ", ".join(sorted({f"{r.dataset_id} {r.algorithm}" for r in missing.itertuples()})))
 
 
 # The full sets' best returns (results/locomotion_datasets.csv). Each row records the target it asked for
@@ -196,7 +196,7 @@ def follow_table(rows):
                 .reset_index().sort_values(["robot", "algorithm", "asked"]))
 
 follow = follow_table(cells_done)
-follow.round(0)
+follow.round({"asked": 0, "achieved": 0, "sd_over_fits": 0, "score": 1, "score_d4rl": 1})
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -242,7 +242,7 @@ if len(dt_rows):
                  f"{dt_rows['gradient_steps'].max():.0f} gradient steps ({dt_rows['fit_seconds'].min():.0f}-"
                  f"{dt_rows['fit_seconds'].max():.0f} s per fit; stopped by: "
                  f"{', '.join(sorted(set(dt_rows['stopped'].astype(str))))}).")
-display(Markdown("\n".join(lines) if lines else "The grid has no rows yet: run the command above."))
+display(Markdown("\n".join(lines) if lines else "`results/return_conditioning.csv` has no rows: run the command above."))
 """),
 md(r"""
 ## 5 · The timestep is an input
@@ -300,7 +300,10 @@ if common:
                f"Transformer's mean return moved by **{moved_dt:.0f}**, RCDTP's by **{moved_rc:.0f}** (Section 4): "
                + ("here the trees follow a target far more than the network does." if moved_rc > 2 * moved_dt else
                   "the network follows a target about as much as the trees, or more." if moved_dt >= moved_rc else
-                  "the trees follow a target more than the network does."))
+                  "the trees follow a target more than the network does.")
+               + f" The network trained for at most {dt_rows['gradient_steps'].max():,.0f} gradient steps on a CPU "
+               f"budget, against the {paper.DT_GRADIENT_STEPS:,} of the Decision Transformer's own Gym-MuJoCo runs: "
+               "read the gap as the trees against a lightly trained network.")
 rc = follow[follow["algorithm"] == "rcdtp"]
 shortfall = {r: part.set_index("target").eval("asked - achieved") for r, part in rc.groupby("robot")}
 beyond = {r: part.loc[part["target"] == "x1.25", "achieved"].iloc[0] - part.loc[part["target"] == "x1", "achieved"].iloc[0]
@@ -351,7 +354,7 @@ md(r"""
 ### Exercise 2 · Where does it stop following?
 
 From Section 4's table `follow`, find for walker2d's RCDTP the largest target it reaches to within 90 % (achieved
-$\ge 0.9\times$ asked). Return the target (the `asked` column), or `nan` if none is reached.
+$\ge 0.9\times$ asked; a return above the ask counts as reaching it). Return the target (the `asked` column), or `nan` if none is reached.
 """),
 code(r"""
 def check_reach(value):

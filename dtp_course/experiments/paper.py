@@ -30,6 +30,9 @@ KITCHEN = {"complete": (50.0, 60.0), "partial": (45.0, 40.0), "mixed": (50.0, 45
 IQL_AVERAGES = {"rwdtp": 60.28, "rcdtp": 63.59, "rwdtp+iql": 72.99, "rcdtp+iql": 73.37, "iql": 67.47}
 # The gradient steps IQL's authors train for on Gym-MuJoCo (Kostrikov et al. 2022; their code's max_steps = 1e6).
 IQL_GRADIENT_STEPS = 1_000_000
+# The gradient steps of the Decision Transformer on Gym-MuJoCo (Chen et al. 2021; their gym experiment's
+# max_iters = 10 of num_steps_per_iter = 10,000).
+DT_GRADIENT_STEPS = 100_000
 # D4RL's reference returns (random, expert), to put our scores on D4RL's scale.
 D4RL_REFERENCES = {  # as the method sheet gives them (D4RL's infos, rounded)
     "hopper": (-20.27, 3234.3), "halfcheetah": (-280.18, 12135.0), "walker2d": (1.63, 4592.3),
