@@ -249,7 +249,7 @@ not the critic, does the harm.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 control_path = REPO_ROOT / "results" / "iql_noise_test.csv"
-control = pd.read_csv(control_path)[columns] if control_path.exists() else pd.DataFrame(columns=columns)
+control = pd.read_csv(control_path).reindex(columns=columns) if control_path.exists() else pd.DataFrame(columns=columns)
 if len(control):
     noisy = lambda tree: f"{tree} + noise (N = 1)"  # noqa: E731
     control["algorithm"] = control["algorithm"].str.replace("+iql", "").map(noisy)
@@ -259,12 +259,12 @@ if len(control):
     lines = []
     for tree in ("rwdtp", "rcdtp"):
         sets = [d for d, a in cells.index if a == noisy(tree) and (d, f"{tree}+iql") in cells.index]
-        pick = [d for d in sets if beyond_noise(cells.loc[(d, f"{tree}+iql")], cells.loc[(d, noisy(tree))])]
+        chosen_better = [d for d in sets if beyond_noise(cells.loc[(d, f"{tree}+iql")], cells.loc[(d, noisy(tree))])]
         worse = [d for d in sets if beyond_noise(cells.loc[(d, noisy(tree))], cells.loc[(d, f"{tree}+iql")])]
         hurt = [d for d in sets
                 if (d, tree) in cells.index and beyond_noise(cells.loc[(d, tree)], cells.loc[(d, noisy(tree))])]
         lines.append(f"- {tree.upper()}: the critic's pick of {GUIDED['n_samples']} beats one random sample beyond "
-                     f"the noise on **{len(pick)} of {len(sets)}** sets and loses to it on **{len(worse)}**; the "
+                     f"the noise on **{len(chosen_better)} of {len(sets)}** sets and loses to it on **{len(worse)}**; the "
                      f"noise alone lowers the tree beyond the noise on **{len(hurt)} of {len(sets)}**.")
     display(Markdown("\n".join(lines)))
 else:
@@ -272,8 +272,38 @@ else:
 """),
 md(r"""
 ## Takeaways
-- Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's favourite.
-  The tree keeps the policy near the data; the critic only chooses within a small ball around it.
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def sets_where(cells, higher, lower):
+    # the sets on which `higher` beats `lower` beyond the noise (two standard errors of the difference of fit means)
+    return [d for d in sorted({d for d, _ in cells.index})
+            if (d, higher) in cells.index and (d, lower) in cells.index
+            and beyond_noise(cells.loc[(d, higher)], cells.loc[(d, lower)])]
+
+
+short = lambda d: d.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ")  # noqa: E731
+named = lambda sets: f" ({', '.join(map(short, sets))})" if sets else ""  # noqa: E731
+lines = []
+if complete:
+    both = summarize_fits(pd.concat([done.dropna(subset=["score"]), control])).set_index(["dataset_id", "algorithm"])
+    n_sets = done["dataset_id"].nunique()
+    for tree in ("rwdtp", "rcdtp"):
+        up, down = sets_where(both, f"{tree}+iql", tree), sets_where(both, tree, f"{tree}+iql")
+        line = (f"- On our {n_sets} sets the 50,000-step critics raised {tree.upper()} beyond the noise on "
+                f"**{len(up)}**{named(up)} and lowered it on **{len(down)}**{named(down)}")
+        if len(control):
+            worse = sets_where(both, noisy(tree), f"{tree}+iql")
+            line += (f"; the guided policy fell below its own control (the same noise, no choice) on "
+                     f"**{len(worse)}**{named(worse)}"
+                     + (": there the critic's pick was worse than a random sample" if worse else ""))
+        lines.append(line + ".")
+display(Markdown(
+    "- Guiding a tree policy with a critic is a wrapper: sample around the tree's action, keep the critic's "
+    "favourite. The tree keeps the policy near the data; the critic only chooses within a small ball around it.\n"
+    + "\n".join(lines or ["- Section 4's verdicts appear here once its grid is complete."])))
+"""),
+md(r"""
 - The critic's choice is only as good as its values. A critic trained briefly (Sections 1-3) has seen few
   updates. The grid of Section 4 gives each critic 50,000 gradient steps (about 20 minutes on one core here), a
   twentieth of the million IQL's authors train for (Section 4 prints both counts): read its result as trees
@@ -359,8 +389,8 @@ check_by_hand(by_hand)
 md(r"""
 ## Questions
 1. Why does sampling actions around the tree's action keep the policy close to the data?
-2. Did the 5,000-step critic help or hurt RWDTP in Section 2? Once Section 4's grid has run, did the
-   50,000-step critics? What would explain a difference?
+2. Did the 5,000-step critic help or hurt RWDTP in Section 2? Did the 50,000-step critics of Section 4? What
+   would explain a difference?
 3. What can a critic add that return weighting cannot, and what must be true of the critic for it to help?
 4. Why compare our averages with the paper's on D4RL's scale, and why is that comparison still loose?
 """),
