@@ -38,8 +38,8 @@ HAND_ROBOT_NAMES = ("pen",)   # dtp_course.demonstrators.sac_robots.HAND_ROBOTS:
 GRID_NAMES = ("adroit", "adroit-test", "adroit-validation", "delayed", "delayed-test", "iql", "iql-noise-test",
               "iql-test", "kitchen", "kitchen-mixed", "kitchen-test", "kitchen-validation", "maze2d", "maze2d-test",
               "maze2d-v1-test", "maze2d-v1-validation", "maze2d-validation", "p-sweep", "p-sweep-test",
-              "racecar-test", "racecar-validation", "return-conditioning", "table1", "table1-test",
-              "table1-validation", "trees", "trees-test")
+              "racecar-test", "racecar-validation", "return-conditioning", "table1", "table1-size-validation",
+              "table1-test", "table1-validation", "trees", "trees-test")
 TREE_DEFAULTS = {"rwdtp": {"n_estimators": 100, "max_depth": 11}, "rcdtp": {"n_estimators": 1000, "max_depth": 6}}
 
 

@@ -329,6 +329,42 @@ def test_the_protocol_chooses_on_validation_rows_and_tests_three_fits():
         protocol.choose(rows[:1], cells)
 
 
+def test_the_trees_size_stays_the_papers_unless_another_beats_it_beyond_the_noise():
+    from dtp_course.errors import DTPError
+    from dtp_course.experiments import protocol
+    from dtp_course.experiments.grid import row_key
+
+    data = "dtp/hopper/expert-v1"
+    chosen = {(data, "rwdtp"): {"gamma": 1.0, "p": 4.0}, (data, "rcdtp"): {"target": "q90"}}
+    stage1 = [c for c in protocol.validation_cells([data])
+              if {k: c[k] for k in protocol.CHOICE_KEYS if k in c} == chosen[(data, c["algorithm"])]]
+    cells = protocol.size_cells(chosen)
+    assert len(cells) == 4 and {c["block"] for c in cells} == {"validation"} and {c["fit"] for c in cells} == {0}
+    assert {row_key(c) for c in cells}.isdisjoint(row_key(c) for c in stage1)   # other fits than stage 1's
+    assert all(cell_settings(c)["p"] == 4.0 for c in cells if c["algorithm"] == "rwdtp")
+    small_rw, large_rw = (c for c in cells if c["algorithm"] == "rwdtp")
+    small_rc, large_rc = (c for c in cells if c["algorithm"] == "rcdtp")
+    assert cell_settings(small_rw)["n_estimators"] < 100 < cell_settings(large_rw)["n_estimators"]
+
+    def rows(scores):   # {cell index: (score, se)}; 0, 1: stage 1's rwdtp and rcdtp
+        everything = [*stage1, small_rw, large_rw, small_rc, large_rc]
+        return [{"key": row_key(everything[i]), "block": "validation", "score": str(score), "score_sem": str(se)}
+                for i, (score, se) in scores.items()]
+
+    # RWDTP: the large size is higher but within 2 se of the difference (2 * hypot(3, 3) = 8.5): the paper's
+    # stays. RCDTP: both beat it beyond the noise; the higher one wins.
+    decided = protocol.choose_size(rows({0: (50.0, 3.0), 1: (40.0, 1.0), 2: (30.0, 3.0), 3: (58.0, 3.0),
+                                         4: (50.0, 1.0), 5: (60.0, 1.0)}), chosen)
+    assert decided[(data, "rwdtp")] == {"gamma": 1.0, "p": 4.0}
+    assert decided[(data, "rcdtp")] == {"target": "q90", **protocol.SIZE_CANDIDATES["rcdtp"][1]}
+    decided = protocol.choose_size(rows({0: (50.0, 3.0), 1: (40.0, 1.0), 2: (30.0, 3.0), 3: (59.0, 3.0),
+                                         4: (40.0, 1.0), 5: (40.0, 1.0)}), chosen)
+    assert decided[(data, "rwdtp")] == {"gamma": 1.0, "p": 4.0, **protocol.SIZE_CANDIDATES["rwdtp"][1]}
+    assert decided[(data, "rcdtp")] == {"target": "q90"}
+    with pytest.raises(DTPError, match="table1-size-validation"):
+        protocol.choose_size(rows({0: (50.0, 3.0), 1: (40.0, 1.0), 2: (30.0, 3.0)}), chosen)
+
+
 def test_test_grid_refuses_to_start_before_its_validation_grid(tmp_path, monkeypatch):
     from dtp_course.errors import DTPError
     from dtp_course.experiments import grids

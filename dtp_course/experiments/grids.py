@@ -16,6 +16,8 @@ settings were chosen on reported episodes, and the locomotion ones play the v0 s
 The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
 
     table1-validation  candidates of both policies, validation block  -> results/table1_validation.csv
+    table1-size-validation  a smaller and a larger K x D than the paper's, at that choice,
+                       the same validation block (not run yet)     -> results/table1_size_validation.csv
     table1-test        the chosen settings, 3 fits, test block         -> results/table1_test.csv
     iql-test           those settings with and without an IQL critic   -> results/iql_test.csv
     iql-noise-test     its control: one sample, nothing to choose       -> results/iql_noise_test.csv
@@ -206,6 +208,14 @@ def _chosen_on_table1_validation():
     return _chosen_on_validation("table1", table1_validation_cells())
 
 
+def table1_size_validation_cells(seeds=None):
+    """Stage 2 of ``table1-validation``: a smaller and a larger tree size than the paper's
+    (``protocol.SIZE_CANDIDATES``) at the setting stage 1 chose, on the same validation block (seeds unused)."""
+    from .protocol import size_cells
+
+    return size_cells(_chosen_on_table1_validation())
+
+
 def delayed_test_cells(seeds=(0, 1, 2)):
     """The delayed-reward test under the protocol on the four hopper v1 sets: DTP-BC, RWDTP and RCDTP with the
     settings chosen on ``table1-validation`` (original rewards), fitted on the original and on the delayed
@@ -376,6 +386,7 @@ GRIDS = {
     "adroit": (adroit_cells, "adroit.csv"),
     "kitchen": (kitchen_cells, "kitchen.csv"),
     "table1-validation": (table1_validation_cells, "table1_validation.csv"),
+    "table1-size-validation": (table1_size_validation_cells, "table1_size_validation.csv"),
     "table1-test": (table1_test_cells, "table1_test.csv"),
     "iql-test": (iql_test_cells, "iql_test.csv"),
     "iql-noise-test": (iql_noise_test_cells, "iql_noise_test.csv"),

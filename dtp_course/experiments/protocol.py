@@ -13,9 +13,16 @@
    grids the numbers given to ``--seeds`` are the fits.
 
 DTP-BC (RWDTP with p = 0) is reported beside them at RWDTP's chosen gamma.
+
+The trees' size (K trees of depth D) has a second validation stage, ``table1-size-validation``
+(:func:`size_cells`, :func:`choose_size`): at the setting step 2 chose, a smaller and a larger size are fitted
+and played on the same validation episodes. The paper's K and D stay unless one of them beats them there by
+more than two standard errors of the difference (over the validation episodes): a default that only a clear
+gain displaces, so the noise of 20 episodes does not pick the size.
 """
 
 import json
+import math
 
 from ..errors import DTPError
 
@@ -27,6 +34,10 @@ RWDTP_CANDIDATES = ({"gamma": 1.0, "p": 1.0}, {"gamma": 1.0, "p": 4.0},
                     {"gamma": 0.99, "p": 1.0}, {"gamma": 0.99, "p": 4.0})
 RCDTP_TARGETS = ("q50", "q90", "q100", "q100+10")
 CHOICE_KEYS = ("gamma", "p", "n_estimators", "max_depth", "target")
+# Stage 2: the trees' size, beside the paper's (settings.TREE_DEFAULTS: RWDTP K = 100, D = 11; RCDTP K = 1000,
+# D = 6): one smaller and one larger per policy.
+SIZE_CANDIDATES = {"rwdtp": ({"n_estimators": 50, "max_depth": 8}, {"n_estimators": 200, "max_depth": 14}),
+                   "rcdtp": ({"n_estimators": 500, "max_depth": 4}, {"n_estimators": 1000, "max_depth": 8})}
 
 
 def locomotion_ids(robots=ROBOTS, kinds=KINDS):
@@ -81,6 +92,59 @@ def choose(rows, cells, validation_grid="table1-validation"):
             best[group] = score
             chosen[group] = {k: cell[k] for k in CHOICE_KEYS if k in cell}
     return chosen
+
+
+def _validation_cell(dataset_id, algorithm, overrides, base=_no_base):
+    return {"dataset_id": dataset_id, "seed": 0, "block": "validation", "fit": 0, "algorithm": algorithm,
+            **base(dataset_id, algorithm), **overrides}
+
+
+def size_cells(chosen, candidates=SIZE_CANDIDATES, base=_no_base):
+    """Stage 2: each (dataset, algorithm) of ``chosen`` (:func:`choose`) at its chosen setting, with each other
+    size of ``candidates[algorithm]`` (``n_estimators``, ``max_depth``), on the validation block."""
+    return [_validation_cell(dataset_id, algorithm, {**overrides, **size}, base)
+            for (dataset_id, algorithm), overrides in chosen.items() for size in candidates.get(algorithm, ())]
+
+
+def choose_size(rows, chosen, candidates=SIZE_CANDIDATES, base=_no_base, validation_grid="table1-size-validation"):
+    """``chosen`` with each group's trees' size decided on validation: the paper's stays unless another beats it.
+
+    Parameters
+    ----------
+    rows : list of dict, the rows of both validation stages (the default size's row is stage 1's)
+    chosen : dict ``{(dataset_id, algorithm): overrides}`` from :func:`choose`
+    candidates, base : as :func:`size_cells` was given them
+
+    Returns
+    -------
+    dict like ``chosen``; a group's overrides gain ``n_estimators`` and ``max_depth`` where a candidate's
+    validation score exceeds the default's by more than twice ``hypot(se, se_default)`` (the rows'
+    ``score_sem``), the best such candidate if several do. Raises DTPError naming the grid if a row is missing.
+    """
+    from .grid import row_key
+
+    by_key = {row["key"]: row for row in rows if row.get("block") == "validation"}
+    cells = size_cells(chosen, candidates, base)
+    missing = [cell for cell in cells if row_key(cell) not in by_key]
+    if missing:
+        raise DTPError(f"{len(missing)} of {len(cells)} size cells have no row yet (first: "
+                       f"{missing[0]['dataset_id']} {missing[0]['algorithm']}); run "
+                       f"`dtp-course reproduce {validation_grid}` to finish them")
+
+    def score_and_se(row):
+        return float(row["score"]), float(row.get("score_sem") or 0.0)
+
+    decided = {}
+    for (dataset_id, algorithm), overrides in chosen.items():
+        default = score_and_se(by_key[row_key(_validation_cell(dataset_id, algorithm, overrides, base))])
+        best, size = default[0], {}
+        for candidate in candidates.get(algorithm, ()):
+            score, se = score_and_se(by_key[row_key(_validation_cell(dataset_id, algorithm,
+                                                                        {**overrides, **candidate}, base))])
+            if score - default[0] > 2 * math.hypot(se, default[1]) and score > best:
+                best, size = score, dict(candidate)
+        decided[(dataset_id, algorithm)] = {**overrides, **size}
+    return decided
 
 
 def test_cells(chosen, fits=(0, 1, 2), with_dtp_bc=True, base=_no_base):
