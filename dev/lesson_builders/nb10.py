@@ -164,7 +164,9 @@ on one machine and adds its rows to `results/speed.csv`. The neural baselines (d
 few thousand gradient steps (DT: every 250) on 5 episodes of the validation block; each trains until 5 scores in
 a row bring no gain, or until 20 minutes of training run out, and keeps its best validated parameters. The
 `stopped` column says which ended it. Every score is then measured on 50 test-block episodes, on our scale and
-on D4RL's, with its standard error over those episodes.
+on D4RL's. Each method is fitted on each of the run's data (the `fits` column; fit 0: the set as stored, fits 1
+and 2: bootstrap resamples of its episodes): the table gives means over the fits, with the standard deviation
+over fits where there are several and the standard error over one fit's episodes where there is one.
 
 **Think first:** the table's first two rows say how long the trees took to fit. What would you expect a network
 to reach with twenty minutes?
@@ -173,24 +175,40 @@ code(r"""
 # NBVAL_IGNORE_OUTPUT
 results = pd.read_csv(REPO_ROOT / "results" / "speed.csv")
 results = results[results["dataset_id"] == "dtp/hopper/expert-v1"]
-latest = results.groupby("algorithm").tail(1).set_index("algorithm")
+results = results.assign(fit=results["fit"].fillna(0).astype(int) if "fit" in results else 0)
+runs = results.groupby(["algorithm", "fit"]).tail(1)            # the latest row of each method and fit
+by = runs.groupby("algorithm")
+numbers = ["gradient_steps", "fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator", "score",
+           "score_d4rl"]
+latest = by[numbers].mean()
+latest["fits"] = by["fit"].nunique()
+for column in ("score", "score_d4rl"):   # several fits: sd over them; one fit: the se over its episodes
+    latest[f"{column} sd over fits"] = by[column].std()
+    latest[f"{column} se"] = np.where(latest["fits"] > 1, latest[f"{column} sd over fits"] / np.sqrt(latest["fits"]),
+                                      by[f"{column}_sem"].mean())
+latest["budget"], latest["machine"] = by["budget"].first(), by["machine"].first()
+latest["stopped"] = by["stopped"].agg(lambda s: ", ".join(sorted(set(s.astype(str)))))
 latest = latest.loc[[a for a in ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt") if a in latest.index]]
 latest["fit / RWDTP"] = latest["fit_seconds"] / latest.loc["rwdtp", "fit_seconds"]
 latest["act / RWDTP"] = latest["act_us"] / latest.loc["rwdtp", "act_us"]
-latest[["budget", "stopped", "gradient_steps", "fit_seconds", "act_us", "predict_one_row_us",
-        "evaluate_over_simulator", "score", "score_sem", "score_d4rl", "score_d4rl_sem", "fit / RWDTP",
-        "act / RWDTP", "machine"]].round(2)
+print("means over the fits; se: of the mean (sd over fits / sqrt(fits), or one fit's se over its episodes)")
+latest[["fits", "budget", "stopped", "gradient_steps", "fit_seconds", "act_us", "predict_one_row_us",
+        "evaluate_over_simulator", "score", "score sd over fits", "score_d4rl", "score_d4rl sd over fits",
+        "score_d4rl se", "fit / RWDTP", "act / RWDTP", "machine"]].round(2)
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 fig, axes = plt.subplots(1, 3, figsize=(15, 3.8))
 names = [name.upper() for name in latest.index]
+low, high = latest["fits"].min(), latest["fits"].max()
+fits_text = "one fit" if high == 1 else f"mean of {low} fits" if low == high else f"mean of {low}-{high} fits"
 axes[0].bar(names, latest["fit_seconds"], color="tab:blue")
 axes[0].set(yscale="log", ylabel="fit time (s, log scale)", title="Fit time (networks: until they stopped)")
 axes[1].bar(names, latest["act_us"], color="tab:orange")
 axes[1].set(yscale="log", ylabel="per action (us, log scale)", title="One action for one observation")
-axes[2].bar(names, latest["score_d4rl"], yerr=latest["score_d4rl_sem"], color="tab:green", capsize=3)
-axes[2].set(ylabel="normalized score, D4RL's scale", title="Test score (50 episodes; error bars: standard error)")
+axes[2].bar(names, latest["score_d4rl"], yerr=latest["score_d4rl se"], color="tab:green", capsize=3)
+axes[2].set(ylabel="normalized score, D4RL's scale",
+            title=f"Test score ({fits_text}, 50 episodes each;\nerror bars: standard error of the mean)")
 data_refs = pd.read_csv(REPO_ROOT / "results" / "locomotion_datasets.csv").set_index("dataset_id").loc["dtp/hopper/expert-v1"]
 plots.second_scale(axes[2], "dtp/hopper/expert-v1", data_refs["ref_min_score"], data_refs["ref_max_score"], left="d4rl")
 for ax in axes:
@@ -236,7 +254,7 @@ code(r"""
 best_tree = trees["score"].idxmax()
 ahead = [n for n in networks.index
          if networks.loc[n, "score"] - trees.loc[best_tree, "score"]
-         > 2 * np.hypot(networks.loc[n, "score_sem"], trees.loc[best_tree, "score_sem"])]
+         > 2 * np.hypot(networks.loc[n, "score se"], trees.loc[best_tree, "score se"])]
 score_line = (f"- On score (our scale, 50 test episodes each), {', '.join(n.upper() for n in ahead)} beat the better "
               f"tree ({best_tree.upper()}) by more than two standard errors of the difference; "
               + "; ".join(f"{n.upper()} stopped on: {networks.loc[n, 'stopped']}" for n in ahead)
