@@ -337,9 +337,10 @@ display(Markdown(
     f"RCDTP returns **{rcdtp_pendulum.mean_return:.0f} ± {rcdtp_pendulum.return_sem:.0f}**, "
     f"{compare(rcdtp_pendulum, data_mean)} the data's mean; the same target gave "
     f"{achieved[best].mean_return:.0f} ± {achieved[best].return_sem:.0f} on the validation block"
-    + ((f". RWDTP, which nothing chose there, also moves, from {rwdtp_validation.mean_return:.0f} on the "
-        "validation block to the test block's: the two blocks start the pendulum differently, so part of the gap "
-        "is the blocks, and the rest is picking the best of five targets on 20 episodes. "
+    + ((f". RWDTP, which nothing chose, also drops, from {rwdtp_validation.mean_return:.0f} on the validation "
+        f"block to {rwdtp_pendulum.mean_return:.0f} on the test block: the two blocks start the pendulum "
+        "differently, so part of RCDTP's drop is the blocks, and the rest is picking the best of five targets on "
+        "20 episodes. "
         if rwdtp_drops else
         ": a setting picked as the best of five on 20 episodes looks better there than it is. ")
        if rcdtp_pendulum.mean_return < achieved[best].mean_return

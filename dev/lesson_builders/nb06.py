@@ -333,8 +333,8 @@ if "dt" in laps and not laps["dt"].isna().any():
         f"{min(fits.values())} fits: a rough guide). The DT trained for "
         f"{dt_rows['gradient_steps'].mean():,.0f} gradient steps in {dt_rows['fit_seconds'].mean():,.0f} s on average "
         f"(stopped by: {', '.join(sorted(set(dt_rows['stopped'])))}); RCDTP's fits took "
-        f"{grid[grid.algorithm == 'rcdtp']['fit_seconds'].mean():.0f} s. The paper found RCDTP ahead of DT on "
-        f"unseen racecar_gym tracks."))
+        f"{grid[grid.algorithm == 'rcdtp']['fit_seconds'].mean():.0f} s. The paper reports RCDTP ahead of DT on "
+        f"unseen racecar_gym tracks, in words and plots, without a table of scores to set beside these."))
 else:
     display(Markdown("The stored grid has no complete Decision Transformer rows yet: run "
                      "`dtp-course reproduce racecar-test --seeds 0 1 2` to finish it."))
@@ -373,7 +373,8 @@ if "dt" in laps and not laps["dt"].isna().any():
     speed_up = dt_rows["fit_seconds"].mean() / grid[grid.algorithm == "rcdtp"]["fit_seconds"].mean()
     if len(dt_first) == len(TRACK_NAMES):
         race = ("Here the Decision Transformer drove more laps than every tree policy on every track, the unseen "
-                "ones included (Section 7): unlike the paper, where RCDTP led on unseen tracks")
+                "ones included (Section 7): unlike the paper, which reports RCDTP ahead on unseen tracks (in words, "
+                "without scores on tracks like ours)")
     elif dt_first:
         race = (f"The Decision Transformer drove the most laps on {', '.join(dt_first)}, a tree policy on the "
                 f"other tracks (Section 7)")

@@ -61,8 +61,8 @@ names = ("table1_test", "maze2d_test", "adroit_test", "kitchen_test", "kitchen_m
          "p_sweep_test", "racecar_test")
 grids = {name: grid(name) for name in names}
 print({name: len(frame) for name, frame in grids.items()}, "rows")
-still_running = {name: unfinished_note(name.replace("_", "-"), grids[name]) for name in ("table1_test", "maze2d_test")}
-for note in filter(None, still_running.values()):
+incomplete_notes = {name: unfinished_note(name.replace("_", "-"), grids[name]) for name in ("table1_test", "maze2d_test")}
+for note in filter(None, incomplete_notes.values()):
     display(Markdown(note + " The sections that read it say so again."))
 """),
 md(r"""
@@ -168,7 +168,7 @@ support_line = ("; ".join(f"{m.split()[1]} {g:.1f} → {c:.1f} (RWDTP {maze_cell
                           for m, (g, c) in capped.items()))
 display(Markdown("\n".join(lines)
                  + (f"\n\nNot run yet: {', '.join(waiting)}." if waiting else "")
-                 + (f"\n\n{still_running['maze2d_test']}" if still_running["maze2d_test"] else "")
+                 + (f"\n\n{incomplete_notes['maze2d_test']}" if incomplete_notes["maze2d_test"] else "")
                  + (f"\n\nRWDTP is ahead of RCDTP in {len(rw_over_rc)} mazes. Lesson 05, Section 4, tests why RCDTP "
                     "trails: its start target, its features, and how the planner's stream is cut into episodes; "
                     "Section 6 (\"Testing it\") asks it only for returns-to-go and timesteps the data reach from "
@@ -253,8 +253,9 @@ md(r"""
 A fitted policy can meet what its data never showed in two ways. The goal can move through the observation:
 [lesson 07](07_drone.ipynb)'s drone sees $z^\ast - z$, is fitted on flights to 1 m only and is flown to 0.8 and
 0.6 m without refitting (its Section 5 prints the final error at each target, one fit per policy). Or the world
-itself can change: the paper found RCDTP ahead of a Decision Transformer when both, trained on one racecar
-track, drive tracks they never saw ([lesson 06](06_racecar.ipynb)). Ours, on the test block of each track:
+itself can change: the paper reports, in words and without a table of scores, RCDTP ahead of a Decision
+Transformer when both, trained on one racecar track, drive tracks they never saw
+([lesson 06](06_racecar.ipynb)). Ours, on the test block of each track:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -317,12 +318,12 @@ stitched = [d for d in replay if beyond_noise(table1.loc[(d, "rwdtp")], table1.l
 display(Markdown(
     f"Cells above their robot's demonstrator (D4RL's scale): **{len(above_expert)}**"
     + (f" ({', '.join(above_expert)})" if above_expert else "") + ". "
-    "On **medium-replay**, a real replay buffer, the paper reports RWDTP at "
-    f"hopper {paper.tree_score(paper.TABLE1.get(('hopper', 'medium-replay')), 'rwdtp'):.1f}; ours read "
-    + ", ".join(f"{d.split()[0]} {wide.loc[d, 'rwdtp']:.1f}" for d in replay)
-    + f" for RWDTP on D4RL's scale. RWDTP is above DTP-BC beyond the noise on {len(stitched)} of {len(replay)}"
+    "On **medium-replay**, a real replay buffer, RWDTP on D4RL's scale, ours against the paper's: "
+    + ", ".join(f"{d.split()[0]} {wide.loc[d, 'rwdtp']:.1f} against "
+                f"{paper.tree_score(paper.TABLE1.get((d.split()[0], 'medium-replay')), 'rwdtp'):.1f}" for d in replay)
+    + f". RWDTP is above DTP-BC beyond the noise on {len(stitched)} of {len(replay)}"
     + (f" ({', '.join(stitched)})" if stitched else "") + "."
-    + (f"\n\n{still_running['table1_test']}" if still_running["table1_test"] else "")))
+    + (f"\n\n{incomplete_notes['table1_test']}" if incomplete_notes["table1_test"] else "")))
 """),
 md(r"""
 ## Section 6 · When the reward comes only at the end
@@ -365,8 +366,8 @@ even two standard errors is an optimistic rule: the standard deviations themselv
 code(r"""
 def check_gain(frame):
     assert frame is not None, "set your_gain first"
-    cells = course_sets.groupby(["dataset_id", "algorithm"])["score"].agg(["mean", "var", "size"])
-    rw, bc = cells.xs("rwdtp", level="algorithm"), cells.xs("dtp-bc", level="algorithm")
+    fit_stats = course_sets.groupby(["dataset_id", "algorithm"])["score"].agg(["mean", "var", "size"])
+    rw, bc = fit_stats.xs("rwdtp", level="algorithm"), fit_stats.xs("dtp-bc", level="algorithm")
     expected = pd.DataFrame({"gain": rw["mean"] - bc["mean"], "se": np.sqrt(rw["var"] / rw["size"] + bc["var"] / bc["size"])})
     assert expected.notna().all().all(), "every course set needs at least two fits of each policy"
     frame = frame.loc[expected.index]
@@ -382,8 +383,8 @@ check_gain(your_gain)
 """),
 code(r"""
 # Worked solution
-cells = course_sets.groupby(["dataset_id", "algorithm"])["score"].agg(["mean", "std", "size"])
-rw, bc = cells.xs("rwdtp", level="algorithm"), cells.xs("dtp-bc", level="algorithm")
+fit_stats = course_sets.groupby(["dataset_id", "algorithm"])["score"].agg(["mean", "std", "size"])
+rw, bc = fit_stats.xs("rwdtp", level="algorithm"), fit_stats.xs("dtp-bc", level="algorithm")
 check_gain(pd.DataFrame({"gain": rw["mean"] - bc["mean"],
                          "se": np.sqrt(rw["std"] ** 2 / rw["size"] + bc["std"] ** 2 / bc["size"])}))
 """, hidden=True),
