@@ -2,6 +2,7 @@
 
     python benchmarks/speed.py                            # hopper expert-v1, 3 fits each, 20 minutes per network
     python benchmarks/speed.py --seconds 60 --only rwdtp rcdtp bc --fits 0
+    python benchmarks/speed.py --run 20261224-0305         # resume that run: skip its methods and fits done
 
 For each of RWDTP (K=100, D=11), RCDTP (K=1000, D=6), BC, CQL, IQL and the Decision Transformer on the same
 dataset, in one run on one machine, and for each of ``--fits`` (0: the data as stored; 1, 2, ...: bootstrap
@@ -17,8 +18,10 @@ resamples of its episodes, as the protocol grids make them):
   and on D4RL's, with its standard error over episodes;
 - for the trees, how long ``evaluate`` takes against the simulator alone replaying the same actions.
 
-Prints a table, adds the rows to ``results/speed.csv`` (with the machine and its load average) and prints the
-means over fits with their ratios against RWDTP, measured in this one run.
+Prints a table, adds the rows to ``results/speed.csv`` (with the machine and its load average, and the run's
+id in ``run``) and prints the means over fits with their ratios against RWDTP, measured in this one run. A run
+with every method at three fits takes longer than one working session (about 3.5 hours on one core), so a run
+resumes: ``--run ID`` skips the methods and fits that run already has rows for.
 """
 
 import argparse
@@ -68,6 +71,17 @@ def fit(name, data, args, chosen):
     return policy, budget, policy.steps_, policy.stopped_, None
 
 
+def pairs_left(out, run, names, fits):
+    """The (method, fit) pairs of run ``run`` that the CSV ``out`` has no row for yet, in order."""
+    done = set()
+    if Path(out).exists():
+        old = pd.read_csv(out)
+        if "run" in old:
+            part = old[old["run"].astype(str) == str(run)]
+            done = set(zip(part["algorithm"], part["fit"].fillna(0).astype(int)))
+    return [(name, fit) for name in names for fit in fits if (name, fit) not in done]
+
+
 def predict_one_row_seconds(policy, observation):
     """The slow path the fast one is measured against: the fitted XGBRegressor's predict on one row."""
     if isinstance(policy, RCDTP):
@@ -77,7 +91,7 @@ def predict_one_row_seconds(policy, observation):
     return speed.per_call_seconds(lambda: policy.model_.predict(row), repeats=200)
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dataset", default="dtp/hopper/expert-v1")
     parser.add_argument("--only", nargs="+", choices=ALL, default=list(ALL))
@@ -91,17 +105,22 @@ def main():
     parser.add_argument("--fits", type=int, nargs="+", default=[0, 1, 2],
                         help="0: the data as stored; N > 0: bootstrap resample N of its episodes")
     parser.add_argument("--out", default=str(experiments.results_dir() / "speed.csv"))
-    args = parser.parse_args()
+    parser.add_argument("--run", help="resume the run with this id (the CSV's run column): its methods and fits "
+                                      "with rows already are skipped; default: a new run")
+    args = parser.parse_args(argv)
+    run = args.run or time.strftime("%Y%m%d-%H%M%S")
 
     stored = load_dataset(args.dataset)
     chosen = chosen_tree_settings(stored.dataset_id)
     observation = stored.observations[0].astype(np.float32)
-    out, rows = Path(args.out), []
-    for name, fit_number in ((name, f) for name in args.only for f in args.fits):
+    out = Path(args.out)
+    todo = pairs_left(out, run, args.only, args.fits)
+    print(f"run {run}: {len(todo)} of {len(args.only) * len(args.fits)} methods x fits to do", flush=True)
+    for name, fit_number in todo:
         data = bootstrap_episodes(stored, fit_number)
         policy, budget, steps, stopped, rule = fit(name, data, args, chosen)
         target = start_target(data, rule)
-        row = {"algorithm": name, "dataset_id": stored.dataset_id, "fit": fit_number, "budget": budget,
+        row = {"run": run, "algorithm": name, "dataset_id": stored.dataset_id, "fit": fit_number, "budget": budget,
                "stopped": stopped, "gradient_steps": steps, "fit_seconds": round(policy.fit_time_, 2),
                **({"target": rule, "start_target": round(target, 1)} if rule else {})}
         repeats = 200 if name == "dt" else 2000
@@ -118,11 +137,14 @@ def main():
                    score_d4rl_sem=round(float(d4rl.std(ddof=1) / np.sqrt(len(d4rl))), 1),
                    machine=speed.machine(), date=time.strftime("%Y-%m-%d %H:%M"))
         print(row, flush=True)
-        rows.append(row)
         old = pd.read_csv(out) if out.exists() else pd.DataFrame()
         pd.concat([old, pd.DataFrame([row])], ignore_index=True).to_csv(out, index=False)
     numbers = ["fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator", "score", "score_d4rl"]
-    frame = pd.DataFrame(rows)
+    frame = pd.read_csv(out) if out.exists() else pd.DataFrame(columns=["run"])
+    frame = frame[frame["run"].astype(str) == run]
+    if frame.empty:
+        print(f"run {run} has no rows in {out}")
+        return
     table = frame.groupby("algorithm", sort=False)[[c for c in numbers if c in frame]].mean().round(2)
     table["score_d4rl sd over fits"] = frame.groupby("algorithm", sort=False)["score_d4rl"].std().round(1)
     table["fits"] = frame.groupby("algorithm", sort=False)["fit"].nunique()

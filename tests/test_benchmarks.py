@@ -43,3 +43,16 @@ def test_evaluation_overhead_scores_the_episodes_it_times_on_both_scales():
     assert np.isclose(overhead["score"], result.mean_score)
     assert np.isclose(overhead["score_d4rl"], paper.d4rl_score(data.dataset_id, result.returns).mean())
     assert not np.isclose(overhead["score_d4rl"], overhead["score"])
+
+
+def test_a_resumed_speed_run_skips_the_methods_and_fits_it_has(tmp_path):
+    import pandas as pd
+
+    pairs_left = _load("speed").pairs_left
+    out = tmp_path / "speed.csv"
+    names, fits = ["rwdtp", "bc"], [0, 1, 2]
+    assert pairs_left(out, "A", names, fits) == [(n, f) for n in names for f in fits]   # no CSV yet
+    pd.DataFrame({"run": ["A", "A", "B"], "algorithm": ["rwdtp", "bc", "bc"], "fit": [0, 2, 1]}).to_csv(out, index=False)
+    assert pairs_left(out, "A", names, fits) == [("rwdtp", 1), ("rwdtp", 2), ("bc", 0), ("bc", 1)]
+    assert pairs_left(out, "B", names, fits) == [("rwdtp", 0), ("rwdtp", 1), ("rwdtp", 2), ("bc", 0), ("bc", 2)]
+    assert len(pairs_left(out, "C", names, fits)) == 6                                  # a new run does all

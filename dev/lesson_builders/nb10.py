@@ -160,7 +160,7 @@ md(r"""
 ## 4 · Trees against neural offline RL on hopper expert
 
 `python benchmarks/speed.py` fits every method on the 1M-step hopper expert set (`dtp/hopper/expert-v1`) in one run
-on one machine and adds its rows to `results/speed.csv`. The neural baselines (d3rlpy 2.8, CPU) are scored every
+on one machine and adds its rows to `results/speed.csv`; the table reads the latest run. The neural baselines (d3rlpy 2.8, CPU) are scored every
 few thousand gradient steps (DT: every 250) on 5 episodes of the validation block; each trains until 5 scores in
 a row bring no gain, or until 20 minutes of training run out, and keeps its best validated parameters. The
 `stopped` column says which ended it. Every score is then measured on 50 test-block episodes, on our scale and
@@ -176,7 +176,9 @@ code(r"""
 results = pd.read_csv(REPO_ROOT / "results" / "speed.csv")
 results = results[results["dataset_id"] == "dtp/hopper/expert-v1"]
 results = results.assign(fit=results["fit"].fillna(0).astype(int) if "fit" in results else 0)
-runs = results.groupby(["algorithm", "fit"]).tail(1)            # the latest row of each method and fit
+latest_run = results["run"].astype(str).max()                  # run ids are start times, YYYYMMDD-HHMMSS
+runs = results[results["run"].astype(str) == latest_run].groupby(["algorithm", "fit"]).tail(1)
+print(f"run {latest_run}: {len(runs)} rows (methods x fits)")
 by = runs.groupby("algorithm")
 numbers = ["gradient_steps", "fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator", "score",
            "score_d4rl"]

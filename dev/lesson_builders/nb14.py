@@ -392,21 +392,26 @@ md(r"""
 ### Exercise 2 · What the time buys
 
 `results/speed.csv` ([lesson 10](10_speed.ipynb)) holds each method's training seconds and test score on hopper
-expert-v1. Take the rows of its last run (the latest `date` of each algorithm). Return
-`(ratio, gain)` for the best-scoring neural baseline: how many times RWDTP's fitting time it trained, and how
-many points (our scale) it scored above RWDTP. Then look at `score_sem` (the standard error over the 50 test
-episodes): is the best baseline clearly better than the runner-up?
+expert-v1. The cell below keeps its latest run (the largest `run` id) and averages each method over that run's
+fits (`fits` rows each). Return `(ratio, gain)` for the best-scoring neural baseline: how many times RWDTP's
+fitting time it trained, and how many points (our scale) it scored above RWDTP. Then look at `score_sem` (the
+standard error over one fit's 50 test episodes): is the best baseline clearly better than the runner-up?
 """),
 code(r"""
 speed = pd.read_csv(RESULTS / "speed.csv")
-speed = speed[speed["dataset_id"] == "dtp/hopper/expert-v1"].sort_values("date").groupby("algorithm").tail(1)
-speed.set_index("algorithm")[["fit_seconds", "gradient_steps", "score", "score_sem", "score_d4rl", "stopped"]]
+speed = speed[speed["dataset_id"] == "dtp/hopper/expert-v1"]
+speed = speed[speed["run"].astype(str) == speed["run"].astype(str).max()]        # the latest run
+speed = speed.groupby("algorithm").agg(
+    fits=("algorithm", "size"), fit_seconds=("fit_seconds", "mean"), gradient_steps=("gradient_steps", "mean"),
+    score=("score", "mean"), score_sem=("score_sem", "mean"), score_d4rl=("score_d4rl", "mean"),
+    stopped=("stopped", lambda s: ", ".join(sorted(set(s.astype(str))))))
+speed
 """),
 code(r"""
 def check_time(answer):
     assert answer is not None, "set your_time first"
     ratio, gain = answer
-    table = speed.set_index("algorithm")
+    table = speed
     best = table.drop(["rwdtp", "rcdtp"]).sort_values("score").iloc[-1]
     assert np.isclose(ratio, best["fit_seconds"] / table.loc["rwdtp", "fit_seconds"], rtol=1e-3), \
         "ratio: the best baseline's training seconds over RWDTP's fit seconds"
@@ -421,7 +426,7 @@ check_time(your_time)
 """),
 code(r"""
 # Worked solution
-table = speed.set_index("algorithm")
+table = speed
 best = table.drop(["rwdtp", "rcdtp"]).sort_values("score").iloc[-1]
 check_time((best["fit_seconds"] / table.loc["rwdtp", "fit_seconds"], best["score"] - table.loc["rwdtp", "score"]))
 """, hidden=True),
