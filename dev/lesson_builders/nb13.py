@@ -172,7 +172,7 @@ complete = len(expected) > 0 and done["score"].notna().all()
 print(f"{done['score'].notna().sum()} of {len(expected)} cells run")
 critics = done[(done["algorithm"] == "iql") & done["score"].notna()]   # each guided cell uses its fit's critic
 if len(critics):
-    print(f"the {len(critics)} critics trained so far: {critics['gradient_steps'].min():,.0f} to "
+    print(f"the {len(critics)} critics{'' if complete else ' trained so far'}: {critics['gradient_steps'].min():,.0f} to "
           f"{critics['gradient_steps'].max():,.0f} gradient steps, {critics['fit_seconds'].min():.0f} to "
           f"{critics['fit_seconds'].max():.0f} s each (IQL's authors train for {paper.IQL_GRADIENT_STEPS:,})")
 summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
