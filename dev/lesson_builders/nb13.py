@@ -202,6 +202,17 @@ if order:
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
+def sets_where(cells, higher, lower):
+    # the sets on which `higher` beats `lower` beyond the noise (two standard errors of the difference of fit means)
+    return [d for d in sorted({d for d, _ in cells.index})
+            if (d, higher) in cells.index and (d, lower) in cells.index
+            and beyond_noise(cells.loc[(d, higher)], cells.loc[(d, lower)])]
+
+
+short = lambda d: d.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ")  # noqa: E731
+named = lambda sets: f" ({', '.join(map(short, sets))})" if sets else ""  # noqa: E731
+
+
 if complete:
     # the six-set average of each fit, then its mean and sd over the three fits (D4RL's scale)
     per_fit = done.groupby(["algorithm", "fit"])["score_d4rl"].mean().groupby("algorithm")
@@ -229,12 +240,9 @@ if complete:
     cells = summarize_fits(done).set_index(["dataset_id", "algorithm"])
     for tree in ("rwdtp", "rcdtp"):
         sets = sorted({d for d, a in cells.index if a == tree and (d, f"{tree}+iql") in cells.index})
-        up = [d for d in sets if beyond_noise(cells.loc[(d, f"{tree}+iql")], cells.loc[(d, tree)])]
-        down = [d for d in sets if beyond_noise(cells.loc[(d, tree)], cells.loc[(d, f"{tree}+iql")])]
-        name = lambda d: d.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ")  # noqa: E731
+        up, down = sets_where(cells, f"{tree}+iql", tree), sets_where(cells, tree, f"{tree}+iql")
         display(Markdown(f"Per set, the critic raises {tree.upper()} beyond the noise on **{len(up)} of {len(sets)}**"
-                         + (f" ({', '.join(map(name, up))})" if up else "")
-                         + f" and lowers it on **{len(down)}**" + (f" ({', '.join(map(name, down))})" if down else "")
+                         + named(up) + f" and lowers it on **{len(down)}**" + named(down)
                          + "."))
 else:
     display(Markdown("The grid is not complete yet; the table above lists the cells that have run."))
@@ -259,10 +267,9 @@ if len(control):
     lines = []
     for tree in ("rwdtp", "rcdtp"):
         sets = [d for d, a in cells.index if a == noisy(tree) and (d, f"{tree}+iql") in cells.index]
-        chosen_better = [d for d in sets if beyond_noise(cells.loc[(d, f"{tree}+iql")], cells.loc[(d, noisy(tree))])]
-        worse = [d for d in sets if beyond_noise(cells.loc[(d, noisy(tree))], cells.loc[(d, f"{tree}+iql")])]
-        hurt = [d for d in sets
-                if (d, tree) in cells.index and beyond_noise(cells.loc[(d, tree)], cells.loc[(d, noisy(tree))])]
+        chosen_better = sets_where(cells, f"{tree}+iql", noisy(tree))
+        worse = sets_where(cells, noisy(tree), f"{tree}+iql")
+        hurt = sets_where(cells, tree, noisy(tree))
         lines.append(f"- {tree.upper()}: the critic's pick of {GUIDED['n_samples']} beats one random sample beyond "
                      f"the noise on **{len(chosen_better)} of {len(sets)}** sets and loses to it on **{len(worse)}**; the "
                      f"noise alone lowers the tree beyond the noise on **{len(hurt)} of {len(sets)}**.")
@@ -275,15 +282,6 @@ md(r"""
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-def sets_where(cells, higher, lower):
-    # the sets on which `higher` beats `lower` beyond the noise (two standard errors of the difference of fit means)
-    return [d for d in sorted({d for d, _ in cells.index})
-            if (d, higher) in cells.index and (d, lower) in cells.index
-            and beyond_noise(cells.loc[(d, higher)], cells.loc[(d, lower)])]
-
-
-short = lambda d: d.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ")  # noqa: E731
-named = lambda sets: f" ({', '.join(map(short, sets))})" if sets else ""  # noqa: E731
 lines = []
 if complete:
     both = summarize_fits(pd.concat([done.dropna(subset=["score"]), control])).set_index(["dataset_id", "algorithm"])
