@@ -139,19 +139,15 @@ def main(argv=None):
         print(row, flush=True)
         old = pd.read_csv(out) if out.exists() else pd.DataFrame()
         pd.concat([old, pd.DataFrame([row])], ignore_index=True).to_csv(out, index=False)
-    numbers = ["fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator", "score", "score_d4rl"]
     frame = pd.read_csv(out) if out.exists() else pd.DataFrame(columns=["run"])
-    frame = frame[frame["run"].astype(str) == run]
-    if frame.empty:
+    try:
+        _, table = speed.summarize_run(frame[frame["dataset_id"] == stored.dataset_id], run)
+    except (ValueError, KeyError):
         print(f"run {run} has no rows in {out}")
         return
-    table = frame.groupby("algorithm", sort=False)[[c for c in numbers if c in frame]].mean().round(2)
-    table["score_d4rl sd over fits"] = frame.groupby("algorithm", sort=False)["score_d4rl"].std().round(1)
-    table["fits"] = frame.groupby("algorithm", sort=False)["fit"].nunique()
-    if "rwdtp" in table.index:
-        table["fit / RWDTP"] = (table["fit_seconds"] / table.loc["rwdtp", "fit_seconds"]).round(1)
-        table["act / RWDTP"] = (table["act_us"] / table.loc["rwdtp", "act_us"]).round(1)
-    print(table.to_string())
+    print(table[[c for c in ("fits", "fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator",
+                             "score", "score_d4rl", "score_d4rl sd over fits", "fit / RWDTP", "act / RWDTP")
+                 if c in table]].round(2).to_string())
     print(f"rows added to {args.out}")
 
 

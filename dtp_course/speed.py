@@ -104,3 +104,49 @@ def evaluation_overhead(policy, dataset, episodes=10, seed=0):
 def one_row(values):
     """The first row of ``values`` as a batch of one, float32 (what ``XGBRegressor.predict`` gets per step)."""
     return np.asarray(values[:1], dtype=np.float32)
+
+
+METHODS = ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt")   # the order of benchmarks/speed.py's tables
+
+
+def summarize_run(rows, run=None):
+    """One run of ``benchmarks/speed.py`` (rows of ``results/speed.csv``), one line per method: means over its fits.
+
+    Parameters
+    ----------
+    rows : pandas.DataFrame, the CSV's rows (several runs and datasets may be mixed in; one dataset per call)
+    run : str or None, the run id (the ``run`` column); None: the latest (ids are start times, YYYYMMDD-HHMMSS)
+
+    Returns
+    -------
+    (run, table): ``table`` is indexed by method in :data:`METHODS` order, with the means over fits of every
+    number column, ``fits``, ``<score> sd over fits`` and ``<score> se`` for ``score`` and ``score_d4rl`` (the
+    standard error of the mean: sd over fits / sqrt(fits), or one fit's se over its episodes), ``budget``,
+    ``machine`` (at the method's first row), ``stopped`` (what ended training, over the fits) and the ratios
+    ``fit / RWDTP`` and ``act / RWDTP`` where RWDTP has rows. Raises ValueError if the run has no rows.
+    """
+    import pandas as pd
+
+    rows = rows.assign(fit=rows["fit"].fillna(0).astype(int) if "fit" in rows else 0,
+                       run=rows["run"].astype(str))
+    run = str(run) if run is not None else rows["run"].max()
+    part = rows[rows["run"] == run].groupby(["algorithm", "fit"]).tail(1)   # a repeated pair: its last row
+    if part.empty:
+        raise ValueError(f"run {run} has no rows")
+    by = part.groupby("algorithm")
+    numbers = [c for c in ("gradient_steps", "fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator",
+                           "score", "score_d4rl") if c in part]
+    table = by[numbers].mean()
+    table["fits"] = by["fit"].nunique()
+    for column in ("score", "score_d4rl"):
+        table[f"{column} sd over fits"] = by[column].std()
+        one_fit = by[f"{column}_sem"].mean() if f"{column}_sem" in part else np.nan
+        table[f"{column} se"] = np.where(table["fits"] > 1, table[f"{column} sd over fits"] / np.sqrt(table["fits"]),
+                                         one_fit)
+    table["budget"], table["machine"] = by["budget"].first(), by["machine"].first()
+    table["stopped"] = by["stopped"].agg(lambda s: ", ".join(sorted(set(s.astype(str)))))
+    table = table.loc[[m for m in METHODS if m in table.index] + [m for m in table.index if m not in METHODS]]
+    if "rwdtp" in table.index:
+        table["fit / RWDTP"] = table["fit_seconds"] / table.loc["rwdtp", "fit_seconds"]
+        table["act / RWDTP"] = table["act_us"] / table.loc["rwdtp", "act_us"]
+    return run, pd.DataFrame(table)

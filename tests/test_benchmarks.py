@@ -4,6 +4,9 @@ import importlib.util
 import re
 from pathlib import Path
 
+import numpy as np
+import pytest
+
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
@@ -24,7 +27,6 @@ def test_generation_speed_prints_three_positive_rates_for_a_maze(capsys):
 
 
 def test_evaluation_overhead_scores_the_episodes_it_times_on_both_scales():
-    import numpy as np
     from gymnasium import spaces
 
     from dtp_course import RWDTP, OfflineDataset, evaluate, speed
@@ -56,3 +58,28 @@ def test_a_resumed_speed_run_skips_the_methods_and_fits_it_has(tmp_path):
     assert pairs_left(out, "A", names, fits) == [("rwdtp", 1), ("rwdtp", 2), ("bc", 0), ("bc", 1)]
     assert pairs_left(out, "B", names, fits) == [("rwdtp", 0), ("rwdtp", 1), ("rwdtp", 2), ("bc", 0), ("bc", 2)]
     assert len(pairs_left(out, "C", names, fits)) == 6                                  # a new run does all
+
+
+def test_a_speed_run_summary_averages_its_fits_and_ignores_other_runs():
+    import pandas as pd
+
+    from dtp_course import speed
+
+    def row(run, algorithm, fit, score, sem, seconds):
+        return {"run": run, "algorithm": algorithm, "fit": fit, "score": score, "score_sem": sem,
+                "score_d4rl": score + 1, "score_d4rl_sem": sem, "fit_seconds": seconds, "act_us": seconds / 10,
+                "budget": "b", "machine": "m", "stopped": "plateau" if fit else "seconds"}
+
+    rows = pd.DataFrame([row("20261201-000000", "rwdtp", 0, 10.0, 1.0, 99.0),        # an older run: ignored
+                         row("20261224-050000", "bc", 0, 50.0, 2.0, 300.0),
+                         row("20261224-050000", "bc", 1, 54.0, 2.0, 500.0),
+                         row("20261224-050000", "rwdtp", 0, 90.0, 1.5, 40.0)])
+    run, table = speed.summarize_run(rows)
+    assert run == "20261224-050000" and list(table.index) == ["rwdtp", "bc"]      # the latest; METHODS order
+    assert table.loc["bc", "score"] == 52.0 and table.loc["bc", "fits"] == 2
+    assert np.isclose(table.loc["bc", "score se"], np.std([50.0, 54.0], ddof=1) / np.sqrt(2))   # over fits
+    assert table.loc["rwdtp", "score se"] == 1.5                                           # one fit: its own se
+    assert table.loc["bc", "fit / RWDTP"] == 10.0 and table.loc["bc", "stopped"] == "plateau, seconds"
+    assert speed.summarize_run(rows, "20261201-000000")[1].loc["rwdtp", "score"] == 10.0
+    with pytest.raises(ValueError, match="no rows"):
+        speed.summarize_run(rows, "19990101-000000")

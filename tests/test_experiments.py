@@ -357,6 +357,10 @@ def test_the_trees_size_stays_the_papers_unless_another_beats_it_beyond_the_nois
                                          4: (50.0, 1.0), 5: (60.0, 1.0)}), chosen)
     assert decided[(data, "rwdtp")] == {"gamma": 1.0, "p": 4.0}
     assert decided[(data, "rcdtp")] == {"target": "q90", **protocol.SIZE_CANDIDATES["rcdtp"][1]}
+    scores = protocol.size_scores(rows({0: (50.0, 3.0), 1: (40.0, 1.0), 2: (30.0, 3.0), 3: (58.0, 3.0),
+                                        4: (50.0, 1.0), 5: (60.0, 1.0)}), chosen)
+    assert [entry["size"] for entry in scores[(data, "rwdtp")]] == [{}, *protocol.SIZE_CANDIDATES["rwdtp"]]
+    assert [(e["score"], e["score_sem"]) for e in scores[(data, "rcdtp")]] == [(40.0, 1.0), (50.0, 1.0), (60.0, 1.0)]
     decided = protocol.choose_size(rows({0: (50.0, 3.0), 1: (40.0, 1.0), 2: (30.0, 3.0), 3: (59.0, 3.0),
                                          4: (40.0, 1.0), 5: (40.0, 1.0)}), chosen)
     assert decided[(data, "rwdtp")] == {"gamma": 1.0, "p": 4.0, **protocol.SIZE_CANDIDATES["rwdtp"][1]}

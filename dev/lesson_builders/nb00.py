@@ -138,7 +138,7 @@ verdict = ("Both balance about as long. The pushes were random, left as often as
 display(Markdown(
     f"The data's episodes last **{returns.mean():.0f}** steps on average (median {np.median(returns):.0f}), "
     f"far below the task's 500. Behaviour cloning balances for **{bc:.0f}** steps, RWDTP with $p = 1$ for "
-    f"**{rw:.0f}**; each fit took about {max(bc_fit, rw_fit):.1f} s. " + verdict
+    f"**{rw:.0f}**; their fits took {bc_fit:.1f} s and {rw_fit:.1f} s. " + verdict
     + (" Both beat the data they learned from: a policy acts the same way every time, while the data's episodes "
        "were cut short by pushes that the policy does not make." if min(bc, rw) > returns.mean() else "")))
 """),

@@ -175,24 +175,8 @@ code(r"""
 # NBVAL_IGNORE_OUTPUT
 results = pd.read_csv(REPO_ROOT / "results" / "speed.csv")
 results = results[results["dataset_id"] == "dtp/hopper/expert-v1"]
-results = results.assign(fit=results["fit"].fillna(0).astype(int) if "fit" in results else 0)
-latest_run = results["run"].astype(str).max()                  # run ids are start times, YYYYMMDD-HHMMSS
-runs = results[results["run"].astype(str) == latest_run].groupby(["algorithm", "fit"]).tail(1)
-print(f"run {latest_run}: {len(runs)} rows (methods x fits)")
-by = runs.groupby("algorithm")
-numbers = ["gradient_steps", "fit_seconds", "act_us", "predict_one_row_us", "evaluate_over_simulator", "score",
-           "score_d4rl"]
-latest = by[numbers].mean()
-latest["fits"] = by["fit"].nunique()
-for column in ("score", "score_d4rl"):   # several fits: sd over them; one fit: the se over its episodes
-    latest[f"{column} sd over fits"] = by[column].std()
-    latest[f"{column} se"] = np.where(latest["fits"] > 1, latest[f"{column} sd over fits"] / np.sqrt(latest["fits"]),
-                                      by[f"{column}_sem"].mean())
-latest["budget"], latest["machine"] = by["budget"].first(), by["machine"].first()
-latest["stopped"] = by["stopped"].agg(lambda s: ", ".join(sorted(set(s.astype(str)))))
-latest = latest.loc[[a for a in ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt") if a in latest.index]]
-latest["fit / RWDTP"] = latest["fit_seconds"] / latest.loc["rwdtp", "fit_seconds"]
-latest["act / RWDTP"] = latest["act_us"] / latest.loc["rwdtp", "act_us"]
+latest_run, latest = speed.summarize_run(results)    # the latest run; means over its fits, one row per method
+print(f"run {latest_run}: {int(latest['fits'].sum())} rows (methods x fits)")
 print("means over the fits; se: of the mean (sd over fits / sqrt(fits), or one fit's se over its episodes)")
 latest[["fits", "budget", "stopped", "gradient_steps", "fit_seconds", "act_us", "predict_one_row_us",
         "evaluate_over_simulator", "score", "score sd over fits", "score_d4rl", "score_d4rl sd over fits",

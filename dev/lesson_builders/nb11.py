@@ -160,8 +160,10 @@ display(Markdown("Largest gain share of each policy: " + "; ".join(
 md(r"""
 ### Feature ranking for hopper
 
-The paper ranks hopper's features by importance. Here is the same table on our hopper data, for RWDTP on expert
-and medium data and RCDTP on expert data; RCDTP also sees the return-to-go and the timestep,
+The paper ranks hopper's features by importance, on D4RL's hopper data and in a figure whose values this
+course does not have, so it cannot set the paper's ranks beside ours: read the pattern here, not a match. Here is
+the same kind of table on our hopper data, for RWDTP on expert and medium data and RCDTP on expert data; RCDTP
+also sees the return-to-go and the timestep,
 
 $$a = \pi_{\text{RC}}(s_t, \hat R_t, t), \qquad \hat R_t = \sum_{t' \ge t} r_{t'} .$$
 

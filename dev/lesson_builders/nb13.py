@@ -182,23 +182,27 @@ summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
 summary   # mean and sd over fits (our scale, D4RL's); se: mean standard error over a fit's 50 test episodes
 """),
 md(r"""
-The same cells as a picture, on D4RL's scale (three robots share the plot, so it has one scale; the table gives
-both). Within each set, compare each tree with its guided version beside it.
+The same cells as a picture, on both scales: our references above, D4RL's below (three robots share the plot, so
+each scale gets its own panel). Within each set, compare each tree with its guided version beside it.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 order = [a for a in ("rwdtp", "rwdtp+iql", "rcdtp", "rcdtp+iql", "iql") if a in summary.index.get_level_values(1)]
 if order:
-    means = summary["score_d4rl"].unstack("algorithm")[order]
-    spread = summary["sd_d4rl"].unstack("algorithm")[order].fillna(0)   # one fit: no spread yet
-    names = [i.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ") for i in means.index]
     colours = {"rwdtp": "tab:blue", "rwdtp+iql": "lightsteelblue", "rcdtp": "tab:orange", "rcdtp+iql": "navajowhite",
                "iql": "tab:gray"}
-    ax = means.set_axis(names).plot.bar(yerr=spread.set_axis(names), capsize=2, figsize=(8, 3.5), rot=20,
-                                        color=[colours[a] for a in order])
-    ax.set(ylabel="normalized score, D4RL's scale\n(mean over fits; lines ± sd over fits)", xlabel="",
-           title="Trees alone and guided by an IQL critic, test block")
-    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1, 0.5))
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for ax, (mean, sd, scale) in zip(axes, (("score", "sd", "our scale"), ("score_d4rl", "sd_d4rl", "D4RL's scale"))):
+        means = summary[mean].unstack("algorithm")[order]
+        spread = summary[sd].unstack("algorithm")[order].fillna(0)   # one fit: no spread yet
+        names = [i.split("/", 1)[1].rsplit("-v", 1)[0].replace("/", " ") for i in means.index]
+        means.set_axis(names).plot.bar(yerr=spread.set_axis(names), capsize=2, rot=20, ax=ax, legend=False,
+                                       color=[colours[a] for a in order])
+        ax.set(ylabel=f"normalized score,\n{scale}", xlabel="")
+    axes[0].set_title("Trees alone and guided by an IQL critic, test block\n(bars: mean over fits; lines: ± sd over fits)",
+                      fontsize=10)
+    axes[0].legend(fontsize=8, loc="center left", bbox_to_anchor=(1, 0.5))
+    fig.tight_layout()
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT

@@ -106,20 +106,21 @@ def size_cells(chosen, candidates=SIZE_CANDIDATES, base=_no_base):
             for (dataset_id, algorithm), overrides in chosen.items() for size in candidates.get(algorithm, ())]
 
 
-def choose_size(rows, chosen, candidates=SIZE_CANDIDATES, base=_no_base, validation_grid="table1-size-validation"):
-    """``chosen`` with each group's trees' size decided on validation: the paper's stays unless another beats it.
+def size_scores(rows, chosen, candidates=SIZE_CANDIDATES, base=_no_base, validation_grid="table1-size-validation"):
+    """The validation score of every size of stage 2, per group, the paper's first.
 
     Parameters
     ----------
-    rows : list of dict, the rows of both validation stages (the default size's row is stage 1's)
+    rows : list of dict, the rows of both validation stages (the paper's size's row is stage 1's)
     chosen : dict ``{(dataset_id, algorithm): overrides}`` from :func:`choose`
     candidates, base : as :func:`size_cells` was given them
 
     Returns
     -------
-    dict like ``chosen``; a group's overrides gain ``n_estimators`` and ``max_depth`` where a candidate's
-    validation score exceeds the default's by more than twice ``hypot(se, se_default)`` (the rows'
-    ``score_sem``), the best such candidate if several do. Raises DTPError naming the grid if a row is missing.
+    dict ``{(dataset_id, algorithm): [entry, ...]}``, each entry a dict: ``size`` (``{}`` for the paper's K
+    and D, else a candidate's ``{"n_estimators", "max_depth"}``), ``score`` and ``score_sem`` (our scale; the se
+    is 0 if the row has none) and ``score_d4rl`` (NaN if absent). Raises DTPError naming ``validation_grid`` if a
+    row is missing.
     """
     from .grid import row_key
 
@@ -130,20 +131,35 @@ def choose_size(rows, chosen, candidates=SIZE_CANDIDATES, base=_no_base, validat
         raise DTPError(f"{len(missing)} of {len(cells)} size cells have no row yet (first: "
                        f"{missing[0]['dataset_id']} {missing[0]['algorithm']}); run "
                        f"`dtp-course reproduce {validation_grid}` to finish them")
-
-    def score_and_se(row):
-        return float(row["score"]), float(row.get("score_sem") or 0.0)
-
-    decided = {}
+    scores = {}
     for (dataset_id, algorithm), overrides in chosen.items():
-        default = score_and_se(by_key[row_key(_validation_cell(dataset_id, algorithm, overrides, base))])
-        best, size = default[0], {}
-        for candidate in candidates.get(algorithm, ()):
-            score, se = score_and_se(by_key[row_key(_validation_cell(dataset_id, algorithm,
-                                                                        {**overrides, **candidate}, base))])
-            if score - default[0] > 2 * math.hypot(se, default[1]) and score > best:
-                best, size = score, dict(candidate)
-        decided[(dataset_id, algorithm)] = {**overrides, **size}
+        for size in ({}, *candidates.get(algorithm, ())):
+            row = by_key[row_key(_validation_cell(dataset_id, algorithm, {**overrides, **size}, base))]
+            scores.setdefault((dataset_id, algorithm), []).append(
+                {"size": dict(size), "score": float(row["score"]), "score_sem": float(row.get("score_sem") or 0.0),
+                 "score_d4rl": float(row.get("score_d4rl") or "nan")})
+    return scores
+
+
+def choose_size(rows, chosen, candidates=SIZE_CANDIDATES, base=_no_base, validation_grid="table1-size-validation"):
+    """``chosen`` with each group's trees' size decided on validation: the paper's stays unless another beats it.
+
+    Parameters: as :func:`size_scores`.
+
+    Returns
+    -------
+    dict like ``chosen``; a group's overrides gain ``n_estimators`` and ``max_depth`` where a candidate's
+    validation score exceeds the paper's by more than twice ``hypot(se, se_paper)`` (the rows' ``score_sem``),
+    the best such candidate if several do. Raises DTPError naming the grid if a row is missing.
+    """
+    decided = {}
+    for group, (paper, *others) in size_scores(rows, chosen, candidates, base, validation_grid).items():
+        best, size = paper["score"], {}
+        for other in others:
+            beyond_noise = other["score"] - paper["score"] > 2 * math.hypot(other["score_sem"], paper["score_sem"])
+            if beyond_noise and other["score"] > best:
+                best, size = other["score"], other["size"]
+        decided[group] = {**chosen[group], **size}
     return decided
 
 
