@@ -4,12 +4,13 @@
     python benchmarks/speed.py --seconds 60 --only rwdtp rcdtp bc --fits 0
     python benchmarks/speed.py --run 20261224-0305         # resume that run: skip its methods and fits done
 
-For each of RWDTP (K=100, D=11), RCDTP (K=1000, D=6), BC, CQL, IQL and the Decision Transformer on the same
+For each of RWDTP, RCDTP, BC, CQL, IQL and the Decision Transformer on the same
 dataset, in one run on one machine, and for each of ``--fits`` (0: the data as stored; 1, 2, ...: bootstrap
 resamples of its episodes, as the protocol grids make them):
 
-- the wall-clock fit time. The trees use the paper's K and D and the setting ``table1-validation`` chose
-  for the dataset (RWDTP's gamma and p, RCDTP's start-target rule). The neural baselines train until their
+- the wall-clock fit time. The trees use the settings the two validation stages chose for the dataset
+  (``table1-validation``: RWDTP's gamma and p, RCDTP's start-target rule; ``table1-size-validation``: K and D,
+  the paper's unless another size beat them beyond the noise). The neural baselines train until their
   validation score (5 episodes of the validation block) stops improving for ``--patience`` checks in a row, or
   their step or wall-clock budget runs out, and keep their best validated parameters; the row says which ended
   it and after how many gradient steps;
@@ -33,9 +34,8 @@ import pandas as pd
 
 from dtp_course import evaluate, experiments, load_dataset, speed
 from dtp_course.baselines import train_baseline
-from dtp_course.config import REPO_ROOT
-from dtp_course.experiments import grids, paper, protocol
-from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, read_rows, start_target
+from dtp_course.experiments import grids, paper
+from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, committed_results, start_target
 from dtp_course.policies import RCDTP, RWDTP, rcdtp_features
 
 ALL = ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt")
@@ -43,10 +43,10 @@ VALIDATION_SEED, TEST_SEED = BLOCKS["validation"][0], BLOCKS["test"][0]
 
 
 def chosen_tree_settings(dataset_id):
-    """``{"rwdtp": overrides, "rcdtp": overrides}``: what ``table1-validation`` chose for ``dataset_id``."""
-    rows = read_rows(REPO_ROOT / "results" / "table1_validation.csv")
-    cells = [c for c in grids.table1_validation_cells() if c["dataset_id"] == dataset_id]
-    chosen = protocol.choose(rows, cells)
+    """``{"rwdtp": overrides, "rcdtp": overrides}``: what the two validation stages chose for ``dataset_id``
+    (``grids.table1_chosen``, from the committed CSVs)."""
+    with committed_results():
+        chosen = grids.table1_chosen()
     return {tree: chosen[(dataset_id, tree)] for tree in ("rwdtp", "rcdtp")}
 
 

@@ -538,9 +538,7 @@ def test_iql_test_grid_guides_the_validated_trees_on_the_six_non_expert_sets(tmp
         grids.iql_test_cells([0, 1, 2])
     validation = grids.table1_validation_cells()
     winner = _winners(validation)
-    grid.write_rows(tmp_path / "table1_validation.csv",
-                    [{"key": row_key(c), "block": "validation",
-                      "score": 99.0 if winner[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+    _write_both_validation_stages(tmp_path, winner, validation)   # the paper's K and D stay everywhere
     monkeypatch.setattr("dtp_course.experiments.settings.pick", lambda full, quick: full)   # the full budget
     cells = grids.iql_test_cells([0, 1, 2])
     assert len(cells) == 6 * 3 * 5 and {c["block"] for c in cells} == {"test"}
@@ -585,9 +583,7 @@ def test_v1_sweep_and_delayed_grids_are_on_the_test_block_with_three_fits(tmp_pa
         grids.delayed_test_cells()
     validation = grids.table1_validation_cells()
     winner = _winners(validation)
-    grid.write_rows(tmp_path / "table1_validation.csv",
-                    [{"key": row_key(c), "block": "validation",
-                      "score": 99.0 if winner[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+    _write_both_validation_stages(tmp_path, winner, validation)   # the paper's K and D stay everywhere
     cells = grids.delayed_test_cells()
     assert len(cells) == 4 * 3 * 2 * 3 and {c["dataset_id"].split("/")[1] for c in cells} == {"hopper"}
     assert {(c["rewards"], c["fit"]) for c in cells} == {(r, f) for r in ("original", "delayed") for f in (0, 1, 2)}
@@ -600,6 +596,53 @@ def test_v1_sweep_and_delayed_grids_are_on_the_test_block_with_three_fits(tmp_pa
         else:
             assert c["target"] == rcdtp["target"]
     assert len({(c["gamma"], c["p"]) for c in cells if c["algorithm"] == "rwdtp"}) > 1   # winners differ by data
+
+
+def _write_both_validation_stages(tmp_path, winner, validation, size_wins=()):
+    """``table1_validation.csv`` with each group's ``winner`` at 50 (± 1) and the rest at 1, then
+    ``table1_size_validation.csv`` with every candidate size at 1, except the (dataset, algorithm, index of
+    ``SIZE_CANDIDATES``) in ``size_wins`` at 60 (± 1): beyond the noise of the paper's 50."""
+    from dtp_course.experiments import grids, protocol
+    from dtp_course.experiments.grid import row_key
+
+    grid.write_rows(tmp_path / "table1_validation.csv",
+                    [{"key": row_key(c), "block": "validation", "score_sem": 1.0,
+                      "score": 50.0 if winner[(c["dataset_id"], c["algorithm"])] is c else 1.0} for c in validation])
+    sizes = grids.table1_size_validation_cells()
+    rows = []
+    for c in sizes:
+        index = [s["n_estimators"] for s in protocol.SIZE_CANDIDATES[c["algorithm"]]].index(c["n_estimators"])
+        rows.append({"key": row_key(c), "block": "validation", "score_sem": 1.0,
+                     "score": 60.0 if (c["dataset_id"], c["algorithm"], index) in size_wins else 1.0})
+    grid.write_rows(tmp_path / "table1_size_validation.csv", rows)
+
+
+def test_table1_test_plays_the_size_stage_2_chose_and_the_papers_elsewhere(tmp_path, monkeypatch):
+    from dtp_course.errors import DTPError
+    from dtp_course.experiments import grids, protocol
+    from dtp_course.experiments.grid import row_key
+
+    monkeypatch.setattr("dtp_course.experiments.grid.results_dir", lambda: tmp_path)
+    validation = grids.table1_validation_cells()
+    winner = _winners(validation)
+    grid.write_rows(tmp_path / "table1_validation.csv",
+                    [{"key": row_key(c), "block": "validation", "score": 1.0} for c in validation])
+    with pytest.raises(DTPError, match="table1-size-validation"):   # stage 1 alone is not enough
+        grids.table1_test_cells([0, 1, 2])
+    wins = {("dtp/hopper/medium-v1", "rcdtp", 1), ("dtp/walker2d/expert-v1", "rwdtp", 0)}
+    _write_both_validation_stages(tmp_path, winner, validation, size_wins=wins)
+    cells = grids.table1_test_cells([0, 1, 2])
+    assert len(cells) == 12 * 3 * 3 and {c["block"] for c in cells} == {"test"}
+    for c in cells:
+        if c["algorithm"] == "dtp-bc":
+            continue
+        won = winner[(c["dataset_id"], c["algorithm"])]
+        assert all(c[k] == won[k] for k in ("gamma", "p", "target") if k in won)   # stage 1's setting, kept
+        size = {k: cell_settings(c)[k] for k in ("n_estimators", "max_depth")}
+        index = next((i for d, a, i in wins if (d, a) == (c["dataset_id"], c["algorithm"])), None)
+        default = experiments.settings.LOCOMOTION.tree(c["algorithm"])
+        assert size == (protocol.SIZE_CANDIDATES[c["algorithm"]][index] if index is not None
+                        else {k: default[k] for k in ("n_estimators", "max_depth")})
 
 
 def _winners(validation):

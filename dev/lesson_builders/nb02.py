@@ -45,6 +45,7 @@ from dtp_course import RWDTP, evaluate, load_dataset, plots
 from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import paper, protocol
 from dtp_course.experiments.grid import BLOCKS
+from dtp_course.experiments.settings import LOCOMOTION
 from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished, unfinished_note
 from dtp_course.policies import rwdtp_weights
 
@@ -196,6 +197,47 @@ display(Markdown(
     f"a lower quantile on {int(rc['target'].isin(['q50', 'q90']).sum())}."))
 """),
 md(r"""
+### The trees' size: a second validation stage
+
+At each setting just chosen, `dtp-course reproduce table1-size-validation` fitted one smaller and one larger
+forest than the paper's (the cell prints them) and played each on the same validation episodes. Twenty episodes
+are noisy, so the paper's K and D stay unless a candidate beats them by more than twice the standard error of
+the difference,
+$$\text{score}_\text{candidate} - \text{score}_\text{paper} > 2\sqrt{\text{se}_\text{candidate}^2 + \text{se}_\text{paper}^2},$$
+a default that only a clear gain displaces (`protocol.choose_size`). The test block is still untouched.
+"""),
+code(r"""
+sizes = pd.read_csv(RESULTS / "table1_size_validation.csv")
+both_stages = validation.to_dict("records") + sizes.to_dict("records")
+scores = protocol.size_scores(both_stages, chosen)
+decided = protocol.choose_size(both_stages, chosen)
+print("candidates:", {a: [f"K={c['n_estimators']} D={c['max_depth']}" for c in protocol.SIZE_CANDIDATES[a]]
+                      for a in ("rwdtp", "rcdtp")})
+size_rows = []
+for (d, a), entries in scores.items():
+    for entry in entries:
+        tree = {**LOCOMOTION.tree(a), **entry["size"]}
+        size_rows.append({"dataset": d.split("/", 1)[1], "algorithm": a,
+                          "size": f"K={tree['n_estimators']} D={tree['max_depth']}" + ("" if entry["size"] else " (paper)"),
+                          "ours ± se": f"{entry['score']:.1f} ± {entry['score_sem']:.1f}",
+                          "D4RL's": round(entry["score_d4rl"], 1)})
+size_table = pd.DataFrame(size_rows)
+print("validation scores (our scale ± se over the episodes; D4RL's scale):")
+size_table.pivot_table(index="dataset", columns=["algorithm", "size"], values=["ours ± se", "D4RL's"],
+                       aggfunc="first", sort=False)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+changed = {group: overrides for group, overrides in decided.items() if "n_estimators" in overrides}
+display(Markdown(
+    "On validation the paper's size stayed for every dataset and policy: no candidate beat it beyond the noise."
+    if not changed else
+    f"A candidate size beat the paper's beyond the noise on {len(changed)} of {len(decided)} dataset and policy "
+    "pairs, and the test grids use it there: " + "; ".join(
+        f"{d.split('/', 1)[1]} {a.upper()} K={o['n_estimators']} D={o['max_depth']}" for (d, a), o in changed.items())
+    + ". Everywhere else the paper's size stayed."))
+"""),
+md(r"""
 ## Section 5 · Table 1: three fits, 50 test episodes each, two scales
 
 `dtp-course reproduce table1-test --seeds 0 1 2` (for this grid `--seeds` lists the fits) fitted each chosen
@@ -226,23 +268,29 @@ if still_running:
     display(Markdown(still_running))
 """),
 code(r"""
-fig, ax = plt.subplots(figsize=(13, 4))
+table["data (ours)"] = [datasets.loc[d, "score"] for d in table["dataset_id"]]
+shown["data (ours)"] = table["data (ours)"]
+fig, axes = plt.subplots(2, 1, figsize=(13, 7), sharex=True)
 order = [(r, k) for r in ROBOTS for k in KINDS]
 x = np.arange(len(order))
-for i, algorithm in enumerate(("rwdtp", "rcdtp", "dtp-bc")):
-    rows = shown[shown["algorithm"] == algorithm].set_index(["robot", "kind"]).reindex(order)
-    ax.bar(x + (i - 1) * 0.27, rows["score_d4rl"], 0.27, yerr=rows["sd (D4RL)"],
-           capsize=2, label=f"{algorithm} (ours, D4RL's scale)")
-paper_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
-ax.scatter(x - 0.27, paper_rows["paper (D4RL)"], marker="D", color="k", zorder=3, label="paper, RWDTP")
-paper_rows = shown[shown["algorithm"] == "rcdtp"].set_index(["robot", "kind"]).reindex(order)
-ax.scatter(x, paper_rows["paper (D4RL)"], marker="D", color="grey", zorder=3, label="paper, RCDTP")
-data_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
-ax.hlines(data_rows["data (D4RL)"], x - 0.4, x + 0.4, color="tab:red", zorder=3, label="the data's mean")
-ax.set_xticks(x, [f"{r}\n{k}" for r, k in order], fontsize=7)
-ax.set(ylabel="normalized score, D4RL's scale",
-       title="Table 1: our data (bars: mean over the fits; error bars: sd over fits) vs the paper on D4RL's data")
-ax.legend(ncol=3, fontsize=7);
+for ax, (score, sd, data, scale) in zip(axes, (("score", "sd", "data (ours)", "our scale"),
+                                                ("score_d4rl", "sd (D4RL)", "data (D4RL)", "D4RL's scale"))):
+    for i, algorithm in enumerate(("rwdtp", "rcdtp", "dtp-bc")):
+        rows = shown[shown["algorithm"] == algorithm].set_index(["robot", "kind"]).reindex(order)
+        ax.bar(x + (i - 1) * 0.27, rows[score], 0.27, yerr=rows[sd], capsize=2, label=f"{algorithm} (ours)")
+    data_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
+    ax.hlines(data_rows[data], x - 0.4, x + 0.4, color="tab:red", zorder=3, label="the data's mean")
+    ax.set(ylabel=f"normalized score,\n{scale}")
+for algorithm, dx, colour in (("rwdtp", -0.27, "k"), ("rcdtp", 0.0, "grey")):   # the paper's, on D4RL's data
+    paper_rows = shown[shown["algorithm"] == algorithm].set_index(["robot", "kind"]).reindex(order)
+    axes[1].scatter(x + dx, paper_rows["paper (D4RL)"], marker="D", color=colour, zorder=3,
+                    label=f"paper, {algorithm.upper()}")
+axes[1].set_xticks(x, [f"{r}\n{k}" for r, k in order], fontsize=7)
+axes[0].set_title("Table 1 on our data (bars: mean over the fits; error bars: sd over fits); "
+                  "below, on D4RL's scale, beside the paper on D4RL's data")
+for ax in axes:
+    ax.legend(ncol=3, fontsize=7)
+fig.tight_layout();
 """),
 md(r"""
 ## Section 6 · The paper's claims on our data

@@ -31,7 +31,8 @@ md(r"""
 ## Setup
 
 The settings are the ones chosen for each set on validation episodes with the *original* rewards
-(`results/table1_validation.csv`, lesson 02); the delayed-reward fits reuse them, as the paper does.
+(`results/table1_validation.csv` and `results/table1_size_validation.csv`, lesson 02); the delayed-reward fits
+reuse them, as the paper does.
 """),
 code(r"""
 import matplotlib.pyplot as plt
@@ -41,8 +42,8 @@ from IPython.display import Markdown, display
 
 from dtp_course import RCDTP, RWDTP, evaluate, load_dataset
 from dtp_course.config import REPO_ROOT, pick
-from dtp_course.experiments import grids, paper, protocol
-from dtp_course.experiments.grid import BLOCKS, read_rows, start_target
+from dtp_course.experiments import grids, paper
+from dtp_course.experiments.grid import BLOCKS, committed_results, start_target
 from dtp_course.experiments.settings import LOCOMOTION
 from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.returns import delay_rewards, discounted_returns, return_weights, returns_to_go
@@ -50,8 +51,8 @@ from dtp_course.returns import delay_rewards, discounted_returns, return_weights
 DATA_ID = "dtp/hopper/medium-replay-v1"
 TEST_SEED = BLOCKS["test"][0]
 LIVE_EPISODES = pick(10, 2)
-chosen = protocol.choose(read_rows(REPO_ROOT / "results" / "table1_validation.csv"),
-                         [c for c in grids.table1_validation_cells() if c["dataset_id"] == DATA_ID])
+with committed_results():   # the committed choice of both validation stages (lesson 02)
+    chosen = grids.table1_chosen()
 SETTINGS = {"rwdtp": {**LOCOMOTION.tree("rwdtp"), **chosen[(DATA_ID, "rwdtp")]},
             "rcdtp": {**LOCOMOTION.tree("rcdtp"), **chosen[(DATA_ID, "rcdtp")]}}
 SETTINGS["dtp-bc"] = {**SETTINGS["rwdtp"], "p": 0.0}

@@ -33,7 +33,7 @@ md(r"""
 
 The data are hopper's medium-replay set (`v1`: the SAC run's replay buffer up to the medium checkpoint,
 `data/cards/locomotion.md`). RWDTP uses the setting chosen for this set on validation episodes
-(`results/table1_validation.csv`); it is printed below.
+(`results/table1_validation.csv`, and the trees' size in `results/table1_size_validation.csv`); it is printed below.
 """),
 code(r"""
 import matplotlib.pyplot as plt
@@ -45,8 +45,8 @@ from dtp_course import RWDTP, evaluate, load_dataset, plots
 from dtp_course.baselines import train_baseline
 from dtp_course.config import REPO_ROOT, pick
 from dtp_course.errors import DTPError
-from dtp_course.experiments import grids, paper, protocol
-from dtp_course.experiments.grid import BLOCKS, read_rows, row_key
+from dtp_course.experiments import grids, paper
+from dtp_course.experiments.grid import BLOCKS, committed_results
 from dtp_course.experiments.settings import GUIDED, LOCOMOTION, iql_test_budget
 from dtp_course.experiments.tables import beyond_noise, summarize_fits
 from dtp_course.guided import CriticGuided
@@ -54,8 +54,8 @@ from dtp_course.guided import CriticGuided
 DATA_ID = "dtp/hopper/medium-replay-v1"
 TEST_SEED = BLOCKS["test"][0]
 replay = load_dataset(DATA_ID)
-chosen = protocol.choose(read_rows(REPO_ROOT / "results" / "table1_validation.csv"),
-                         [c for c in grids.table1_validation_cells() if c["dataset_id"] == DATA_ID])
+with committed_results():   # the committed choice of both validation stages (lesson 02)
+    chosen = grids.table1_chosen()
 RWDTP_SETTINGS = {**LOCOMOTION.tree("rwdtp"), **chosen[(DATA_ID, "rwdtp")]}
 print("RWDTP, chosen on validation episodes:", RWDTP_SETTINGS)
 print("guided sampling (the paper's):", GUIDED)
@@ -163,7 +163,8 @@ columns = ["dataset_id", "algorithm", "fit", "block", "episodes", "score", "scor
            "fit_seconds"]
 grid = pd.read_csv(path)[columns] if path.exists() else pd.DataFrame(columns=columns)
 try:
-    expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
+    with committed_results():   # the cells of the committed choice, in quick mode too
+        expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
 except DTPError as error:   # the cells follow the validation choice: no choice, no cells yet
     expected = pd.DataFrame(columns=["dataset_id", "algorithm", "fit"])
     print("not yet:", error)

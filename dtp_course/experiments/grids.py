@@ -17,7 +17,7 @@ The held-out protocol on the SAC-made locomotion sets (v1; :mod:`.protocol`):
 
     table1-validation  candidates of both policies, validation block  -> results/table1_validation.csv
     table1-size-validation  a smaller and a larger K x D than the paper's, at that choice,
-                       the same validation block (not run yet)     -> results/table1_size_validation.csv
+                       the same validation block                   -> results/table1_size_validation.csv
     table1-test        the chosen settings, 3 fits, test block         -> results/table1_test.csv
     iql-test           those settings with and without an IQL critic   -> results/iql_test.csv
     iql-noise-test     its control: one sample, nothing to choose       -> results/iql_noise_test.csv
@@ -127,11 +127,12 @@ def kitchen_cells(seeds, kinds=KITCHEN_KINDS, algorithms=("rwdtp", "rcdtp")):
             for kind in kinds for seed in seeds for algorithm in algorithms]
 
 
-def _protocol_grids(name, dataset_ids, base, rwdtp_candidates, rcdtp_targets=None, extra_test=None):
+def _protocol_grids(name, dataset_ids, base, rwdtp_candidates, rcdtp_targets=None, extra_test=None, chosen=None):
     """The two grids of the held-out protocol on one domain: ``<name>-validation`` and ``<name>-test``.
 
     ``base(dataset_id, algorithm)`` gives the domain's fixed settings; ``extra_test(fits)`` adds test cells
-    beyond the tree policies (a neural baseline). Returns the two cell functions.
+    beyond the tree policies (a neural baseline); ``chosen()``, if given, is the choice the test grid plays
+    (default: ``<name>-validation``'s alone). Returns the two cell functions.
     """
     from .protocol import RCDTP_TARGETS, RWDTP_CANDIDATES
 
@@ -146,8 +147,8 @@ def _protocol_grids(name, dataset_ids, base, rwdtp_candidates, rcdtp_targets=Non
     def test(seeds=(0, 1, 2)):
         from .protocol import test_cells
 
-        chosen = _chosen_on_validation(name, validation())
-        return test_cells(chosen, fits=tuple(seeds), base=base) + (extra_test(tuple(seeds)) if extra_test else [])
+        settings = chosen() if chosen else _chosen_on_validation(name, validation())
+        return test_cells(settings, fits=tuple(seeds), base=base) + (extra_test(tuple(seeds)) if extra_test else [])
 
     validation.__doc__ = f"Candidate settings of both tree policies on {name}'s validation block (seeds unused)."
     test.__doc__ = (f"{name}: the settings chosen on validation, fitted on the data of each fit in ``seeds`` "
@@ -162,8 +163,9 @@ def _locomotion_ids():
 
 
 # The twelve v1 locomotion sets, with the protocol's own candidates and no fixed settings beyond the defaults.
+# The test grid plays the choice of both validation stages (table1_chosen).
 table1_validation_cells, table1_test_cells = _protocol_grids(
-    "table1", _locomotion_ids, lambda dataset_id, algorithm: {}, None)
+    "table1", _locomotion_ids, lambda dataset_id, algorithm: {}, None, chosen=lambda: table1_chosen())
 
 
 def iql_test_cells(seeds=(0, 1, 2)):
@@ -173,7 +175,7 @@ def iql_test_cells(seeds=(0, 1, 2)):
     ``S.IQL_TEST_BUDGET`` (50,000 gradient steps); ``seeds`` are the fits, on the test block."""
     from .protocol import locomotion_ids
 
-    chosen = _chosen_on_table1_validation()
+    chosen = table1_chosen()
     budget = S.iql_test_budget()
     critic = {"steps": budget.steps, "seconds": budget.seconds}
     cells = []
@@ -204,8 +206,17 @@ def _chosen_on_validation(name, validation_cells):
     return choose(rows, validation_cells, validation_grid=f"{name}-validation")
 
 
-def _chosen_on_table1_validation():
-    return _chosen_on_validation("table1", table1_validation_cells())
+def table1_chosen():
+    """``{(dataset_id, algorithm): overrides}``: what the locomotion grids play on the v1 sets. Stage 1
+    (``table1-validation``) chooses gamma and p, or the start-target rule; stage 2 (``table1-size-validation``)
+    keeps the paper's K and D unless a candidate size beats them beyond the noise (``protocol.choose_size``).
+    Raises DTPError, naming the grid to run, until both stages have every row."""
+    from .grid import read_rows, results_dir
+    from .protocol import choose_size
+
+    rows = [row for grid in ("table1-validation", "table1-size-validation")
+            for row in read_rows(results_dir() / GRIDS[grid][1])]
+    return choose_size(rows, _chosen_on_validation("table1", table1_validation_cells()))
 
 
 def table1_size_validation_cells(seeds=None):
@@ -213,7 +224,7 @@ def table1_size_validation_cells(seeds=None):
     (``protocol.SIZE_CANDIDATES``) at the setting stage 1 chose, on the same validation block (seeds unused)."""
     from .protocol import size_cells
 
-    return size_cells(_chosen_on_table1_validation())
+    return size_cells(_chosen_on_validation("table1", table1_validation_cells()))
 
 
 def delayed_test_cells(seeds=(0, 1, 2)):
@@ -222,7 +233,7 @@ def delayed_test_cells(seeds=(0, 1, 2)):
     rewards (all reward at the episode's last step); ``seeds`` are the fits, on the test block."""
     from .protocol import locomotion_ids
 
-    chosen = _chosen_on_table1_validation()
+    chosen = table1_chosen()
     cells = []
     for dataset_id in locomotion_ids(robots=("hopper",)):
         rwdtp = chosen[(dataset_id, "rwdtp")]
