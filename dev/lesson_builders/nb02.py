@@ -273,13 +273,13 @@ shown["data (ours)"] = table["data (ours)"]
 fig, axes = plt.subplots(2, 1, figsize=(13, 7), sharex=True)
 order = [(r, k) for r in ROBOTS for k in KINDS]
 x = np.arange(len(order))
-for ax, (score, sd, data, scale) in zip(axes, (("score", "sd", "data (ours)", "our scale"),
-                                                ("score_d4rl", "sd (D4RL)", "data (D4RL)", "D4RL's scale"))):
+for ax, (score, sd, data_mean, scale) in zip(axes, (("score", "sd", "data (ours)", "our scale"),
+                                                     ("score_d4rl", "sd (D4RL)", "data (D4RL)", "D4RL's scale"))):
     for i, algorithm in enumerate(("rwdtp", "rcdtp", "dtp-bc")):
         rows = shown[shown["algorithm"] == algorithm].set_index(["robot", "kind"]).reindex(order)
         ax.bar(x + (i - 1) * 0.27, rows[score], 0.27, yerr=rows[sd], capsize=2, label=f"{algorithm} (ours)")
     data_rows = shown[shown["algorithm"] == "rwdtp"].set_index(["robot", "kind"]).reindex(order)
-    ax.hlines(data_rows[data], x - 0.4, x + 0.4, color="tab:red", zorder=3, label="the data's mean")
+    ax.hlines(data_rows[data_mean], x - 0.4, x + 0.4, color="tab:red", zorder=3, label="the data's mean")
     ax.set(ylabel=f"normalized score,\n{scale}")
 for algorithm, dx, colour in (("rwdtp", -0.27, "k"), ("rcdtp", 0.0, "grey")):   # the paper's, on D4RL's data
     paper_rows = shown[shown["algorithm"] == algorithm].set_index(["robot", "kind"]).reindex(order)
