@@ -137,7 +137,7 @@ def size_scores(rows, chosen, candidates=SIZE_CANDIDATES, base=_no_base, validat
             row = by_key[row_key(_validation_cell(dataset_id, algorithm, {**overrides, **size}, base))]
             scores.setdefault((dataset_id, algorithm), []).append(
                 {"size": dict(size), "score": float(row["score"]), "score_sem": float(row.get("score_sem") or 0.0),
-                 "score_d4rl": float(row.get("score_d4rl") or "nan")})
+                 "score_d4rl": float(row["score_d4rl"]) if row.get("score_d4rl") not in (None, "") else math.nan})
     return scores
 
 
