@@ -47,7 +47,7 @@ from IPython.display import Markdown, display
 from dtp_course import RCDTP, evaluate, load_dataset, plots
 from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import grids, paper
-from dtp_course.experiments.grid import BLOCKS, row_key, start_target
+from dtp_course.experiments.grid import BLOCKS, committed_results, row_key, start_target
 from dtp_course.experiments.settings import LOCOMOTION
 
 SETTINGS = LOCOMOTION.tree("rcdtp")
@@ -164,9 +164,9 @@ fits; the table gives their mean). On hopper it also
 trained d3rlpy's Decision Transformer on the same three datasets, with the course's baseline budget: trained until its
 score on the validation block stopped improving, or 20 minutes, whichever came first; it was then asked for four
 of the targets. The table gives the achieved return's mean over fits and its spread over fits (sd), and the
-mean normalized score on both scales (`score`: our random and expert references; `score_d4rl`: D4RL's). On
-hopper the `x1` row is [lesson 02](02_mujoco_locomotion.ipynb)'s Table 1 RCDTP cell again: validation chose the
-data's best return there, so the fits and asks are the same; on walker2d it chose a little more (`q100+10`).
+mean normalized score on both scales (`score`: our random and expert references; `score_d4rl`: D4RL's). The
+`x1` row asks for the data's best return, the rule `q100` of [lesson 02](02_mujoco_locomotion.ipynb)'s
+validation; the line under the table says where that row repeats a Table 1 cell.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -196,6 +196,13 @@ def follow_table(rows):
                 .reset_index().sort_values(["robot", "algorithm", "asked"]))
 
 follow = follow_table(cells_done)
+with committed_results():   # what Table 1 plays on these sets (both validation stages, lesson 02)
+    chosen = grids.table1_chosen()
+repeats = {robot: chosen[(f"dtp/{robot}/medium-replay-v1", "rcdtp")] for robot in datasets}
+display(Markdown("Table 1's RCDTP on these sets: " + "; ".join(
+    f"{robot} `{o['target']}`" + (" with the paper's K and D, so its `x1` row is that cell again"
+                                  if o["target"] == "q100" and "n_estimators" not in o else "")
+    for robot, o in repeats.items()) + "."))
 follow.round({"asked": 0, "achieved": 0, "sd_over_fits": 0, "score": 1, "score_d4rl": 1})
 """),
 code(r"""
