@@ -166,7 +166,7 @@ score on the validation block stopped improving, or 20 minutes, whichever came f
 of the targets. The table gives the achieved return's mean over fits and its spread over fits (sd), and the
 mean normalized score on both scales (`score`: our random and expert references; `score_d4rl`: D4RL's). The
 `x1` row asks for the data's best return, the rule `q100` of [lesson 02](02_mujoco_locomotion.ipynb)'s
-validation; the line under the table says where that row repeats a Table 1 cell.
+validation; the line above the table says where that row repeats a Table 1 cell.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
