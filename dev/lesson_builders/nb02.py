@@ -161,7 +161,8 @@ live = {}
 for label, policy in (("RWDTP (p = 4)", rwdtp), ("DTP-BC (p = 0)", RWDTP(**(settings | {"p": 0.0}), seed=0,
                                                                               verbose=False).fit(data))):
     live[label] = evaluate(policy, data, episodes=TEST_EPISODES, seed=TEST_SEED, progress=False)
-    print(f"{label:15s}", live[label], f"| D4RL's scale {paper.d4rl_score(data.dataset_id, live[label].returns).mean():.1f}")
+    print(f"{label:15s}", live[label], f"| D4RL's scale {paper.d4rl_score(data.dataset_id, live[label].returns).mean():.1f}"
+          f" | fit {policy.fit_time_:.1f} s")
 print(f"the data: mean score {data.normalized_score(data.episode_returns().mean()):.1f} on our scale, "
       f"{paper.d4rl_score(data.dataset_id, data.episode_returns()).mean():.1f} on D4RL's")
 """),
