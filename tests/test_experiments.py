@@ -187,6 +187,16 @@ def _rows_of(grid_name):
                           "block": c["block"]} for c in cells])
 
 
+def test_planned_rows_drop_the_rows_of_settings_a_grid_no_longer_plays():
+    rows = _rows_of("adroit-test")
+    assert len(experiments.tables.planned_rows("adroit-test", rows)) == len(rows)
+    replaced = rows.iloc[:2].assign(key=[json.dumps({**json.loads(k), "n_estimators": 7}, sort_keys=True)
+                                         for k in rows["key"].iloc[:2]])   # a size the grid no longer plays
+    kept = experiments.tables.planned_rows("adroit-test", pd.concat([rows, replaced], ignore_index=True))
+    assert len(kept) == len(rows) and set(kept["key"]) == set(rows["key"])
+    assert experiments.tables.planned_rows("adroit-test", rows.iloc[:0]).empty
+
+
 def test_unfinished_names_the_cells_a_partial_grid_lacks():
     rows = _rows_of("adroit-test")
     assert experiments.tables.unfinished("adroit-test", rows) == {}

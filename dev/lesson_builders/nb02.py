@@ -46,7 +46,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import paper, protocol
 from dtp_course.experiments.grid import BLOCKS
 from dtp_course.experiments.settings import LOCOMOTION
-from dtp_course.experiments.tables import beyond_noise, summarize_fits, unfinished, unfinished_note
+from dtp_course.experiments.tables import beyond_noise, planned_rows, summarize_fits, unfinished, unfinished_note
 from dtp_course.policies import rwdtp_weights
 
 ROBOTS, KINDS = protocol.ROBOTS, protocol.KINDS
@@ -249,7 +249,7 @@ chosen $\gamma$, which changes nothing at $p = 0$: every weight is 1. `score` an
 on D4RL's; `se` is the mean standard error over a fit's 50 episodes (our scale).
 """),
 code(r"""
-test = pd.read_csv(RESULTS / "table1_test.csv")
+test = planned_rows("table1-test", pd.read_csv(RESULTS / "table1_test.csv"))   # the cells of the choice above
 table = summarize_fits(test)
 table["robot"], table["kind"] = zip(*table["dataset_id"].str.split("/").str[1:3].map(
     lambda parts: (parts[0], parts[1].rsplit("-", 1)[0])))

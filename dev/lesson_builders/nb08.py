@@ -45,7 +45,7 @@ from dtp_course.config import REPO_ROOT, pick
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, committed_results, start_target
 from dtp_course.experiments.settings import LOCOMOTION
-from dtp_course.experiments.tables import beyond_noise, summarize_fits
+from dtp_course.experiments.tables import beyond_noise, planned_rows, summarize_fits
 from dtp_course.returns import delay_rewards, discounted_returns, return_weights, returns_to_go
 
 DATA_ID = "dtp/hopper/medium-replay-v1"
@@ -166,7 +166,7 @@ again: the same settings, the same three data draws and the same test episodes g
 scores agree with that table.
 """),
 code(r"""
-grid = pd.read_csv(REPO_ROOT / "results" / "delayed_test.csv")
+grid = planned_rows("delayed-test", pd.read_csv(REPO_ROOT / "results" / "delayed_test.csv"))
 summary = summarize_fits(grid, by=("dataset_id", "algorithm", "rewards"))
 summary["kind"] = summary["dataset_id"].str.extract(r"hopper/([a-z-]+)-v1")[0]
 wide = summary.pivot_table(index=["kind", "algorithm"], columns="rewards",

@@ -48,7 +48,7 @@ from dtp_course.errors import DTPError
 from dtp_course.experiments import grids, paper
 from dtp_course.experiments.grid import BLOCKS, committed_results
 from dtp_course.experiments.settings import GUIDED, LOCOMOTION, iql_test_budget
-from dtp_course.experiments.tables import beyond_noise, summarize_fits
+from dtp_course.experiments.tables import beyond_noise, planned_rows, summarize_fits
 from dtp_course.guided import CriticGuided
 
 DATA_ID = "dtp/hopper/medium-replay-v1"
@@ -161,7 +161,7 @@ code(r"""
 path = REPO_ROOT / "results" / "iql_test.csv"
 columns = ["dataset_id", "algorithm", "fit", "block", "episodes", "score", "score_d4rl", "score_sem", "gradient_steps",
            "fit_seconds"]
-grid = pd.read_csv(path)[columns] if path.exists() else pd.DataFrame(columns=columns)
+grid = planned_rows("iql-test", pd.read_csv(path))[columns] if path.exists() else pd.DataFrame(columns=columns)
 try:
     with committed_results():   # the cells of the committed choice, in quick mode too
         expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
@@ -262,7 +262,8 @@ not the critic, does the harm.
 code(r"""
 # NBVAL_IGNORE_OUTPUT
 control_path = REPO_ROOT / "results" / "iql_noise_test.csv"
-control = pd.read_csv(control_path).reindex(columns=columns) if control_path.exists() else pd.DataFrame(columns=columns)
+control = (planned_rows("iql-noise-test", pd.read_csv(control_path)).reindex(columns=columns) if control_path.exists()
+           else pd.DataFrame(columns=columns))
 if len(control):
     noisy = lambda tree: f"{tree} + noise (N = 1)"  # noqa: E731
     control["algorithm"] = control["algorithm"].str.replace("+iql", "").map(noisy)

@@ -34,7 +34,7 @@ from IPython.display import Markdown, display
 from dtp_course.config import REPO_ROOT
 from dtp_course.envs.tracks import TRAIN_TRACK
 from dtp_course.experiments import grids as experiment_grids, paper
-from dtp_course.experiments.tables import beyond_noise, maze2d_support_plays, summarize_fits, unfinished_note
+from dtp_course.experiments.tables import beyond_noise, maze2d_support_plays, planned_rows, summarize_fits, unfinished_note
 
 lesson_start = time.perf_counter()
 RESULTS = REPO_ROOT / "results"
@@ -47,6 +47,8 @@ def grid(name):
     frame = pd.read_csv(path) if path.exists() else pd.DataFrame(columns=[
         "key", "dataset_id", "algorithm", "seed", "block", "fit", "settings", "score", "score_d4rl", "score_sem",
         "episodes", "fit_seconds"])
+    if name.endswith("_test") and name.replace("_", "-") in experiment_grids.GRIDS:   # only the cells the grid plays now
+        frame = planned_rows(name.replace("_", "-"), frame)
     frame["settings"] = frame["settings"].map(json.loads)
     frame["dataset"] = frame["dataset_id"].str.split("/").str[1:].str.join(" ").str.replace(r"-v\d$", "", regex=True)
     return frame

@@ -68,6 +68,28 @@ def _identity(key):
     return json.dumps({k: v for k, v in cell.items() if k != "fit" and k not in BUDGET_KEYS}, sort_keys=True)
 
 
+def _planned_identities(grid_name, seeds):
+    from .grid import committed_results, row_key
+    from .grids import GRIDS
+
+    with committed_results():
+        cells = GRIDS[grid_name][0](seeds)
+    return [_identity(row_key(cell)) for cell in cells]
+
+
+def planned_rows(grid_name, rows, seeds=(0, 1, 2)):
+    """The rows of ``rows`` (a frame read from grid ``grid_name``'s CSV) that belong to one of its planned cells.
+
+    A row belongs when its key matches a cell's but for the fit and the training budget (as in :func:`unfinished`).
+    The rest are rows of settings the grid no longer plays, such as a tree size the validation stages have since
+    replaced; a lesson that averages by dataset and algorithm must not mix them in.
+    """
+    if not len(rows):
+        return rows
+    planned = set(_planned_identities(grid_name, seeds))
+    return rows[[_identity(key) in planned for key in rows["key"]]]
+
+
 def unfinished(grid_name, rows, seeds=(0, 1, 2)):
     """The cells of grid ``grid_name`` that ``rows`` (a frame read from its CSV) does not yet hold in full.
 
@@ -79,13 +101,7 @@ def unfinished(grid_name, rows, seeds=(0, 1, 2)):
     """
     from collections import Counter, defaultdict
 
-    from .grid import committed_results, row_key
-    from .grids import GRIDS
-
-    with committed_results():
-        cells = GRIDS[grid_name][0](seeds)
-    identities = [_identity(row_key(cell)) for cell in cells]
-    planned = Counter(identities)
+    planned = Counter(_planned_identities(grid_name, seeds))
     if "block" in rows:
         rows = rows[rows["block"] == "test"]
     found = Counter(_identity(key) for key in rows["key"]) if len(rows) else Counter()
