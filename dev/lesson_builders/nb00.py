@@ -76,8 +76,8 @@ policy** (RCDTP) is that, with trees; after each step its target is updated,
 $\mathrm{target}_{t+1} = \mathrm{target}_t - r_t$.
 
 Both fit gradient-boosted trees with XGBoost (Koirala & Fleming, CoRL 2024) on a CPU, with no gradient steps
-to tune: a fit takes a second or two on this lesson's small data and up to several minutes for 1,000 trees on
-a million steps. Every lesson prints its fits' seconds.
+to tune: a fit takes a second or two on this lesson's small data (Section 4 prints it) and much longer with 1,000
+trees on the million-step locomotion sets; every grid's CSV in `results/` records each fit's seconds.
 """),
 md(r"""
 ## Section 4 · See it once
@@ -184,7 +184,8 @@ rows, total = [], 0.0
 for stem, lesson, needs, learns in COURSE:
     minutes = notebook_times.notebook_time(REPO_ROOT / "notebooks" / f"{stem}.ipynb")[0]
     total += minutes or 0.0
-    shown = "this run" if stem.startswith("00") else ("not run yet" if minutes is None else f"{minutes:.1f}")
+    shown = ("this run" if stem.startswith("00") else "not stored" if minutes is None
+             else "< 0.1" if minutes < 0.05 else f"{minutes:.1f}")
     rows.append(f"| {stem[:2]} | [{lesson}]({stem}.ipynb) | {needs} | {learns} | {shown} |")
 display(Markdown("| # | lesson | you need | you learn | stored run (min) |\n|---|---|---|---|---|\n"
                  + "\n".join(rows) + f"\n| | all lessons after this one | | | **{total:.1f}** |"))

@@ -340,9 +340,9 @@ display(Markdown(
     + ((f". RWDTP, which nothing chose, also drops, from {rwdtp_validation.mean_return:.0f} on the validation "
         f"block to {rwdtp_pendulum.mean_return:.0f} on the test block: the two blocks start the pendulum "
         "differently, so part of RCDTP's drop is the blocks, and the rest is picking the best of five targets on "
-        "20 episodes. "
+        f"{VALIDATION['episodes']} episodes. "
         if rwdtp_drops else
-        ": a setting picked as the best of five on 20 episodes looks better there than it is. ")
+        f": a setting picked as the best of five on {VALIDATION['episodes']} episodes looks better there than it is. ")
        if rcdtp_pendulum.mean_return < achieved[best].mean_return
        - 2 * np.hypot(rcdtp_pendulum.return_sem, achieved[best].return_sem) else ". ")
     + "One start target also serves every episode, though what an episode can earn depends on its start (a hanging "

@@ -253,8 +253,8 @@ md(r"""
 
 `dtp-course reproduce adroit-test --seeds 0 1 2` fitted the chosen settings, and DTP-BC, on three datasets per cell:
 fit 0 is the data as stored, fits 1 and 2 are bootstrap resamples of its episodes. Each fit plays the 50
-episodes of the test block, on which nothing above was chosen (Section 3's live run only replays its first
-10). `score` is the mean over fits, `score_std_over_fits`
+episodes of the test block, on which nothing above was chosen (Section 3's live run only replays the first
+few). `score` is the mean over fits, `score_std_over_fits`
 their spread, `score_sem` the mean standard error over episodes (see
 [how to read our numbers](reading_our_numbers.md)). The paper's numbers are on D4RL's data and scale:
 **quoted, not rerun**.

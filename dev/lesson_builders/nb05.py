@@ -336,7 +336,8 @@ def cut_line(maze):
 
 
 display(Markdown("\n".join(cut_line(m) for m in best_cut["maze"].unique())
-                 + "\n\nBest of the candidates on the same 20 validation episodes, so read them as upper estimates; "
+                 + f"\n\nBest of the candidates on the same {int(cuts['episodes'].max())} validation episodes, so read "
+                   "them as upper estimates; "
                    "the noise is two standard errors (over episodes) of the difference. The course's maze2d sets "
                    "(`-v2`) are cut as D4RL cuts its data, at the planner's arrivals, and Sections 5 and 6 use them; "
                    "Section 6 also sets the two cuts side by side under the protocol."))

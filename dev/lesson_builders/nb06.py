@@ -63,7 +63,7 @@ VALIDATION_EPISODES, TEST_EPISODES = pick(10, 2), pick(10, 1)            # live;
 md(r"""
 ## Section 1 · The tracks
 
-racecar_gym cannot be installed here, so `dtp/Racecar-v0` is our own small environment on pybullet. A track is a
+racecar_gym cannot be installed in the course's offline environment, so `dtp/Racecar-v0` is our own small environment on pybullet. A track is a
 closed centreline sampled every 5 cm; the walls sit 1 m to either side. The **training track** is the kidney:
 one concave side gives it right turns as well as left ones. The three **test tracks** have other shapes: a
 stadium oval (long straights, left turns only), an L-shaped circuit (sharp 90° corners, one of them a right

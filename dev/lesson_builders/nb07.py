@@ -6,7 +6,7 @@ md(r"""
 # 07 · A pybullet drone: hover at z = 1, then anywhere, without retraining
 
 **You need:** [01 · CartPole and Pendulum](01_cartpole_pendulum.ipynb). **Run time:** about 1 minute (full, with
-making the dataset on first use; quick mode less), on a 2-core CPU; the last cell prints this run's. **Next:** [08 · Delayed rewards](08_delayed_rewards.ipynb). Terms: [glossary](glossary.md).
+making the dataset on first use; quick mode under a minute), on a 2-core CPU; the last cell prints this run's. **Next:** [08 · Delayed rewards](08_delayed_rewards.ipynb). Terms: [glossary](glossary.md).
 Scores and their ±: [how to read our numbers](reading_our_numbers.md).
 
 **What you will learn**
@@ -50,7 +50,7 @@ TEST_SEED, TEST_FLIGHTS = BLOCKS["test"][0], pick(50, 2)   # the test block: env
 md(r"""
 ## Section 1 · The hover environment
 
-gym-pybullet-drones cannot be installed here, so `dtp/Hover-v0` rebuilds its `HoverAviary` with the numbers of
+gym-pybullet-drones cannot be installed in the course's offline environment, so `dtp/Hover-v0` rebuilds its `HoverAviary` with the numbers of
 the Crazyflie 2.x: mass 0.027 kg, thrust $F = K_F\,\omega^2$ per rotor with $K_F = 3.16 \times 10^{-10}$
 N/rpm². The hover speed $\omega_h$ is where four rotors carry the weight, $4 K_F \omega_h^2 = m g$; the action
 $a \in [-1, 1]$ sets all four rotors to $\omega = \omega_h (1 + 0.05\,a)$, so full throttle gives about 10 % more

@@ -39,6 +39,8 @@ The live part of the lesson uses hopper's SAC-made medium-replay set (`dtp/hoppe
 of the hopper sets; the cell prints how long each fit took. The settings are the locomotion grids' (printed below).
 """),
 code(r"""
+import re
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -46,6 +48,7 @@ from IPython.display import Markdown, display
 
 from dtp_course import RCDTP, RWDTP, load_dataset, plots, speed
 from dtp_course.config import REPO_ROOT
+from dtp_course.experiments import paper
 from dtp_course.experiments.settings import LOCOMOTION
 from dtp_course.policies import rcdtp_features
 
@@ -160,16 +163,18 @@ md(r"""
 ## 4 · Trees against neural offline RL on hopper expert
 
 `python benchmarks/speed.py` fits every method on the 1M-step hopper expert set (`dtp/hopper/expert-v1`) in one run
-on one machine and adds its rows to `results/speed.csv`; the table reads the latest run. The neural baselines (d3rlpy 2.8, CPU) are scored every
-few thousand gradient steps (DT: every 250) on 5 episodes of the validation block; each trains until 5 scores in
-a row bring no gain, or until 20 minutes of training run out, and keeps its best validated parameters. The
-`stopped` column says which ended it. Every score is then measured on 50 test-block episodes, on our scale and
-on D4RL's. Each method is fitted on each of the run's data (the `fits` column; fit 0: the set as stored, fits 1
-and 2: bootstrap resamples of its episodes): the table gives means over the fits, with the standard deviation
-over fits where there are several and the standard error over one fit's episodes where there is one.
+on one machine and adds its rows to `results/speed.csv`; the table reads the latest run. Each neural baseline
+(d3rlpy 2.8, CPU) is scored on 5 episodes of the validation block at a fixed interval of gradient steps; it
+trains until 5 scores in a row bring no gain, or until its cap of gradient steps or of training seconds runs
+out, and keeps its best validated parameters. The `budget` column gives the caps and the interval, `stopped`
+says which ended the run, and the cell after the table spells both out. Every score is then measured on 50
+test-block episodes, on our scale and on D4RL's. The `fits` column counts the data each method was fitted on
+(fit 0: the set as stored; fit k > 0: bootstrap resample k of its episodes): the table gives means over the
+fits, with the standard deviation over fits where there are several; `se` is the standard error of the mean
+(sd over fits / √fits, or, with one fit, the standard error over its episodes).
 
 **Think first:** the table's first two rows say how long the trees took to fit. What would you expect a network
-to reach with twenty minutes?
+to reach in its budget?
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -179,8 +184,29 @@ latest_run, latest = speed.summarize_run(results)    # the latest run; means ove
 print(f"run {latest_run}: {int(latest['fits'].sum())} rows (methods x fits)")
 print("means over the fits; se: of the mean (sd over fits / sqrt(fits), or one fit's se over its episodes)")
 latest[["fits", "budget", "stopped", "gradient_steps", "fit_seconds", "act_us", "predict_one_row_us",
-        "evaluate_over_simulator", "score", "score sd over fits", "score_d4rl", "score_d4rl sd over fits",
+        "evaluate_over_simulator", "score", "score sd over fits", "score se", "score_d4rl", "score_d4rl sd over fits",
         "score_d4rl se", "fit / RWDTP", "act / RWDTP", "machine"]].round(2)
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+def budget_words(text):
+    # "1000000 steps or 1200 s, patience 5 x 2000 steps" -> plain words; other text is returned as it is
+    found = re.fullmatch(r"(\d+) steps or (\d+) s, patience (\d+) x (\d+) steps", str(text))
+    if not found:
+        return str(text)
+    steps, seconds, patience, every = map(int, found.groups())
+    return (f"at most {steps:,} gradient steps or {seconds / 60:.0f} minutes of training, scored every {every:,} "
+            f"steps, stopped after {patience} scores without gain")
+
+
+nets = latest.drop(index=["rwdtp", "rcdtp"], errors="ignore")
+lines = [f"- **{name.upper()}**: {budget_words(row['budget'])}; it trained **{row['gradient_steps']:,.0f}** "
+         f"gradient steps{' (mean over its fits)' if row['fits'] > 1 else ''} in {row['fit_seconds']:.0f} s and "
+         f"was stopped by: {row['stopped']}." for name, row in nets.iterrows()]
+display(Markdown("The networks' budgets in this run (the seconds count training only: the validation episodes' "
+                 "time is not charged to the budget):\n\n" + "\n".join(lines)
+                 + f"\n\nFor scale, IQL's authors train it for {paper.IQL_GRADIENT_STEPS:,} gradient steps on "
+                 f"these tasks, the Decision Transformer's for {paper.DT_GRADIENT_STEPS:,}."))
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
@@ -248,6 +274,11 @@ score_line = (f"- On score (our scale, 50 test episodes each), {', '.join(n.uppe
               if ahead else
               f"- On score (our scale, 50 test episodes each), no network beat the better tree ({best_tree.upper()}) "
               "by more than two standard errors of the difference.")
+capped = [n for n in networks.index if "seconds" in str(networks.loc[n, "stopped"])]   # hit the time cap
+capped_steps = ", ".join(f"{n.upper()} {networks.loc[n, 'gradient_steps']:,.0f}" for n in capped)
+capped_line = [f"- {', '.join(n.upper() for n in capped)} ran out of training time before a plateau (gradient "
+               f"steps reached: {capped_steps}): their scores say what this budget buys on this CPU, not what the "
+               "method reaches with full training."] if capped else []
 display(Markdown("\n".join([
     f"- Per action, XGBoost's `predict` pays a fixed cost per call; walking the same trees as flat arrays in "
     f"compiled code gives the same actions faster: in Section 1, RWDTP {timing.loc['RWDTP', 'XGBRegressor.predict (us)']:,.0f} us "
@@ -263,9 +294,10 @@ display(Markdown("\n".join([
     f"this machine as it was loaded during the run.",
     f"- On hopper expert (Section 4) the trees fitted in {trees['fit_seconds'].max() / 60:.1f} minutes or less "
     f"without a GPU; per action RWDTP was {'faster' if trees.loc['rwdtp', 'act_us'] < networks['act_us'].min() else 'not faster'} "
-    f"than every network and RCDTP {'faster' if trees.loc['rcdtp', 'act_us'] < networks['act_us'].min() else 'not faster'}.",
+    f"than every network, and RCDTP was {'faster' if trees.loc['rcdtp', 'act_us'] < networks['act_us'].min() else 'not faster'} "
+    f"than every network too.",
     score_line,
-])))
+] + capped_line)))
 """),
 md(r"""
 ## Exercises

@@ -176,10 +176,10 @@ if len(critics):
           f"{critics['gradient_steps'].max():,.0f} gradient steps, {critics['fit_seconds'].min():.0f} to "
           f"{critics['fit_seconds'].max():.0f} s each (IQL's authors train for {paper.IQL_GRADIENT_STEPS:,})")
 summary = (done.dropna(subset=["score"]).groupby(["dataset_id", "algorithm"])
-               .agg(score=("score", "mean"), sd=("score", "std"), se=("score_sem", "mean"),
+               .agg(score=("score", "mean"), sd=("score", "std"), **{"se of one fit": ("score_sem", "mean")},
                     score_d4rl=("score_d4rl", "mean"), sd_d4rl=("score_d4rl", "std"), fits=("fit", "nunique"))
                .round(1))
-summary   # mean and sd over fits (our scale, D4RL's); se: mean standard error over a fit's 50 test episodes
+summary   # mean and sd over fits (our scale, D4RL's); se of one fit: over its 50 test episodes, averaged over fits
 """),
 md(r"""
 The same cells as a picture, on both scales: our references above, D4RL's below (three robots share the plot, so
@@ -267,7 +267,9 @@ if len(control):
     control["algorithm"] = control["algorithm"].str.replace("+iql", "").map(noisy)
     cells = summarize_fits(pd.concat([done.dropna(subset=["score"]), control])).set_index(["dataset_id", "algorithm"])
     order = [name for tree in ("rwdtp", "rcdtp") for name in (tree, noisy(tree), f"{tree}+iql")]
-    display(cells["score_d4rl"].unstack("algorithm").reindex(columns=order).round(1))   # D4RL's scale, mean over fits
+    for column, scale in (("score", "our scale"), ("score_d4rl", "D4RL's scale")):
+        print(f"mean over fits, {scale}:")
+        display(cells[column].unstack("algorithm").reindex(columns=order).round(1))
     lines = []
     for tree in ("rwdtp", "rcdtp"):
         sets = [d for d, a in cells.index if a == noisy(tree) and (d, f"{tree}+iql") in cells.index]
@@ -307,7 +309,7 @@ display(Markdown(
 """),
 md(r"""
 - The critic's choice is only as good as its values. A critic trained briefly (Sections 1-3) has seen few
-  updates. The grid of Section 4 gives each critic 50,000 gradient steps (about 20 minutes on one core here), a
+  updates. The grid of Section 4 gives each critic 50,000 gradient steps (Section 4 prints the seconds each took), a
   twentieth of the million IQL's authors train for (Section 4 prints both counts): read its result as trees
   guided by a critic trained on a CPU's budget, not by IQL as published.
 - More candidates help only if the critic ranks them right: with a poor critic, more samples make it likelier to
