@@ -69,6 +69,7 @@ def _identity(key):
 
 
 def _planned_identities(grid_name, seeds):
+    """The identities (:func:`_identity`) of the full-mode grid's cells, built from the committed validation rows."""
     from .grid import committed_results, row_key
     from .grids import GRIDS
 
