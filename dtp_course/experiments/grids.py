@@ -170,8 +170,8 @@ table1_validation_cells, table1_test_cells = _protocol_grids(
 
 def iql_test_cells(seeds=(0, 1, 2)):
     """The appendix's critic-guided trees under the protocol, on the six non-expert v1 sets: RWDTP and RCDTP
-    with the settings of both validation stages (:func:`table1_chosen`), each alone and with an IQL critic choosing among actions
-    sampled around its own (``S.GUIDED``, the paper's), and IQL alone; the critic trains for
+    with the settings of both validation stages (:func:`table1_chosen`), each alone and with an IQL critic
+    choosing among actions sampled around its own (``S.GUIDED``, the paper's), and IQL alone; the critic trains for
     ``S.IQL_TEST_BUDGET`` (50,000 gradient steps); ``seeds`` are the fits, on the test block."""
     from .protocol import locomotion_ids
 
@@ -229,8 +229,8 @@ def table1_size_validation_cells(seeds=None):
 
 def delayed_test_cells(seeds=(0, 1, 2)):
     """The delayed-reward test under the protocol on the four hopper v1 sets: DTP-BC, RWDTP and RCDTP with the
-    settings of both validation stages (:func:`table1_chosen`; original rewards), fitted on the original and on the delayed
-    rewards (all reward at the episode's last step); ``seeds`` are the fits, on the test block."""
+    settings of both validation stages (:func:`table1_chosen`; original rewards), fitted on the original and on
+    the delayed rewards (all reward at the episode's last step); ``seeds`` are the fits, on the test block."""
     from .protocol import locomotion_ids
 
     chosen = table1_chosen()
