@@ -644,14 +644,14 @@ def test_table1_test_plays_the_size_stage_2_chose_and_the_papers_elsewhere(tmp_p
     cells = grids.table1_test_cells([0, 1, 2])
     assert len(cells) == 12 * 3 * 3 and {c["block"] for c in cells} == {"test"}
     for c in cells:
-        if c["algorithm"] == "dtp-bc":
-            continue
-        won = winner[(c["dataset_id"], c["algorithm"])]
-        assert all(c[k] == won[k] for k in ("gamma", "p", "target") if k in won)   # stage 1's setting, kept
+        tree = "rwdtp" if c["algorithm"] == "dtp-bc" else c["algorithm"]   # DTP-BC: RWDTP's size, p = 0
+        won = winner[(c["dataset_id"], tree)]
+        keys = ("gamma",) if c["algorithm"] == "dtp-bc" else ("gamma", "p", "target")
+        assert all(c[k] == won[k] for k in keys if k in won)   # stage 1's setting, kept
         size = {k: cell_settings(c)[k] for k in ("n_estimators", "max_depth")}
-        index = next((i for d, a, i in wins if (d, a) == (c["dataset_id"], c["algorithm"])), None)
-        default = experiments.settings.LOCOMOTION.tree(c["algorithm"])
-        assert size == (protocol.SIZE_CANDIDATES[c["algorithm"]][index] if index is not None
+        index = next((i for d, a, i in wins if (d, a) == (c["dataset_id"], tree)), None)
+        default = experiments.settings.LOCOMOTION.tree(tree)
+        assert size == (protocol.SIZE_CANDIDATES[tree][index] if index is not None
                         else {k: default[k] for k in ("n_estimators", "max_depth")})
 
 

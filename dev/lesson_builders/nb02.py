@@ -181,7 +181,7 @@ cells = protocol.validation_cells(protocol.locomotion_ids())
 chosen = protocol.choose(validation.to_dict("records"), cells)
 fixed = {a: {k: v for k, v in json.loads(validation.loc[validation["algorithm"] == a, "settings"].iloc[0]).items()
              if k in ("n_estimators", "max_depth", "max_bin")} for a in ("rwdtp", "rcdtp")}
-print("fixed for every dataset:", fixed)
+print("fixed for every dataset in this stage (the next one tries other sizes):", fixed)
 print("validation episodes per candidate:", *validation["episodes"].unique())
 choices = pd.DataFrame([{"dataset": d.split("/", 1)[1], "algorithm": a, **o} for (d, a), o in chosen.items()])
 choices.pivot_table(index="dataset", columns="algorithm", values=["gamma", "p", "target"], aggfunc="first",

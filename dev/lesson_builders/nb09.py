@@ -124,8 +124,8 @@ md(r"""
 walker2d set, three datasets per point (fit 0: the data as stored; fits 1-2: bootstrap resamples of its episodes),
 each played on the 50 episodes of the test block (the cell prints the counts). This sweep chooses nothing: it shows the trend. The band is the
 standard deviation over the three fits. The $p = 0$ points are [lesson 02](02_mujoco_locomotion.ipynb)'s DTP-BC
-cells of Table 1 (the same settings, data draws and test episodes, so the same fits), and so are its RWDTP cells
-wherever validation chose $p = 4$ there.
+cells of Table 1 wherever validation kept the paper's trees' size (the same settings, data draws and test
+episodes, so the same fits), and so are its RWDTP cells wherever validation chose $p = 4$ and that size.
 """),
 code(r"""
 sweep = pd.read_csv(REPO_ROOT / "results" / "p_sweep_test.csv")

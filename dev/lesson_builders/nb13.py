@@ -161,12 +161,12 @@ code(r"""
 path = REPO_ROOT / "results" / "iql_test.csv"
 columns = ["dataset_id", "algorithm", "fit", "block", "episodes", "score", "score_d4rl", "score_sem", "gradient_steps",
            "fit_seconds"]
-grid = planned_rows("iql-test", pd.read_csv(path))[columns] if path.exists() else pd.DataFrame(columns=columns)
 try:
     with committed_results():   # the cells of the committed choice, in quick mode too
         expected = pd.DataFrame(grids.iql_test_cells((0, 1, 2)))[["dataset_id", "algorithm", "fit"]]
+    grid = planned_rows("iql-test", pd.read_csv(path))[columns] if path.exists() else pd.DataFrame(columns=columns)
 except DTPError as error:   # the cells follow the validation choice: no choice, no cells yet
-    expected = pd.DataFrame(columns=["dataset_id", "algorithm", "fit"])
+    expected, grid = pd.DataFrame(columns=["dataset_id", "algorithm", "fit"]), pd.DataFrame(columns=columns)
     print("not yet:", error)
 done = expected.merge(grid, on=["dataset_id", "algorithm", "fit"], how="left")
 complete = len(expected) > 0 and done["score"].notna().all()

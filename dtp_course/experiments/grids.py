@@ -231,13 +231,14 @@ def delayed_test_cells(seeds=(0, 1, 2)):
     """The delayed-reward test under the protocol on the four hopper v1 sets: DTP-BC, RWDTP and RCDTP with the
     settings of both validation stages (:func:`table1_chosen`; original rewards), fitted on the original and on
     the delayed rewards (all reward at the episode's last step); ``seeds`` are the fits, on the test block."""
-    from .protocol import locomotion_ids
+    from .protocol import locomotion_ids, trees_size
 
     chosen = table1_chosen()
     cells = []
     for dataset_id in locomotion_ids(robots=("hopper",)):
         rwdtp = chosen[(dataset_id, "rwdtp")]
-        settings = {"rwdtp": rwdtp, "dtp-bc": {"gamma": rwdtp.get("gamma", 1.0)}, "rcdtp": chosen[(dataset_id, "rcdtp")]}
+        settings = {"rwdtp": rwdtp, "dtp-bc": {"gamma": rwdtp.get("gamma", 1.0), **trees_size(rwdtp)},
+                    "rcdtp": chosen[(dataset_id, "rcdtp")]}
         cells += [{"dataset_id": dataset_id, "seed": 0, "block": "test", "fit": fit, "algorithm": algorithm,
                    "rewards": rewards, **settings[algorithm]}
                   for algorithm in ("dtp-bc", "rwdtp", "rcdtp") for rewards in ("original", "delayed") for fit in seeds]

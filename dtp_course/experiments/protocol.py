@@ -163,8 +163,14 @@ def choose_size(rows, chosen, candidates=SIZE_CANDIDATES, base=_no_base, validat
     return decided
 
 
+def trees_size(overrides):
+    """The ``n_estimators`` and ``max_depth`` that ``overrides`` sets (none where the paper's size was kept)."""
+    return {k: overrides[k] for k in ("n_estimators", "max_depth") if k in overrides}
+
+
 def test_cells(chosen, fits=(0, 1, 2), with_dtp_bc=True, base=_no_base):
-    """The chosen settings on the test block, one cell per fit (and DTP-BC at RWDTP's chosen gamma).
+    """The chosen settings on the test block, one cell per fit (and DTP-BC at RWDTP's chosen gamma and trees'
+    size, so that the two differ by the weighting alone).
 
     ``base`` is the one :func:`validation_cells` was given, so a test cell is its validation cell's settings.
     """
@@ -175,7 +181,8 @@ def test_cells(chosen, fits=(0, 1, 2), with_dtp_bc=True, base=_no_base):
                   for fit in fits]
         if with_dtp_bc and algorithm == "rwdtp":
             cells += [{**cell, "algorithm": "dtp-bc", "fit": fit, **base(dataset_id, "dtp-bc"),
-                       "gamma": overrides.get("gamma", base(dataset_id, "rwdtp").get("gamma", 1.0))}
+                       "gamma": overrides.get("gamma", base(dataset_id, "rwdtp").get("gamma", 1.0)),
+                       **trees_size(overrides)}
                       for fit in fits]
     return cells
 
