@@ -35,6 +35,7 @@ from dtp_course.config import REPO_ROOT
 from dtp_course.envs.tracks import TRAIN_TRACK
 from dtp_course.experiments import grids as experiment_grids, paper
 from dtp_course.experiments.tables import beyond_noise, maze2d_support_plays, summarize_fits, unfinished_note
+from dtp_course.speed import summarize_run
 
 lesson_start = time.perf_counter()
 RESULTS = REPO_ROOT / "results"
@@ -394,18 +395,15 @@ md(r"""
 `results/speed.csv` ([lesson 10](10_speed.ipynb)) holds each method's training seconds and test score on hopper
 expert-v1. The cell below keeps its latest run (the largest `run` id) and averages each method over that run's
 fits (`fits` rows each). Return `(ratio, gain)` for the best-scoring neural baseline: how many times RWDTP's
-fitting time it trained, and how many points (our scale) it scored above RWDTP. Then look at `score_sem` (the
-standard error over one fit's 50 test episodes): is the best baseline clearly better than the runner-up?
+fitting time it trained, and how many points (our scale) it scored above RWDTP. Then look at `score se` (the
+standard error of the mean: over the fits, or over one fit's 50 test episodes where there is one fit): is the best
+baseline clearly better than the runner-up?
 """),
 code(r"""
 speed = pd.read_csv(RESULTS / "speed.csv")
-speed = speed[speed["dataset_id"] == "dtp/hopper/expert-v1"]
-speed = speed[speed["run"].astype(str) == speed["run"].astype(str).max()]        # the latest run
-speed = speed.groupby("algorithm").agg(
-    fits=("algorithm", "size"), fit_seconds=("fit_seconds", "mean"), gradient_steps=("gradient_steps", "mean"),
-    score=("score", "mean"), score_sem=("score_sem", "mean"), score_d4rl=("score_d4rl", "mean"),
-    stopped=("stopped", lambda s: ", ".join(sorted(set(s.astype(str))))))
-speed
+run, speed = summarize_run(speed[speed["dataset_id"] == "dtp/hopper/expert-v1"])   # the latest run, over its fits
+print("run", run)
+speed[["fits", "fit_seconds", "gradient_steps", "score", "score se", "score_d4rl", "stopped"]].round(2)
 """),
 code(r"""
 def check_time(answer):
