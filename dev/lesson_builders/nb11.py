@@ -196,9 +196,9 @@ display(Markdown(
 md(r"""
 ## 3 · CartPole: where does the policy push right?
 
-Fix the cart at the centre and at rest, and sweep the two features that dominate CartPole's importance plot: pole
-angle and pole angular velocity. The policy's action over that plane is a map; the black line is its decision
-boundary. A sensible balance controller pushes right when the pole falls right (positive angle or angular
+Fix the cart at the centre and at rest, and sweep the pole's two entries: its angle and its angular velocity (the
+line after the map says where they rank in CartPole's importance plot). The policy's action over that plane is a
+map; the black line is its decision boundary. A sensible balance controller pushes right when the pole falls right (positive angle or angular
 velocity).
 
 **Think first:** a linear feedback law $a = \mathbb{1}[k_\theta \theta + k_\omega \dot\theta > 0]$ has a straight
@@ -216,6 +216,14 @@ push_right = cartpole_policy.predict(grid).reshape(A.shape)
 ax = plots.action_map(angles, velocities, push_right, "pole angle (rad)", "pole angular velocity (rad/s)",
                       "action (0 = push left, 1 = push right)", discrete=True,
                       title="CartPole RWDTP: push right above the black line (cart at rest, centred)")
+"""),
+code(r"""
+# NBVAL_IGNORE_OUTPUT
+pole_ranks = ranks(cartpole_policy)
+shares = pd.Series(cartpole_policy.feature_importances_, index=cartpole_policy.feature_names_)
+angle, omega = "pole angle", "pole angular velocity"
+display(Markdown(f"In CartPole's importance plot the pole angle ranks **{pole_ranks[angle]}** ({shares[angle]:.0%}) "
+                 f"and the angular velocity **{pole_ranks[omega]}** ({shares[omega]:.0%}) of {len(shares)} features."))
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
