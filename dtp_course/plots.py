@@ -116,6 +116,30 @@ def second_scale(ax, dataset_id, ref_min_score, ref_max_score, left="ours"):
     return secondary
 
 
+def return_scales(ax, dataset_id, ref_min_score, ref_max_score):
+    """Add two right-hand y axes, both normalized scores, to an Axes whose y is one robot's episode return.
+
+    The inner right axis is our scale, ``100 (R - ref_min_score) / (ref_max_score - ref_min_score)``; the outer one
+    is D4RL's, with its published references for the task (``experiments.paper.d4rl_references``). Both are
+    affine in R, so they are exact for every line of the plot while all are on one task's data. Returns
+    ``(our_axis, d4rl_axis)``.
+    """
+    from .experiments.paper import d4rl_references
+
+    references = d4rl_references(dataset_id)
+    if references is None:
+        raise ValueError(f"D4RL has no references for {dataset_id!r}")
+    def scale(low, high):   # (return -> score, score -> return) for one pair of references
+        return (lambda r: 100.0 * (np.asarray(r) - low) / (high - low),
+                lambda score: low + np.asarray(score) / 100.0 * (high - low))
+
+    ours = ax.secondary_yaxis("right", functions=scale(ref_min_score, ref_max_score))
+    ours.set_ylabel("normalized score, our scale")
+    d4rl = ax.secondary_yaxis(1.16, functions=scale(*references))   # a little further right
+    d4rl.set_ylabel("normalized score, D4RL's scale")
+    return ours, d4rl
+
+
 # ----------------------------------------------------------------------------- explainability
 
 def tree(policy, index=0, max_depth=None, ax=None, title=None):

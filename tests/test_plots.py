@@ -10,6 +10,7 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from dtp_course import RWDTP, plots  # noqa: E402
+from dtp_course.experiments import paper  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -106,4 +107,20 @@ def test_second_scale_maps_our_references_onto_d4rls():
         plots.second_scale(ax, "toy/line-v0", 0.0, 1.0)
     with pytest.raises(ValueError, match="left must be"):
         plots.second_scale(ax, "dtp/walker2d/medium-v1", 0.0, 1.0, left="paper")
+    plt.close("all")
+
+
+def test_return_scales_put_both_normalized_scores_beside_a_return_axis():
+    # hopper: D4RL's references are (-20.272305, 3234.3); ours here (0, 3000). A return axis from 0 to 3000 reads
+    # 0 to 100 on our scale and the D4RL scores of 0 and 3000 on the outer axis.
+    fig, ax = plt.subplots()
+    ax.set_ylim(0, 3000)
+    ours, d4rl = plots.return_scales(ax, "dtp/hopper/medium-replay-v1", 0.0, 3000.0)
+    fig.canvas.draw()
+    assert np.allclose(ours.get_ylim(), (0.0, 100.0), atol=1e-6)
+    low, high = paper.d4rl_references("dtp/hopper/medium-replay-v1")
+    assert np.allclose(d4rl.get_ylim(), [100 * (r - low) / (high - low) for r in (0, 3000)], atol=1e-6)
+    assert "our scale" in ours.get_ylabel() and "D4RL" in d4rl.get_ylabel()
+    with pytest.raises(ValueError, match="no references"):
+        plots.return_scales(ax, "toy/line-v0", 0.0, 1.0)
     plt.close("all")

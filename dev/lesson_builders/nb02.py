@@ -154,6 +154,9 @@ print(f"RWDTP acts as the plain fit: {same}; effective sample size {n_eff:,.0f} 
 md(r"""
 **Think first:** the episodes of medium-replay average far below the expert (the next cell prints their mean
 score). Can a policy fitted on them do much better?
+
+The next cell is a quick demonstration: one fit of each, played on a few episodes of the test block (it prints how
+many). Section 5 reports the same cells as the protocol does: 3 fits, 50 test episodes each.
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT

@@ -197,6 +197,8 @@ for i, algorithm in enumerate(("dtp-bc", "rwdtp", "rcdtp")):
            label=algorithm.upper())
 ax.axhline(0, color="black", lw=0.8)
 d4rl_per_point = paper.d4rl_points_per_point(replay.dataset_id, replay.ref_min_score, replay.ref_max_score)
+right = ax.secondary_yaxis("right", functions=(lambda d: d * d4rl_per_point, lambda d: d / d4rl_per_point))
+right.set_ylabel("delayed - original\n(score points, D4RL's scale)")   # a difference converts by one factor
 ax.set(xticks=range(len(kinds)), xticklabels=kinds, xlabel="hopper dataset",
        ylabel=f"delayed - original\n(score points, our scale;\n1 point = {d4rl_per_point:.2f} on D4RL's)",
        title="Score change when all reward arrives at the episode's end\n(3 fits each; error bars: the two sds over fits, combined)")

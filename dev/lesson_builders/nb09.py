@@ -174,7 +174,7 @@ def gain(dataset):
     fixed = ("beyond the noise" if beyond_noise(cell.loc[(dataset, 4.0)], cell.loc[(dataset, 0.0)])
              else "within the noise")
     return (f"- **{dataset}**: {column.loc[0.0]:.1f} ({d4rl.loc[0.0]:.1f}) at $p = 0$, {column.max():.1f} "
-            f"({d4rl.loc[best]:.1f}) at the best $p = {best:g}$, {verdict}; at the course's fixed $p = 4$ "
+            f"({d4rl.loc[best]:.1f}) at the best $p = {best:g}$, {verdict}; at the sweep's fixed $p = 4$ "
             f"({column.loc[4.0]:.1f}, {d4rl.loc[4.0]:.1f}): {fixed}")
 
 display(Markdown("Our scale, D4RL's in brackets. From behaviour cloning to the best $p$ (the best of five means on these same episodes, so read "
@@ -238,7 +238,7 @@ code(r"""
 display(Markdown(
     "- $p = 0$ is behaviour cloning with trees; $p > 0$ moves the fit towards the best returns at the cost of "
     "effective sample size (Section 1).\n"
-    f"- At the fixed $p = 4$, return weighting beat behaviour cloning beyond the noise on **{len(helps_at_4)} of "
+    f"- At the sweep's fixed $p = 4$ (Table 1 plays what validation chose per set, lesson 02), return weighting beat behaviour cloning beyond the noise on **{len(helps_at_4)} of "
     f"{len(pivot.columns)}** walker2d sets" + (f" ({', '.join(helps_at_4)})" if helps_at_4 else "")
     + " (Section 3). Compare that with what you expected: one might think the trade pays most where the data mix "
     "qualities (medium-replay, medium-expert) and least on data from one policy.\n"

@@ -147,10 +147,11 @@ def sweep(policy, data, rules, episodes, name):
 
 live = {robot: sweep(rcdtp[robot], data, grids.RETURN_SWEEP, pick(5, 1), "RCDTP, one fit (live)")
         for robot, data in datasets.items()}
-fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+fig, axes = plt.subplots(1, 2, figsize=(14, 4.6))
 for ax, (robot, table) in zip(axes, live.items()):
     plots.target_vs_achieved(table, ax=ax, title=f"{robot}: achieved against asked (live, {pick(5, 1)} episodes per target)")
     ax.axvline(rcdtp[robot].max_return_, color="gray", linestyle=":", label="best return in the data")
+    plots.return_scales(ax, datasets[robot].dataset_id, datasets[robot].ref_min_score, datasets[robot].ref_max_score)
     ax.legend(fontsize=8)
 fig.tight_layout()
 """),
@@ -192,7 +193,7 @@ def follow_table(rows):
     return (rows.groupby(["robot", "algorithm", "target"])
                 .agg(asked=("start_target", "mean"), achieved=("return_mean", "mean"),
                      sd_over_fits=("return_mean", "std"), score=("score", "mean"), score_d4rl=("score_d4rl", "mean"),
-                     fits=("fit", "nunique"), episodes=("episodes", "sum"))
+                     fits=("fit", "nunique"), episodes_per_fit=("episodes", "mean"))
                 .reset_index().sort_values(["robot", "algorithm", "asked"]))
 
 follow = follow_table(cells_done)
@@ -207,7 +208,7 @@ follow.round({"asked": 0, "achieved": 0, "sd_over_fits": 0, "score": 1, "score_d
 """),
 code(r"""
 # NBVAL_IGNORE_OUTPUT
-fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
+fig, axes = plt.subplots(1, 2, figsize=(14, 4.6))
 for ax, robot in zip(axes, datasets):
     for algorithm, colour in (("rcdtp", "tab:blue"), ("dt", "tab:orange")):
         part = follow[(follow["robot"] == robot) & (follow["algorithm"] == algorithm)]
@@ -220,6 +221,7 @@ for ax, robot in zip(axes, datasets):
     ax.axvline(top, color="gray", linestyle=":", label="best return in the data")
     ax.set(xlabel="target asked (start return)", ylabel="achieved return (test block)",
            title=f"{robot} medium-replay-v1")
+    plots.return_scales(ax, datasets[robot].dataset_id, datasets[robot].ref_min_score, datasets[robot].ref_max_score)
     ax.legend(fontsize=8)
 fig.tight_layout()
 """),
@@ -281,8 +283,10 @@ change = late[500] / late[0] - 1 if late[0] else float("nan")
 verdict = "barely changed on this episode" if abs(change) < 0.2 else \
     ("fell" if change < 0 else "rose") + f" by {abs(change):.0%}"
 at_best = follow[(follow["robot"] == "hopper") & (follow["algorithm"] == "rcdtp") & (follow["target"] == "x1")]
-mean_text = (f" For scale: at this ask, Section 4's mean over {int(at_best['fits'].iloc[0])} fits of 50 episodes is "
-             f"{at_best['achieved'].iloc[0]:.0f}, so one episode can land far from the mean." if len(at_best) else "")
+mean_text = (f" For scale: Section 4's `x1` row (the data's best, asked {at_best['asked'].iloc[0]:.0f} on average over "
+             f"its {int(at_best['fits'].iloc[0])} fits, since a bootstrap resample may miss the best episode) "
+             f"achieved {at_best['achieved'].iloc[0]:.0f} over 50 episodes per fit, so one episode can land far from "
+             "the mean." if len(at_best) else "")
 display(Markdown(f"Asked for the data's best ({hopper_best:.0f}): **{late[0]:.0f}** with the timestep starting at "
                  f"0, **{late[500]:.0f}** starting at 500 (one test episode each). The return {verdict}."
                  + mean_text))

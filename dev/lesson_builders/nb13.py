@@ -170,7 +170,8 @@ except DTPError as error:   # the cells follow the validation choice: no choice,
     print("not yet:", error)
 done = expected.merge(grid, on=["dataset_id", "algorithm", "fit"], how="left")
 complete = len(expected) > 0 and done["score"].notna().all()
-print(f"{done['score'].notna().sum()} of {len(expected)} cells run")
+print(f"{done['score'].notna().sum()} of {len(expected)} cells run; test episodes per fit: "
+      f"{', '.join(map(str, sorted(done['episodes'].dropna().astype(int).unique()))) or 'none yet'}")
 critics = done[(done["algorithm"] == "iql") & done["score"].notna()]   # each guided cell uses its fit's critic
 if len(critics):
     print(f"the {len(critics)} critics{'' if complete else ' trained so far'}: {critics['gradient_steps'].min():,.0f} to "
@@ -219,14 +220,16 @@ named = lambda sets: f" ({', '.join(map(short, sets))})" if sets else ""  # noqa
 
 
 if complete:
-    # the six-set average of each fit, then its mean and sd over the three fits (D4RL's scale)
-    per_fit = done.groupby(["algorithm", "fit"])["score_d4rl"].mean().groupby("algorithm")
-    averages = pd.DataFrame({"ours, mean": per_fit.mean(), "ours, sd over fits": per_fit.std(),
-                             "paper (D4RL data)": pd.Series(paper.IQL_AVERAGES)}).round(1)
+    # the six-set average of each fit, then its mean and sd over the three fits, on both scales
+    per_fit = done.groupby(["algorithm", "fit"])[["score", "score_d4rl"]].mean().groupby("algorithm")
+    averages = pd.DataFrame({"our scale, mean": per_fit["score"].mean(), "our scale, sd over fits": per_fit["score"].std(),
+                             "D4RL scale, mean": per_fit["score_d4rl"].mean(),
+                             "D4RL scale, sd over fits": per_fit["score_d4rl"].std(),
+                             "paper (D4RL scale, D4RL data)": pd.Series(paper.IQL_AVERAGES)}).round(1)
     display(averages)
-    ours = averages["ours, mean"]
+    ours, own = averages["D4RL scale, mean"], averages["our scale, mean"]
     gain = {tree: ours[f"{tree}+iql"] - ours[tree] for tree in ("rwdtp", "rcdtp")}
-    sd = averages["ours, sd over fits"]
+    sd = averages["D4RL scale, sd over fits"]
     fits = done.groupby("algorithm")["fit"].nunique()
     # a gain counts when it exceeds twice the standard error of the difference of the two fit means
     real = {tree: abs(gain[tree]) > 2 * np.hypot(sd[tree] / np.sqrt(fits[tree]),
@@ -236,7 +239,8 @@ if complete:
         f"Averages over the six sets, D4RL scale: RWDTP **{ours['rwdtp']:.1f}** → with the critic "
         f"**{ours['rwdtp+iql']:.1f}** ({gain['rwdtp']:+.1f}); RCDTP **{ours['rcdtp']:.1f}** → "
         f"**{ours['rcdtp+iql']:.1f}** ({gain['rcdtp']:+.1f}); IQL alone **{ours['iql']:.1f}** (the table gives "
-        f"each average's sd over fits). The paper: "
+        f"each average's sd over fits; on our scale {own['rwdtp']:.1f} → {own['rwdtp+iql']:.1f} and "
+        f"{own['rcdtp']:.1f} → {own['rcdtp+iql']:.1f}, IQL {own['iql']:.1f}). The paper, on D4RL's scale: "
         f"{paper.IQL_AVERAGES['rwdtp']:.1f} → {paper.IQL_AVERAGES['rwdtp+iql']:.1f} and "
         f"{paper.IQL_AVERAGES['rcdtp']:.1f} → {paper.IQL_AVERAGES['rcdtp+iql']:.1f}. Beyond twice the standard "
         f"error of the difference (sd over fits / √fits): RWDTP's change {'yes' if real['rwdtp'] else 'no'}, "
@@ -267,6 +271,10 @@ control = (planned_rows("iql-noise-test", pd.read_csv(control_path)).reindex(col
 if len(control):
     noisy = lambda tree: f"{tree} + noise (N = 1)"  # noqa: E731
     control["algorithm"] = control["algorithm"].str.replace("+iql", "").map(noisy)
+    control_fits = control.groupby(["dataset_id", "algorithm"])["fit"].nunique()
+    print(f"the control: {len(control)} rows; fits per cell: {', '.join(map(str, sorted(control_fits.unique())))}; "
+          f"test episodes per fit: "
+          f"{', '.join(map(str, sorted(control['episodes'].dropna().astype(int).unique())))}")
     cells = summarize_fits(pd.concat([done.dropna(subset=["score"]), control])).set_index(["dataset_id", "algorithm"])
     order = [name for tree in ("rwdtp", "rcdtp") for name in (tree, noisy(tree), f"{tree}+iql")]
     for column, scale in (("score", "our scale"), ("score_d4rl", "D4RL's scale")):
