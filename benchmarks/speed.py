@@ -21,8 +21,10 @@ resamples of its episodes, as the protocol grids make them):
 
 Prints a table, adds the rows to ``results/speed.csv`` (with the machine and its load average, and the run's
 id in ``run``) and prints the means over fits with their ratios against RWDTP, measured in this one run. A run
-with every method at three fits takes longer than one working session (about 3.5 hours on one core), so a run
-resumes: ``--run ID`` skips the methods and fits that run already has rows for.
+with every method at three fits takes about 3 hours on one core, so a run resumes: ``--run ID`` skips the methods
+and fits that run already has rows for. Two halves of one run can share a two-core machine, one core each
+(``OMP_NUM_THREADS=1``): start both with the same ``--run`` and split the methods with ``--only``; rows are added
+under a lock, so both can write to the same CSV.
 """
 
 import argparse
@@ -35,7 +37,8 @@ import pandas as pd
 from dtp_course import evaluate, experiments, load_dataset, speed
 from dtp_course.baselines import train_baseline
 from dtp_course.experiments import grids, paper
-from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, committed_results, start_target
+from dtp_course.atomic import atomic_target
+from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, committed_results, csv_lock, start_target
 from dtp_course.policies import RCDTP, RWDTP, rcdtp_features
 
 ALL = ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt")
@@ -80,6 +83,16 @@ def pairs_left(out, run, names, fits):
             part = old[old["run"].astype(str) == str(run)]
             done = set(zip(part["algorithm"], part["fit"].fillna(0).astype(int)))
     return [(name, fit) for name in names for fit in fits if (name, fit) not in done]
+
+
+def add_row(out, row):
+    """Add ``row`` to the CSV ``out`` as it is on disk now, under a lock and atomically, so that two halves of one
+    run (``--only``) can write to the same file."""
+    out = Path(out)
+    with csv_lock(out):
+        old = pd.read_csv(out) if out.exists() else pd.DataFrame()
+        with atomic_target(out) as tmp:
+            pd.concat([old, pd.DataFrame([row])], ignore_index=True).to_csv(tmp, index=False)
 
 
 def predict_one_row_seconds(policy, observation):
@@ -137,8 +150,7 @@ def main(argv=None):
                    score_d4rl_sem=round(float(d4rl.std(ddof=1) / np.sqrt(len(d4rl))), 1),
                    machine=speed.machine(), date=time.strftime("%Y-%m-%d %H:%M"))
         print(row, flush=True)
-        old = pd.read_csv(out) if out.exists() else pd.DataFrame()
-        pd.concat([old, pd.DataFrame([row])], ignore_index=True).to_csv(out, index=False)
+        add_row(out, row)
     frame = pd.read_csv(out) if out.exists() else pd.DataFrame(columns=["run"])
     try:
         _, table = speed.summarize_run(frame[frame["dataset_id"] == stored.dataset_id], run)

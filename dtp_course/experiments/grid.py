@@ -426,7 +426,7 @@ def write_rows(path, rows):
 
 
 @contextlib.contextmanager
-def _csv_lock(path):
+def csv_lock(path):
     """An exclusive lock on the CSV ``path`` (a ``.<name>.lock`` file beside it), held for one read-add-write."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -441,7 +441,7 @@ def _csv_lock(path):
 def add_row(path, row):
     """Add ``row`` to the CSV ``path`` as it is on disk now (another process may have added rows since we read
     it); a row already there with the same key is replaced. Returns the rows written."""
-    with _csv_lock(path):
+    with csv_lock(path):
         rows = [r for r in read_rows(path) if r.get("key") != row.get("key")] + [row]
         write_rows(path, rows)
     return rows
@@ -496,7 +496,7 @@ def run_grid(cells, out, progress=True, on_stale="refuse", client=None):
                        f"now give (their data_sha256 differs or is missing). Re-run with --recompute-stale "
                        f"(the old rows move to {out.stem}_stale.csv), or write to another --out")
     if stale:
-        with _csv_lock(out):
+        with csv_lock(out):
             write_rows(out.with_name(f"{out.stem}_stale.csv"),
                        read_rows(out.with_name(f"{out.stem}_stale.csv")) + [r for r in rows if r["key"] in stale])
             rows = [r for r in read_rows(out) if r["key"] not in stale]
