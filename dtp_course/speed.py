@@ -109,6 +109,15 @@ def one_row(values):
 METHODS = ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt")   # the order of benchmarks/speed.py's tables
 
 
+def _stopped_over_fits(stopped):
+    """What ended training over a method's fits: ``"plateau"`` when all agree, else ``"plateau (2 of 3 fits),
+    seconds (1 of 3 fits)"``."""
+    counts = stopped.astype(str).value_counts().sort_index()
+    if len(counts) == 1:
+        return counts.index[0]
+    return ", ".join(f"{name} ({count} of {len(stopped)} fits)" for name, count in counts.items())
+
+
 def summarize_run(rows, run=None):
     """One run of ``benchmarks/speed.py`` (rows of ``results/speed.csv``), one line per method: means over its fits.
 
@@ -122,7 +131,8 @@ def summarize_run(rows, run=None):
     (run, table): ``table`` is indexed by method in :data:`METHODS` order, with the means over fits of every
     number column, ``fits``, ``<score> sd over fits`` and ``<score> se`` for ``score`` and ``score_d4rl`` (the
     standard error of the mean: sd over fits / sqrt(fits), or one fit's se over its episodes), ``budget``,
-    ``machine`` (at the method's first row), ``stopped`` (what ended training, over the fits) and the ratios
+    ``machine`` (at the method's first row), ``stopped`` (what ended training, with counts where the fits differ),
+    ``fits out of time`` (how many fits the wall-clock cap stopped) and the ratios
     ``fit / RWDTP`` and ``act / RWDTP`` where RWDTP has rows. Raises ValueError if the run has no rows.
     """
     import pandas as pd
@@ -144,7 +154,8 @@ def summarize_run(rows, run=None):
         table[f"{column} se"] = np.where(table["fits"] > 1, table[f"{column} sd over fits"] / np.sqrt(table["fits"]),
                                          one_fit)
     table["budget"], table["machine"] = by["budget"].first(), by["machine"].first()
-    table["stopped"] = by["stopped"].agg(lambda s: ", ".join(sorted(set(s.astype(str)))))
+    table["stopped"] = by["stopped"].agg(_stopped_over_fits)
+    table["fits out of time"] = by["stopped"].agg(lambda s: int((s.astype(str) == "seconds").sum()))
     table = table.loc[[m for m in METHODS if m in table.index] + [m for m in table.index if m not in METHODS]]
     if "rwdtp" in table.index:
         table["fit / RWDTP"] = table["fit_seconds"] / table.loc["rwdtp", "fit_seconds"]

@@ -201,8 +201,9 @@ def budget_words(text):
 
 nets = latest.drop(index=["rwdtp", "rcdtp"], errors="ignore")
 lines = [f"- **{name.upper()}**: {budget_words(row['budget'])}; it trained **{row['gradient_steps']:,.0f}** "
-         f"gradient steps{' (mean over its fits)' if row['fits'] > 1 else ''} in {row['fit_seconds']:.0f} s and "
-         f"was stopped by: {row['stopped']}." for name, row in nets.iterrows()]
+         f"gradient steps{' (mean over its fits)' if row['fits'] > 1 else ''} in {row['fit_seconds']:.0f} s"
+         f"{' on average' if row['fits'] > 1 else ''}; what stopped it: {row['stopped']}."
+         for name, row in nets.iterrows()]
 display(Markdown("The networks' budgets in this run (the seconds count training only: the validation episodes' "
                  "time is not charged to the budget):\n\n" + "\n".join(lines)
                  + f"\n\nFor scale, IQL's authors train it for {paper.IQL_GRADIENT_STEPS:,} gradient steps on "
@@ -267,18 +268,18 @@ best_tree = trees["score"].idxmax()
 ahead = [n for n in networks.index
          if networks.loc[n, "score"] - trees.loc[best_tree, "score"]
          > 2 * np.hypot(networks.loc[n, "score se"], trees.loc[best_tree, "score se"])]
-score_line = (f"- On score (our scale, 50 test episodes each), {', '.join(n.upper() for n in ahead)} beat the better "
+score_line = (f"- On score (our scale, 50 test episodes each), {' and '.join(n.upper() for n in ahead)} beat the better "
               f"tree ({best_tree.upper()}) by more than two standard errors of the difference; "
               + "; ".join(f"{n.upper()} stopped on: {networks.loc[n, 'stopped']}" for n in ahead)
-              + ". A network that stopped on a plateau got what more training would not have bought."
+              + ". A fit that stopped on a plateau got what more training would not have bought."
               if ahead else
               f"- On score (our scale, 50 test episodes each), no network beat the better tree ({best_tree.upper()}) "
               "by more than two standard errors of the difference.")
-capped = [n for n in networks.index if "seconds" in str(networks.loc[n, "stopped"])]   # hit the time cap
-capped_steps = ", ".join(f"{n.upper()} {networks.loc[n, 'gradient_steps']:,.0f}" for n in capped)
-capped_line = [f"- {', '.join(n.upper() for n in capped)} ran out of training time before a plateau (gradient "
-               f"steps reached: {capped_steps}): their scores say what this budget buys on this CPU, not what the "
-               "method reaches with full training."] if capped else []
+capped = [n for n in networks.index if networks.loc[n, "fits out of time"] > 0]   # hit the time cap in a fit
+capped_text = ", ".join(f"{n.upper()} in {networks.loc[n, 'fits out of time']:.0f} of {networks.loc[n, 'fits']:.0f} "
+                        f"fits ({networks.loc[n, 'gradient_steps']:,.0f} gradient steps on average)" for n in capped)
+capped_line = [f"- The time cap ended training before a plateau for {capped_text}: those scores say what this "
+               "budget buys on this CPU, not what the method reaches with full training."] if capped else []
 display(Markdown("\n".join([
     f"- Per action, XGBoost's `predict` pays a fixed cost per call; walking the same trees as flat arrays in "
     f"compiled code gives the same actions faster: in Section 1, RWDTP {timing.loc['RWDTP', 'XGBRegressor.predict (us)']:,.0f} us "
