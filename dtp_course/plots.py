@@ -129,6 +129,7 @@ def return_scales(ax, dataset_id, ref_min_score, ref_max_score):
     references = d4rl_references(dataset_id)
     if references is None:
         raise ValueError(f"D4RL has no references for {dataset_id!r}")
+
     def scale(low, high):   # (return -> score, score -> return) for one pair of references
         return (lambda r: 100.0 * (np.asarray(r) - low) / (high - low),
                 lambda score: low + np.asarray(score) / 100.0 * (high - low))

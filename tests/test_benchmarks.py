@@ -104,7 +104,8 @@ def test_a_speed_run_summary_averages_its_fits_and_ignores_other_runs():
     assert table.loc["bc", "score"] == 52.0 and table.loc["bc", "fits"] == 2
     assert np.isclose(table.loc["bc", "score se"], np.std([50.0, 54.0], ddof=1) / np.sqrt(2))   # over fits
     assert table.loc["rwdtp", "score se"] == 1.5                                           # one fit: its own se
-    assert table.loc["bc", "fit / RWDTP"] == 10.0 and table.loc["bc", "stopped"] == "plateau (1 of 2 fits), seconds (1 of 2 fits)"
+    assert table.loc["bc", "fit / RWDTP"] == 10.0
+    assert table.loc["bc", "stopped"] == "plateau (1 of 2 fits), seconds (1 of 2 fits)"
     assert table.loc["bc", "fits out of time"] == 1 and table.loc["rwdtp", "stopped"] == "seconds"
     assert speed.summarize_run(rows, "20261201-000000")[1].loc["rwdtp", "score"] == 10.0
     with pytest.raises(ValueError, match="no rows"):

@@ -238,7 +238,8 @@ code(r"""
 display(Markdown(
     "- $p = 0$ is behaviour cloning with trees; $p > 0$ moves the fit towards the best returns at the cost of "
     "effective sample size (Section 1).\n"
-    f"- At the sweep's fixed $p = 4$ (Table 1 plays what validation chose per set, lesson 02), return weighting beat behaviour cloning beyond the noise on **{len(helps_at_4)} of "
+    f"- At the sweep's fixed $p = 4$ (Table 1 plays what validation chose per set, lesson 02), return weighting "
+    f"beat behaviour cloning beyond the noise on **{len(helps_at_4)} of "
     f"{len(pivot.columns)}** walker2d sets" + (f" ({', '.join(helps_at_4)})" if helps_at_4 else "")
     + " (Section 3). Compare that with what you expected: one might think the trade pays most where the data mix "
     "qualities (medium-replay, medium-expert) and least on data from one policy.\n"
