@@ -37,8 +37,7 @@ import pandas as pd
 from dtp_course import evaluate, experiments, load_dataset, speed
 from dtp_course.baselines import train_baseline
 from dtp_course.experiments import grids, paper
-from dtp_course.atomic import atomic_target
-from dtp_course.experiments.grid import BLOCKS, bootstrap_episodes, committed_results, csv_lock, start_target
+from dtp_course.experiments.grid import BLOCKS, add_row, bootstrap_episodes, committed_results, start_target
 from dtp_course.policies import RCDTP, RWDTP, rcdtp_features
 
 ALL = ("rwdtp", "rcdtp", "bc", "cql", "iql", "dt")
@@ -83,16 +82,6 @@ def pairs_left(out, run, names, fits):
             part = old[old["run"].astype(str) == str(run)]
             done = set(zip(part["algorithm"], part["fit"].fillna(0).astype(int)))
     return [(name, fit) for name in names for fit in fits if (name, fit) not in done]
-
-
-def add_row(out, row):
-    """Add ``row`` to the CSV ``out`` as it is on disk now, under a lock and atomically, so that two halves of one
-    run (``--only``) can write to the same file."""
-    out = Path(out)
-    with csv_lock(out):
-        old = pd.read_csv(out) if out.exists() else pd.DataFrame()
-        with atomic_target(out) as tmp:
-            pd.concat([old, pd.DataFrame([row])], ignore_index=True).to_csv(tmp, index=False)
 
 
 def predict_one_row_seconds(policy, observation):

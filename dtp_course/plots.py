@@ -82,6 +82,25 @@ def score_curve(table, x, hue=None, y="score", ax=None, title=None, xlabel=None)
     return ax
 
 
+def _d4rl_references(dataset_id):
+    """D4RL's (random, expert) returns for the task of ``dataset_id``; ValueError where D4RL has none."""
+    from .experiments.paper import d4rl_references
+
+    references = d4rl_references(dataset_id)
+    if references is None:
+        raise ValueError(f"D4RL has no references for {dataset_id!r}")
+    return references
+
+
+def _score_and_return(low, high):
+    """``(return -> normalized score, score -> return)`` for the references ``low`` (random) and ``high``
+    (expert): the normalisation and its inverse, as a secondary axis wants them."""
+    from .dataset import normalized_score
+
+    return (lambda returns: normalized_score(returns, low, high),
+            lambda score: low + np.asarray(score) / 100.0 * (high - low))
+
+
 def second_scale(ax, dataset_id, ref_min_score, ref_max_score, left="ours"):
     """Add a right-hand y axis in the other normalized scale to an Axes whose y is one robot's score.
 
@@ -92,23 +111,16 @@ def second_scale(ax, dataset_id, ref_min_score, ref_max_score, left="ours"):
     one task's data (one robot). ``left`` is the scale the Axes already shows: ``"ours"`` or ``"d4rl"``.
     Returns the secondary Axes.
     """
-    from .dataset import normalized_score
-    from .experiments.paper import d4rl_references, d4rl_score
-
     if left not in ("ours", "d4rl"):
         raise ValueError(f"left must be 'ours' or 'd4rl', not {left!r}")
-    references = d4rl_references(dataset_id)
-    if references is None:
-        raise ValueError(f"D4RL has no references for {dataset_id!r}")
-
-    def to_return(score, low, high):      # the inverse of a normalisation: a score back to an episode return
-        return low + np.asarray(score) / 100.0 * (high - low)
+    our_score, our_return = _score_and_return(ref_min_score, ref_max_score)
+    d4rl_score, d4rl_return = _score_and_return(*_d4rl_references(dataset_id))
 
     def ours_to_d4rl(score):
-        return d4rl_score(dataset_id, to_return(score, ref_min_score, ref_max_score))
+        return d4rl_score(our_return(score))
 
     def d4rl_to_ours(score):
-        return normalized_score(to_return(score, *references), ref_min_score, ref_max_score)
+        return our_score(d4rl_return(score))
 
     functions = (ours_to_d4rl, d4rl_to_ours) if left == "ours" else (d4rl_to_ours, ours_to_d4rl)
     secondary = ax.secondary_yaxis("right", functions=functions)
@@ -124,19 +136,10 @@ def return_scales(ax, dataset_id, ref_min_score, ref_max_score):
     affine in R, so they are exact for every line of the plot while all are on one task's data. Returns
     ``(our_axis, d4rl_axis)``.
     """
-    from .experiments.paper import d4rl_references
-
-    references = d4rl_references(dataset_id)
-    if references is None:
-        raise ValueError(f"D4RL has no references for {dataset_id!r}")
-
-    def scale(low, high):   # (return -> score, score -> return) for one pair of references
-        return (lambda r: 100.0 * (np.asarray(r) - low) / (high - low),
-                lambda score: low + np.asarray(score) / 100.0 * (high - low))
-
-    ours = ax.secondary_yaxis("right", functions=scale(ref_min_score, ref_max_score))
+    references = _d4rl_references(dataset_id)
+    ours = ax.secondary_yaxis("right", functions=_score_and_return(ref_min_score, ref_max_score))
     ours.set_ylabel("normalized score, our scale")
-    d4rl = ax.secondary_yaxis(1.16, functions=scale(*references))   # a little further right
+    d4rl = ax.secondary_yaxis(1.16, functions=_score_and_return(*references))   # a little further right
     d4rl.set_ylabel("normalized score, D4RL's scale")
     return ours, d4rl
 

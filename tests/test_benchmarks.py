@@ -60,28 +60,30 @@ def test_a_resumed_speed_run_skips_the_methods_and_fits_it_has(tmp_path):
     assert len(pairs_left(out, "C", names, fits)) == 6                                  # a new run does all
 
 
-def _add_speed_rows(out, algorithm, count):
-    add_row = _load("speed").add_row
+def _add_speed_rows(add_row, start, out, algorithm, count):
+    start.wait()                      # both halves begin adding together
     for fit in range(count):
         add_row(out, {"run": "A", "algorithm": algorithm, "fit": fit, "score": float(fit)})
 
 
 def test_two_halves_of_a_speed_run_can_add_rows_to_one_csv_at_once(tmp_path):
-    # two processes read-add-write the same CSV 40 times each; without the lock rows are lost (or a read fails)
+    # two processes read-add-write the same CSV 150 times each; without the lock rows are lost (or a read fails)
     import multiprocessing
 
     import pandas as pd
 
     out = tmp_path / "speed.csv"
     context = multiprocessing.get_context("fork")
-    halves = [context.Process(target=_add_speed_rows, args=(out, name, 40)) for name in ("rwdtp", "cql")]
+    add_row, start = _load("speed").add_row, context.Barrier(2)   # loaded before the fork: no import races the adds
+    halves = [context.Process(target=_add_speed_rows, args=(add_row, start, out, name, 150))
+              for name in ("rwdtp", "cql")]
     for half in halves:
         half.start()
     for half in halves:
         half.join(120)
     assert [half.exitcode for half in halves] == [0, 0]
     rows = pd.read_csv(out)
-    assert len(rows) == 80 and rows.groupby("algorithm")["fit"].nunique().to_dict() == {"cql": 40, "rwdtp": 40}
+    assert len(rows) == 300 and rows.groupby("algorithm")["fit"].nunique().to_dict() == {"cql": 150, "rwdtp": 150}
     assert not list(tmp_path.glob(".speed.csv.*.tmp")), "no temporary file is left behind"
 
 

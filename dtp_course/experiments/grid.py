@@ -426,7 +426,7 @@ def write_rows(path, rows):
 
 
 @contextlib.contextmanager
-def csv_lock(path):
+def _csv_lock(path):
     """An exclusive lock on the CSV ``path`` (a ``.<name>.lock`` file beside it), held for one read-add-write."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -440,9 +440,11 @@ def csv_lock(path):
 
 def add_row(path, row):
     """Add ``row`` to the CSV ``path`` as it is on disk now (another process may have added rows since we read
-    it); a row already there with the same key is replaced. Returns the rows written."""
-    with csv_lock(path):
-        rows = [r for r in read_rows(path) if r.get("key") != row.get("key")] + [row]
+    it); a row already there with the same ``key`` is replaced (a row without a key replaces nothing). Returns
+    the rows written."""
+    key = row.get("key")
+    with _csv_lock(path):
+        rows = [r for r in read_rows(path) if key is None or r.get("key") != key] + [row]
         write_rows(path, rows)
     return rows
 
@@ -496,7 +498,7 @@ def run_grid(cells, out, progress=True, on_stale="refuse", client=None):
                        f"now give (their data_sha256 differs or is missing). Re-run with --recompute-stale "
                        f"(the old rows move to {out.stem}_stale.csv), or write to another --out")
     if stale:
-        with csv_lock(out):
+        with _csv_lock(out):
             write_rows(out.with_name(f"{out.stem}_stale.csv"),
                        read_rows(out.with_name(f"{out.stem}_stale.csv")) + [r for r in rows if r["key"] in stale])
             rows = [r for r in read_rows(out) if r["key"] not in stale]
